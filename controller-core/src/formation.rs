@@ -1,0 +1,202 @@
+//! Formation layer: the virtual structure of SPEC §3 (paper §2.2, §3).
+//!
+//! ζ = [P_{M−1}; S_1; …; S_{M−1}] ∈ R^{3M} with S_k = (d_k, θ_k, φ_k), built by the
+//! chain C_1 = h_1, (C_k, h_{k+1}) → (P_k, S_k), C_{k+1} = P_k. Everything here is
+//! O(M): the inverse Jacobian J_F⁻¹ is applied by running the inverse chain's
+//! derivative backwards, never formed or inverted numerically.
+
+use crate::config::{Weighting, MAX_EE, MAX_ZETA};
+use crate::error::Error;
+use crate::scalar::Real;
+
+/// A point or vector in the inertial frame, m.
+pub type Vec3<T> = [T; 3];
+
+/// Formation vector storage (only the first 3M entries are used).
+pub type Zeta<T> = [T; MAX_ZETA];
+
+/// End-effector positions storage (only the first M entries are used).
+pub type Points<T> = [Vec3<T>; MAX_EE];
+
+/// `d_k` (m) or `|cos φ_k|` below which the formation is reported near-singular.
+pub const NEAR_SINGULAR: f64 = 1e-3;
+
+fn add<T: Real>(a: Vec3<T>, b: Vec3<T>) -> Vec3<T> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn sub<T: Real>(a: Vec3<T>, b: Vec3<T>) -> Vec3<T> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn scale<T: Real>(s: T, a: Vec3<T>) -> Vec3<T> {
+    [s * a[0], s * a[1], s * a[2]]
+}
+
+/// Pair transform of points A, B with weight α (SPEC §3): returns `(P, S)` with
+/// `P = (1−α)A + αB` and `S = (d, θ, φ)` of `Δ = B − A`.
+/// Errors when `hypot(Δx, Δy)` vanishes (φ and θ undefined).
+pub fn pair_forward<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>)> {
+    let p = add(scale(T::ONE - alpha, a), scale(alpha, b));
+    let dl = sub(b, a);
+    let rho = Real::hypot(dl[0], dl[1]);
+    let d = Real::hypot(rho, dl[2]);
+    if !(rho > T::EPSILON * (T::ONE + d)) {
+        return None;
+    }
+    let theta = Real::atan2(dl[1], dl[0]);
+    let phi = Real::atan2(dl[2], rho);
+    Some((p, [d, theta, phi]))
+}
+
+/// `Δ(S) = d [cos φ cos θ, cos φ sin θ, sin φ]` and `D = ∂Δ/∂(d, θ, φ)` as three columns.
+pub fn shape_delta<T: Real>(s: Vec3<T>) -> (Vec3<T>, [Vec3<T>; 3]) {
+    let [d, theta, phi] = s;
+    let (st, ct) = Real::sin_cos(theta);
+    let (sf, cf) = Real::sin_cos(phi);
+    let unit = [cf * ct, cf * st, sf];
+    let dtheta = [-d * cf * st, d * cf * ct, T::ZERO];
+    let dphi = [-d * sf * ct, -d * sf * st, d * cf];
+    (scale(d, unit), [unit, dtheta, dphi])
+}
+
+/// Inverse pair transform (SPEC §3): `A = P − αΔ`, `B = P + (1−α)Δ`.
+pub fn pair_inverse<T: Real>(p: Vec3<T>, s: Vec3<T>, alpha: T) -> (Vec3<T>, Vec3<T>) {
+    let (dl, _) = shape_delta(s);
+    (sub(p, scale(alpha, dl)), add(p, scale(T::ONE - alpha, dl)))
+}
+
+fn get3<T: Real>(z: &[T], i: usize) -> Vec3<T> {
+    match z.get(3 * i..3 * i + 3) {
+        Some(&[a, b, c]) => [a, b, c],
+        _ => [T::ZERO; 3],
+    }
+}
+fn set3<T: Real>(z: &mut [T], i: usize, v: Vec3<T>) {
+    if let Some(s) = z.get_mut(3 * i..3 * i + 3) {
+        s.copy_from_slice(&v);
+    }
+}
+
+/// The chain of M end-effectors with its weighting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Formation {
+    /// Number of end-effectors M (2..=[`MAX_EE`]).
+    pub m: usize,
+    /// Weighting of the chain.
+    pub weighting: Weighting,
+}
+
+/// What the forward map found about the conditioning of the measured formation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Conditioning {
+    /// Some `d_k` or `|cos φ_k|` is below [`NEAR_SINGULAR`]: J_F⁻¹ is near rank loss.
+    pub near_singular: bool,
+}
+
+impl Formation {
+    /// Weight α_k of pair k = 1..M−1.
+    pub fn alpha<T: Real>(&self, k: usize) -> T {
+        match self.weighting {
+            Weighting::Midpoint => T::HALF,
+            Weighting::Centroid => T::ONE / T::of_usize(k + 1),
+        }
+    }
+
+    /// Forward map ζ = f(x): `h[..M]` → `zeta[..3M]`.
+    pub fn forward<T: Real>(&self, h: &[Vec3<T>], zeta: &mut [T]) -> Result<Conditioning, Error> {
+        let mut c = h.first().copied().unwrap_or([T::ZERO; 3]);
+        let mut cond = Conditioning::default();
+        let tiny = T::of(NEAR_SINGULAR);
+        for k in 1..self.m {
+            let hk = h.get(k).copied().unwrap_or([T::ZERO; 3]);
+            let (p, s) =
+                pair_forward(c, hk, self.alpha(k)).ok_or(Error::FormationUndefined { k: k - 1 })?;
+            if s[0] < tiny || Real::cos(s[2]) < tiny {
+                cond.near_singular = true;
+            }
+            set3(zeta, k, s);
+            c = p;
+        }
+        set3(zeta, 0, c);
+        Ok(cond)
+    }
+
+    /// Inverse map x = f⁻¹(ζ): `zeta[..3M]` → `h[..M]`, the chain run backwards.
+    pub fn inverse<T: Real>(&self, zeta: &[T], h: &mut [Vec3<T>]) {
+        let mut c = get3(zeta, 0);
+        for k in (1..self.m).rev() {
+            let (a, b) = pair_inverse(c, get3(zeta, k), self.alpha(k));
+            if let Some(hk) = h.get_mut(k) {
+                *hk = b;
+            }
+            c = a;
+        }
+        if let Some(h0) = h.first_mut() {
+            *h0 = c;
+        }
+    }
+
+    /// `ẋ = J_F⁻¹(ζ) ζ̇` in closed form (SPEC §3): identity on the P columns and
+    /// ∓α-weighted `D_k` on the S_k columns, applied in O(M).
+    pub fn inverse_jacobian_apply<T: Real>(&self, zeta: &[T], zeta_dot: &[T], xdot: &mut [Vec3<T>]) {
+        let mut cdot = get3(zeta_dot, 0);
+        for k in (1..self.m).rev() {
+            let (_, dcols) = shape_delta(get3(zeta, k));
+            let sd = get3(zeta_dot, k);
+            let ddelta = add(
+                add(scale(sd[0], dcols[0]), scale(sd[1], dcols[1])),
+                scale(sd[2], dcols[2]),
+            );
+            let alpha: T = self.alpha(k);
+            if let Some(hk) = xdot.get_mut(k) {
+                *hk = add(cdot, scale(T::ONE - alpha, ddelta));
+            }
+            cdot = sub(cdot, scale(alpha, ddelta));
+        }
+        if let Some(h0) = xdot.first_mut() {
+            *h0 = cdot;
+        }
+    }
+
+    /// `ζ̇ = J_F(x) ẋ` (paper eq. 3), by forward differentiation of the chain.
+    /// Used to check J_F⁻¹ J_F = I; errors where the forward map is undefined.
+    pub fn jacobian_apply<T: Real>(
+        &self,
+        h: &[Vec3<T>],
+        xdot: &[Vec3<T>],
+        zeta_dot: &mut [T],
+    ) -> Result<(), Error> {
+        let zero = [T::ZERO; 3];
+        let mut c = h.first().copied().unwrap_or(zero);
+        let mut cdot = xdot.first().copied().unwrap_or(zero);
+        for k in 1..self.m {
+            let b = h.get(k).copied().unwrap_or(zero);
+            let bdot = xdot.get(k).copied().unwrap_or(zero);
+            let alpha: T = self.alpha(k);
+            let (p, s) = pair_forward(c, b, alpha).ok_or(Error::FormationUndefined { k: k - 1 })?;
+            let dl = sub(b, c);
+            let dld = sub(bdot, cdot);
+            let rho = Real::hypot(dl[0], dl[1]);
+            let d = s[0];
+            let ddot = (dl[0] * dld[0] + dl[1] * dld[1] + dl[2] * dld[2]) / d;
+            let rhodot = (dl[0] * dld[0] + dl[1] * dld[1]) / rho;
+            let thetadot = (dl[0] * dld[1] - dl[1] * dld[0]) / (rho * rho);
+            let phidot = (rho * dld[2] - dl[2] * rhodot) / (d * d);
+            set3(zeta_dot, k, [ddot, thetadot, phidot]);
+            cdot = add(scale(T::ONE - alpha, cdot), scale(alpha, bdot));
+            c = p;
+        }
+        set3(zeta_dot, 0, cdot);
+        Ok(())
+    }
+}
+
+/// Wraps the θ and φ components of a formation error to (−π, π] (SPEC §4).
+pub fn wrap_error<T: Real>(m: usize, err: &mut [T]) {
+    for k in 1..m {
+        for i in [3 * k + 1, 3 * k + 2] {
+            if let Some(e) = err.get_mut(i) {
+                *e = Real::wrap_angle(*e);
+            }
+        }
+    }
+}

@@ -1,0 +1,173 @@
+//! Small fixed-size linear algebra without panics: element access through `get`,
+//! Cholesky solve of an SPD system and the smallest eigenvalue of a symmetric matrix
+//! by cyclic Jacobi rotations. nalgebra's LU is not used (its asserts link panic code).
+
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// Element `(i, j)` of `m`, or 0 outside (never happens for in-range loops).
+#[inline(always)]
+pub fn at<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>, i: usize, j: usize) -> T {
+    m.get((i, j)).copied().unwrap_or(T::ZERO)
+}
+
+/// Sets element `(i, j)` of `m` (ignored outside).
+#[inline(always)]
+pub fn put<T: Real, const R: usize, const C: usize>(
+    m: &mut SMatrix<T, R, C>,
+    i: usize,
+    j: usize,
+    v: T,
+) {
+    if let Some(x) = m.get_mut((i, j)) {
+        *x = v;
+    }
+}
+
+/// Lower Cholesky factor of a symmetric positive-definite matrix; `None` if a
+/// pivot is not positive (the matrix is singular or indefinite to working precision).
+pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix<T, N, N>> {
+    let mut l = SMatrix::<T, N, N>::zeros();
+    for j in 0..N {
+        let mut d = at(a, j, j);
+        for k in 0..j {
+            let ljk = at(&l, j, k);
+            d -= ljk * ljk;
+        }
+        if !(d > T::ZERO) || !Real::is_finite(d) {
+            return None;
+        }
+        let ljj = Real::sqrt(d);
+        put(&mut l, j, j, ljj);
+        for i in (j + 1)..N {
+            let mut s = at(a, i, j);
+            for k in 0..j {
+                s -= at(&l, i, k) * at(&l, j, k);
+            }
+            put(&mut l, i, j, s / ljj);
+        }
+    }
+    Some(l)
+}
+
+/// Solves `L Lᵀ x = b` given the Cholesky factor `L`.
+pub fn cholesky_solve<T: Real, const N: usize>(
+    l: &SMatrix<T, N, N>,
+    b: &SVector<T, N>,
+) -> SVector<T, N> {
+    let mut y = *b;
+    for i in 0..N {
+        let mut s = y.get(i).copied().unwrap_or(T::ZERO);
+        for k in 0..i {
+            s -= at(l, i, k) * y.get(k).copied().unwrap_or(T::ZERO);
+        }
+        if let Some(yi) = y.get_mut(i) {
+            *yi = s / at(l, i, i);
+        }
+    }
+    for i in (0..N).rev() {
+        let mut s = y.get(i).copied().unwrap_or(T::ZERO);
+        for k in (i + 1)..N {
+            s -= at(l, k, i) * y.get(k).copied().unwrap_or(T::ZERO);
+        }
+        if let Some(yi) = y.get_mut(i) {
+            *yi = s / at(l, i, i);
+        }
+    }
+    y
+}
+
+/// Number of cyclic Jacobi sweeps (quadratic convergence: ample for N ≤ 6).
+const JACOBI_SWEEPS: usize = 8;
+
+/// Smallest eigenvalue of a symmetric matrix by cyclic Jacobi rotations
+/// (at most [`JACOBI_SWEEPS`] sweeps, stopping once the off-diagonal part is
+/// negligible against the diagonal).
+pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
+    let mut m = *a;
+    for _ in 0..JACOBI_SWEEPS {
+        let mut off = T::ZERO;
+        let mut diag = T::ZERO;
+        for p in 0..N {
+            diag += at(&m, p, p).abs();
+            for q in (p + 1)..N {
+                off += at(&m, p, q).abs();
+            }
+        }
+        if !(off > T::EPSILON * T::EPSILON * diag) {
+            break;
+        }
+        for p in 0..N {
+            for q in (p + 1)..N {
+                let apq = at(&m, p, q);
+                if apq == T::ZERO {
+                    continue;
+                }
+                let theta = (at(&m, q, q) - at(&m, p, p)) / (T::TWO * apq);
+                let big = T::of(1e15);
+                let t = if theta.abs() > big {
+                    T::HALF / theta
+                } else {
+                    let sgn = if theta < T::ZERO { -T::ONE } else { T::ONE };
+                    sgn / (theta.abs() + Real::sqrt(theta * theta + T::ONE))
+                };
+                let c = T::ONE / Real::sqrt(t * t + T::ONE);
+                let s = t * c;
+                for k in 0..N {
+                    let mkp = at(&m, k, p);
+                    let mkq = at(&m, k, q);
+                    put(&mut m, k, p, c * mkp - s * mkq);
+                    put(&mut m, k, q, s * mkp + c * mkq);
+                }
+                for k in 0..N {
+                    let mpk = at(&m, p, k);
+                    let mqk = at(&m, q, k);
+                    put(&mut m, p, k, c * mpk - s * mqk);
+                    put(&mut m, q, k, s * mpk + c * mqk);
+                }
+            }
+        }
+    }
+    let mut lo = at(&m, 0, 0);
+    for i in 1..N {
+        lo = lo.min_of(at(&m, i, i));
+    }
+    lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Matrix6, Vector3};
+
+    #[test]
+    fn cholesky_solves_spd() {
+        let a = Matrix3::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
+        let b = Vector3::new(1.0, -2.0, 0.5);
+        let l = cholesky(&a).expect("spd");
+        let x = cholesky_solve(&l, &b);
+        assert!((a * x - b).norm() < 1e-12);
+        let singular = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert!(cholesky(&singular).is_none());
+    }
+
+    #[test]
+    fn jacobi_min_eigenvalue_matches_characteristic() {
+        // Eigenvalues of a rotated diag(0.01, 2, 5, 1, 3, 7).
+        let d = Matrix6::from_diagonal(&nalgebra::Vector6::new(0.01, 2.0, 5.0, 1.0, 3.0, 7.0));
+        let mut q = Matrix6::<f64>::identity();
+        for (i, j, ang) in [(0, 1, 0.3), (2, 4, 1.1), (1, 5, -0.7), (3, 0, 0.4)] {
+            let mut g = Matrix6::<f64>::identity();
+            g[(i, i)] = f64::cos(ang);
+            g[(j, j)] = f64::cos(ang);
+            g[(i, j)] = -f64::sin(ang);
+            g[(j, i)] = f64::sin(ang);
+            q *= g;
+        }
+        let a = q * d * q.transpose();
+        assert!((min_eigenvalue(&a) - 0.01).abs() < 1e-12);
+        let a3 = Matrix3::new(2.0, -1.0, 0.0, -1.0, 2.0, -1.0, 0.0, -1.0, 2.0);
+        let want = 2.0 - f64::sqrt(2.0);
+        assert!((min_eigenvalue(&a3) - want).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,225 @@
+//! Robot layer (SPEC §2, paper eqs. 1–2): platform motion, 4-DOF arm forward
+//! kinematics with any mount point, and the analytic end-effector Jacobian.
+
+use crate::config::{ArmConfig, Platform, RobotConfig, JOINTS, MAX_ARMS};
+use crate::scalar::Real;
+
+/// Maximum number of velocity inputs of one robot: 3 platform inputs + 2 × 4 joints.
+pub const MAX_INPUTS: usize = 3 + MAX_ARMS * JOINTS;
+
+/// Measured (or simulated) state of one robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotState<T> {
+    /// Platform pose `(x, y, ψ)`: m, m, rad.
+    pub pose: [T; 3],
+    /// Joints `q1..q4` of each arm, rad (rows past the robot's arm count unused).
+    pub q: [[T; JOINTS]; MAX_ARMS],
+}
+
+/// Velocity command of one robot (SPEC §2, §7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotCommand<T> {
+    /// Forward speed `u`, m/s.
+    pub u: T,
+    /// Lateral speed `u_lat`, m/s (omnidirectional only, else 0).
+    pub u_lat: T,
+    /// Yaw rate `ω`, rad/s. For car-like robots: the yaw rate `u tan δ / L` that `delta` realises.
+    pub omega: T,
+    /// Steering angle `δ`, rad (car-like only, else 0).
+    pub delta: T,
+    /// Joint rates `q̇1..q̇4` of each arm, rad/s.
+    pub dq: [[T; JOINTS]; MAX_ARMS],
+}
+
+impl<T: Real> RobotState<T> {
+    /// All zeros.
+    pub fn zero() -> Self {
+        RobotState {
+            pose: [T::ZERO; 3],
+            q: [[T::ZERO; JOINTS]; MAX_ARMS],
+        }
+    }
+    /// The initial state of a configured robot (pose0, q0).
+    pub fn initial(cfg: &RobotConfig<T>) -> Self {
+        let mut s = Self::zero();
+        s.pose = cfg.pose0;
+        for (q, arm) in s.q.iter_mut().zip(cfg.arms()) {
+            *q = arm.q0;
+        }
+        s
+    }
+    /// True when the pose and the joints of the robot's arms are all finite.
+    pub fn is_finite(&self, n_arms: usize) -> bool {
+        self.pose.iter().all(|x| Real::is_finite(*x))
+            && self
+                .q
+                .iter()
+                .take(n_arms)
+                .flatten()
+                .all(|x| Real::is_finite(*x))
+    }
+}
+
+impl<T: Real> RobotCommand<T> {
+    /// A stopped robot.
+    pub fn zero() -> Self {
+        RobotCommand {
+            u: T::ZERO,
+            u_lat: T::ZERO,
+            omega: T::ZERO,
+            delta: T::ZERO,
+            dq: [[T::ZERO; JOINTS]; MAX_ARMS],
+        }
+    }
+    /// True when every field is finite.
+    pub fn is_finite(&self) -> bool {
+        [self.u, self.u_lat, self.omega, self.delta]
+            .iter()
+            .chain(self.dq.iter().flatten())
+            .all(|x| Real::is_finite(*x))
+    }
+}
+
+/// Horizontal reach `r` of an arm (SPEC §2), m.
+pub fn arm_reach<T: Real>(links: &[T; 4], q: &[T; 4]) -> T {
+    let [_, l2, l3, l4] = *links;
+    let [_, q2, q3, q4] = *q;
+    l2 * Real::cos(q2) + l3 * Real::cos(q2 + q3) + l4 * Real::cos(q2 + q3 + q4)
+}
+
+/// Forward kinematics of one arm with its partial derivatives.
+#[derive(Clone, Copy, Debug)]
+pub struct ArmKinematics<T> {
+    /// End-effector position `h = (hx, hy, hz)`, m.
+    pub h: [T; 3],
+    /// Mount point in the world `p = (px, py)`, m.
+    pub mount: [T; 2],
+    /// Horizontal reach `r`, m.
+    pub r: T,
+    /// `∂r/∂q2, ∂r/∂q3, ∂r/∂q4`, m/rad.
+    pub dr: [T; 3],
+    /// `∂za/∂q2, ∂za/∂q3, ∂za/∂q4`, m/rad.
+    pub dz: [T; 3],
+    /// `sin ψ, cos ψ`.
+    pub s_psi: [T; 2],
+    /// `sin(ψ+q1), cos(ψ+q1)`.
+    pub s_psiq: [T; 2],
+}
+
+/// Forward kinematics of one arm on a platform at `pose` (paper eq. 1, SPEC §2).
+pub fn arm_kinematics<T: Real>(
+    height: T,
+    arm: &ArmConfig<T>,
+    pose: &[T; 3],
+    q: &[T; JOINTS],
+) -> ArmKinematics<T> {
+    let [x, y, psi] = *pose;
+    let [q1, q2, q3, q4] = *q;
+    let [l1, l2, l3, l4] = arm.links;
+    let [mx, my] = arm.mount;
+    let (s2, c2) = Real::sin_cos(q2);
+    let (s23, c23) = Real::sin_cos(q2 + q3);
+    let (s234, c234) = Real::sin_cos(q2 + q3 + q4);
+    let (sp, cp) = Real::sin_cos(psi);
+    let (spq, cpq) = Real::sin_cos(psi + q1);
+    let r = l2 * c2 + l3 * c23 + l4 * c234;
+    let za = l1 + l2 * s2 + l3 * s23 + l4 * s234;
+    let px = x + mx * cp - my * sp;
+    let py = y + mx * sp + my * cp;
+    ArmKinematics {
+        h: [px + r * cpq, py + r * spq, height + za],
+        mount: [px, py],
+        r,
+        dr: [
+            -(l2 * s2 + l3 * s23 + l4 * s234),
+            -(l3 * s23 + l4 * s234),
+            -(l4 * s234),
+        ],
+        dz: [l2 * c2 + l3 * c23 + l4 * c234, l3 * c23 + l4 * c234, l4 * c234],
+        s_psi: [sp, cp],
+        s_psiq: [spq, cpq],
+    }
+}
+
+impl<T: Real> ArmKinematics<T> {
+    /// The 3 × [`MAX_INPUTS`] Jacobian columns `∂h/∂v` of this end-effector for a robot
+    /// of kind `platform` when this arm is arm `arm_index` (SPEC §2 column list).
+    /// Columns: platform inputs first (`u, ω` or `u, u_lat, ω`), then 4 joints per arm;
+    /// the other arm's joint columns are zero.
+    pub fn jacobian(
+        &self,
+        platform: Platform,
+        arm: &ArmConfig<T>,
+        arm_index: usize,
+    ) -> [[T; 3]; MAX_INPUTS] {
+        let z = T::ZERO;
+        let mut cols = [[z; 3]; MAX_INPUTS];
+        let [sp, cp] = self.s_psi;
+        let [spq, cpq] = self.s_psiq;
+        let [mx, my] = arm.mount;
+        let r = self.r;
+        let col_u = [cp, sp, z];
+        let col_psi = [
+            -(mx * sp + my * cp) - r * spq,
+            (mx * cp - my * sp) + r * cpq,
+            z,
+        ];
+        let p = platform.inputs();
+        let mut it = cols.iter_mut();
+        if let Some(c) = it.next() {
+            *c = col_u;
+        }
+        if platform == Platform::Omnidirectional {
+            if let Some(c) = it.next() {
+                *c = [-sp, cp, z];
+            }
+        }
+        if let Some(c) = it.next() {
+            *c = col_psi;
+        }
+        let joints = [
+            [-r * spq, r * cpq, z],
+            [cpq * self.dr[0], spq * self.dr[0], self.dz[0]],
+            [cpq * self.dr[1], spq * self.dr[1], self.dz[1]],
+            [cpq * self.dr[2], spq * self.dr[2], self.dz[2]],
+        ];
+        let start = p + JOINTS * arm_index;
+        for (c, j) in cols.iter_mut().skip(start).zip(joints) {
+            *c = j;
+        }
+        cols
+    }
+}
+
+/// Time derivative of a robot's state under a command (SPEC §2 motion table):
+/// unicycle `(u, ω)`, omnidirectional `(u, u_lat, ω)`, car-like `(u, δ)` with
+/// `ψ̇ = u tan δ / L` (δ limited to ±δmax, the steering stop); joints `q̇`.
+pub fn state_derivative<T: Real>(
+    cfg: &RobotConfig<T>,
+    state: &RobotState<T>,
+    cmd: &RobotCommand<T>,
+) -> RobotState<T> {
+    let (sp, cp) = Real::sin_cos(state.pose[2]);
+    let (dx, dy, dpsi) = match cfg.platform {
+        Platform::Unicycle => (cmd.u * cp, cmd.u * sp, cmd.omega),
+        Platform::Omnidirectional => (
+            cmd.u * cp - cmd.u_lat * sp,
+            cmd.u * sp + cmd.u_lat * cp,
+            cmd.omega,
+        ),
+        Platform::CarLike => {
+            let delta = cmd.delta.clamp_abs(cfg.max_steer);
+            (
+                cmd.u * cp,
+                cmd.u * sp,
+                cmd.u * Real::tan(delta) / cfg.wheelbase,
+            )
+        }
+    };
+    let mut d = RobotState::zero();
+    d.pose = [dx, dy, dpsi];
+    for (dq, c) in d.q.iter_mut().zip(cmd.dq.iter()).take(cfg.n_arms) {
+        *dq = *c;
+    }
+    d
+}

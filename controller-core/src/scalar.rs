@@ -1,0 +1,259 @@
+//! The one scalar trait of the core.
+//!
+//! Every transcendental function the controller uses goes through [`Real`], never
+//! through std's inherent float methods, so that a host build and a microcontroller
+//! build compute the same bits. Both implementations currently call `libm`.
+
+use core::fmt::Debug;
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// A real scalar (`f32` on MCUs, `f64` in simulation) with the math the core needs.
+///
+/// The trait methods are named like std's so generic code reads naturally; in
+/// generic code they always resolve to these implementations.
+pub trait Real:
+    nalgebra::Scalar
+    + nalgebra::ClosedAddAssign
+    + nalgebra::ClosedSubAssign
+    + nalgebra::ClosedMulAssign
+    + num_traits::Zero
+    + num_traits::One
+    + Copy
+    + Debug
+    + PartialOrd
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// 2.
+    const TWO: Self;
+    /// 0.5.
+    const HALF: Self;
+    /// π.
+    const PI: Self;
+    /// Machine epsilon of the type.
+    const EPSILON: Self;
+
+    /// Converts an `f64` (configuration values), rounding to nearest.
+    fn of(x: f64) -> Self;
+    /// Converts to `f64` (for reporting).
+    fn to_f64(self) -> f64;
+    /// Converts a small count.
+    fn of_usize(n: usize) -> Self;
+
+    /// Sine, rad.
+    fn sin(self) -> Self;
+    /// Cosine, rad.
+    fn cos(self) -> Self;
+    /// Sine and cosine together, rad.
+    fn sin_cos(self) -> (Self, Self) {
+        (Real::sin(self), Real::cos(self))
+    }
+    /// Tangent, rad.
+    fn tan(self) -> Self;
+    /// Arc tangent, rad in (−π/2, π/2).
+    fn atan(self) -> Self;
+    /// Four-quadrant arc tangent of `self / x`, rad in (−π, π].
+    fn atan2(self, x: Self) -> Self;
+    /// Hyperbolic tangent.
+    fn tanh(self) -> Self;
+    /// Square root (NaN for negative input).
+    fn sqrt(self) -> Self;
+    /// `sqrt(self² + y²)` without undue overflow.
+    fn hypot(self, y: Self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// Largest integer not above `self`.
+    fn floor(self) -> Self;
+    /// True when neither NaN nor ±∞.
+    fn is_finite(self) -> bool;
+
+    /// The smaller of two values (`self` if they are equal or `other` is NaN).
+    fn min_of(self, other: Self) -> Self {
+        if other < self {
+            other
+        } else {
+            self
+        }
+    }
+    /// The larger of two values (`self` if they are equal or `other` is NaN).
+    fn max_of(self, other: Self) -> Self {
+        if other > self {
+            other
+        } else {
+            self
+        }
+    }
+    /// `self` limited to `[-limit, limit]` (`limit ≥ 0`).
+    fn clamp_abs(self, limit: Self) -> Self {
+        self.min_of(limit).max_of(-limit)
+    }
+    /// Sign: −1, 0 or 1.
+    fn signum0(self) -> Self {
+        if self > Self::ZERO {
+            Self::ONE
+        } else if self < Self::ZERO {
+            -Self::ONE
+        } else {
+            Self::ZERO
+        }
+    }
+    /// The angle wrapped to (−π, π].
+    fn wrap_angle(self) -> Self {
+        let two_pi = Self::TWO * Self::PI;
+        if self > -Self::PI && self <= Self::PI {
+            return self;
+        }
+        if !Real::is_finite(self) {
+            return self;
+        }
+        // x − 2π·round(x / 2π), then fix the boundary.
+        let k = Real::floor((self + Self::PI) / two_pi);
+        let mut w = self - two_pi * k;
+        if w <= -Self::PI {
+            w += two_pi;
+        }
+        if w > Self::PI {
+            w -= two_pi;
+        }
+        w
+    }
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const TWO: Self = 2.0;
+    const HALF: Self = 0.5;
+    const PI: Self = core::f64::consts::PI;
+    const EPSILON: Self = f64::EPSILON;
+
+    fn of(x: f64) -> Self {
+        x
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn of_usize(n: usize) -> Self {
+        n as f64
+    }
+    fn sin(self) -> Self {
+        libm::sin(self)
+    }
+    fn cos(self) -> Self {
+        libm::cos(self)
+    }
+    fn tan(self) -> Self {
+        libm::tan(self)
+    }
+    fn atan(self) -> Self {
+        libm::atan(self)
+    }
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
+    }
+    fn tanh(self) -> Self {
+        libm::tanh(self)
+    }
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    fn hypot(self, y: Self) -> Self {
+        libm::hypot(self, y)
+    }
+    fn abs(self) -> Self {
+        libm::fabs(self)
+    }
+    fn floor(self) -> Self {
+        libm::floor(self)
+    }
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const TWO: Self = 2.0;
+    const HALF: Self = 0.5;
+    const PI: Self = core::f32::consts::PI;
+    const EPSILON: Self = f32::EPSILON;
+
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    fn of_usize(n: usize) -> Self {
+        n as f32
+    }
+    fn sin(self) -> Self {
+        libm::sinf(self)
+    }
+    fn cos(self) -> Self {
+        libm::cosf(self)
+    }
+    fn tan(self) -> Self {
+        libm::tanf(self)
+    }
+    fn atan(self) -> Self {
+        libm::atanf(self)
+    }
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2f(self, x)
+    }
+    fn tanh(self) -> Self {
+        libm::tanhf(self)
+    }
+    fn sqrt(self) -> Self {
+        libm::sqrtf(self)
+    }
+    fn hypot(self, y: Self) -> Self {
+        libm::hypotf(self, y)
+    }
+    fn abs(self) -> Self {
+        libm::fabsf(self)
+    }
+    fn floor(self) -> Self {
+        libm::floorf(self)
+    }
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    #[test]
+    fn wrap_angle_range() {
+        let pi = core::f64::consts::PI;
+        for &(x, w) in &[
+            (0.0, 0.0),
+            (pi, pi),
+            (-pi, pi),
+            (3.0 * pi, pi),
+            (2.5 * pi, 0.5 * pi),
+            (-2.5 * pi, -0.5 * pi),
+            (1e6, Real::wrap_angle(1e6_f64)),
+        ] {
+            let got = Real::wrap_angle(x);
+            assert!((got - w).abs() < 1e-9, "wrap({x}) = {got}, want {w}");
+            assert!(got > -pi && got <= pi);
+            assert!((Real::sin(got) - Real::sin(x)).abs() < 1e-6);
+        }
+    }
+}
