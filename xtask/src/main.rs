@@ -1,1 +1,2 @@
-fn main(){}
+//! `cargo xtask <command>`: build, package, demo and test orchestration.
+fn main() {}
