@@ -448,7 +448,13 @@ impl<T: Real> FleetConfig<T> {
         if self.n_robots > MAX_ROBOTS {
             return Err(E::TooManyRobots);
         }
-        let fin = |x: T, what: E| if Real::is_finite(x) { Ok(()) } else { Err(what) };
+        let fin = |x: T, what: E| {
+            if Real::is_finite(x) {
+                Ok(())
+            } else {
+                Err(what)
+            }
+        };
         for (i, r) in self.robots().iter().enumerate() {
             if r.n_arms == 0 || r.n_arms > MAX_ARMS {
                 return Err(E::ArmCount { robot: i });
@@ -513,12 +519,11 @@ impl<T: Real> FleetConfig<T> {
             }
         }
         let g = &self.gains;
-        for &x in g
-            .k1
-            .iter()
-            .chain(g.k2.iter())
-            .chain(g.k3.iter())
-            .chain(g.k4.iter())
+        for &x in
+            g.k1.iter()
+                .chain(g.k2.iter())
+                .chain(g.k3.iter())
+                .chain(g.k4.iter())
         {
             if !(x >= T::ZERO) || !Real::is_finite(x) {
                 return Err(E::Gain);

@@ -137,7 +137,12 @@ impl Formation {
 
     /// `ẋ = J_F⁻¹(ζ) ζ̇` in closed form (SPEC §3): identity on the P columns and
     /// ∓α-weighted `D_k` on the S_k columns, applied in O(M).
-    pub fn inverse_jacobian_apply<T: Real>(&self, zeta: &[T], zeta_dot: &[T], xdot: &mut [Vec3<T>]) {
+    pub fn inverse_jacobian_apply<T: Real>(
+        &self,
+        zeta: &[T],
+        zeta_dot: &[T],
+        xdot: &mut [Vec3<T>],
+    ) {
         let mut cdot = get3(zeta_dot, 0);
         for k in (1..self.m).rev() {
             let (_, dcols) = shape_delta(get3(zeta, k));

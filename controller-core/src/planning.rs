@@ -57,7 +57,11 @@ pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
             let (s, c) = Real::sin_cos(w * t);
             let (s2, c2) = Real::sin_cos(T::TWO * w * t);
             PathPoint {
-                p: [center[0] + radius * s, center[1] + radius * s * c, center[2]],
+                p: [
+                    center[0] + radius * s,
+                    center[1] + radius * s * c,
+                    center[2],
+                ],
                 v: [radius * w * c, radius * w * c2, z],
                 a: [-radius * w * w * s, -T::TWO * radius * w * w * s2, z],
             }
@@ -98,19 +102,17 @@ pub fn desired<T: Real>(
         ThetaMode::Fixed => (T::ZERO, T::ZERO),
     };
     let shapes = formation.shape.iter().take(m.saturating_sub(1));
-    let values = pp
-        .p
-        .into_iter()
-        .chain(shapes.clone().flat_map(|s| {
-            [s[0], Real::wrap_angle(s[1] + chi), Real::wrap_angle(s[2])]
-        }));
+    let values = pp.p.into_iter().chain(
+        shapes
+            .clone()
+            .flat_map(|s| [s[0], Real::wrap_angle(s[1] + chi), Real::wrap_angle(s[2])]),
+    );
     for (z, v) in zeta_d.iter_mut().zip(values) {
         *z = v;
     }
-    let rates = pp
-        .v
-        .into_iter()
-        .chain(shapes.flat_map(|_| [T::ZERO, chi_dot, T::ZERO]));
+    let rates =
+        pp.v.into_iter()
+            .chain(shapes.flat_map(|_| [T::ZERO, chi_dot, T::ZERO]));
     for (z, v) in zeta_d_dot.iter_mut().zip(rates) {
         *z = v;
     }

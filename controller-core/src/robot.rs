@@ -135,7 +135,11 @@ pub fn arm_kinematics<T: Real>(
             -(l3 * s23 + l4 * s234),
             -(l4 * s234),
         ],
-        dz: [l2 * c2 + l3 * c23 + l4 * c234, l3 * c23 + l4 * c234, l4 * c234],
+        dz: [
+            l2 * c2 + l3 * c23 + l4 * c234,
+            l3 * c23 + l4 * c234,
+            l4 * c234,
+        ],
         s_psi: [sp, cp],
         s_psiq: [spq, cpq],
     }
