@@ -24,17 +24,39 @@ pub fn put<T: Real, const R: usize, const C: usize>(
     }
 }
 
+/// Relative pivot tolerance of [`cholesky`], in units of machine epsilon.
+const PIVOT_TOLERANCE: f64 = 64.0;
+
+/// Adds `dv` to element `(i, j)` of `m` (ignored outside).
+#[inline(always)]
+pub fn add_at<T: Real, const R: usize, const C: usize>(
+    m: &mut SMatrix<T, R, C>,
+    i: usize,
+    j: usize,
+    dv: T,
+) {
+    if let Some(x) = m.get_mut((i, j)) {
+        *x += dv;
+    }
+}
+
 /// Lower Cholesky factor of a symmetric positive-definite matrix; `None` if a
-/// pivot is not positive (the matrix is singular or indefinite to working precision).
+/// pivot is not above `64 ε · max(diag)` (the matrix is singular or indefinite to
+/// working precision).
 pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix<T, N, N>> {
     let mut l = SMatrix::<T, N, N>::zeros();
+    let mut scale = T::ZERO;
+    for j in 0..N {
+        scale = scale.max_of(at(a, j, j).abs());
+    }
+    let tiny = T::of(PIVOT_TOLERANCE) * T::EPSILON * scale;
     for j in 0..N {
         let mut d = at(a, j, j);
         for k in 0..j {
             let ljk = at(&l, j, k);
             d -= ljk * ljk;
         }
-        if !(d > T::ZERO) || !Real::is_finite(d) {
+        if !(d > tiny) || !Real::is_finite(d) {
             return None;
         }
         let ljj = Real::sqrt(d);

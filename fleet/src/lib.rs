@@ -290,12 +290,14 @@ fn parse_named(text: &str, default_name: &str) -> Result<Fleet, FleetError> {
             Some("unicycle") => Platform::Unicycle,
             Some("car-like") => Platform::CarLike,
             Some("omnidirectional") => Platform::Omnidirectional,
-            Some(other) => return err(
-                &r.key("platform"),
-                format!(
+            Some(other) => {
+                return err(
+                    &r.key("platform"),
+                    format!(
                     "unknown platform \"{other}\" (expected unicycle, car-like or omnidirectional)"
                 ),
-            ),
+                )
+            }
             None => return err(&r.key("platform"), "missing"),
         };
         let height = non_negative(&r.key("height"), r.number("height", Some(0.0))?)?;
@@ -420,12 +422,14 @@ fn parse_named(text: &str, default_name: &str) -> Result<Fleet, FleetError> {
             }
         }
         "external" => Trajectory::External,
-        other => return err(
-            "trajectory.kind",
-            format!(
+        other => {
+            return err(
+                "trajectory.kind",
+                format!(
                 "unknown kind \"{other}\" (expected hold, line, circle, figure-eight or external)"
             ),
-        ),
+            )
+        }
     };
     t.used.extend(["radius", "period", "velocity"]);
     t.unknown(&mut warnings);
@@ -619,7 +623,7 @@ fn curvature_warnings(cfg: &FleetConfig<f64>, names: &[String], warnings: &mut V
         _ => return,
     };
     // Smallest radius of curvature of the point of interest's path: R for a circle;
-    // for the Gerono lemniscate it is R/2·(…) at the lobes' ends, ≈ 0.3 R numerically.
+    // for the Gerono lemniscate it is found numerically over one lap.
     let path_radius = if eight {
         let mut best = f64::INFINITY;
         for i in 0..3600 {
@@ -658,9 +662,12 @@ fn curvature_warnings(cfg: &FleetConfig<f64>, names: &[String], warnings: &mut V
             .inverse(&zeta, &mut h);
             let off = h[e][0].hypot(h[e][1]);
             let ee_radius = (path_radius - off).abs().min(path_radius);
-            if ee_radius + reach < min_turn {
+            // The platform may drive a wider curve than its end-effector by up to the
+            // arm's reach; half of it is taken as the usable margin (the arm must
+            // also swing across where the curvature changes sign).
+            if ee_radius + 0.5 * reach < min_turn {
                 warnings.push(format!(
-                    "robot \"{name}\" (car-like): the path's radius of curvature at its end-effector (~{ee_radius:.2} m) is below the platform's turning radius {min_turn:.2} m beyond its arm's reach {reach:.2} m; it cannot follow this path"
+                    "robot \"{name}\" (car-like): the path's radius of curvature at its end-effector (~{ee_radius:.2} m) plus half its arm's reach ({reach:.2} m) is below the platform's turning radius {min_turn:.2} m; it cannot follow this path"
                 ));
             }
         }
