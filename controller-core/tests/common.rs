@@ -1,4 +1,10 @@
 //! Shared helpers of the core's integration tests.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)] // test code
 #![allow(dead_code)]
 
 use comanip_core::*;
@@ -51,12 +57,12 @@ pub fn robot(platform: Platform, arms: usize) -> RobotConfig<f64> {
 pub fn two_robot_fleet() -> FleetConfig<f64> {
     let mut cfg = FleetConfig::empty();
     let mut a = robot(Platform::Unicycle, 1);
-    a.pose0 = [0.0, -0.6, 1.5708];
+    a.pose0 = [0.0, -0.6, std::f64::consts::FRAC_PI_2];
     let mut b = robot(Platform::Omnidirectional, 1);
-    b.pose0 = [0.0, 0.6, 1.5708];
+    b.pose0 = [0.0, 0.6, std::f64::consts::FRAC_PI_2];
     cfg.push_robot(a).unwrap();
     cfg.push_robot(b).unwrap();
-    cfg.formation.shape[0] = [1.2, 1.5708, 0.0];
+    cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
     cfg.trajectory = Trajectory::Hold {
         center: [0.0, 0.8, 0.55],
     };

@@ -1,5 +1,11 @@
 //! The control laws through the public interface: eq. 8 realised exactly in paper
 //! mode, the Lyapunov property of eq. 6, singularities, and every error path.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)] // test code
 mod common;
 use comanip_core::formation::Points;
 use comanip_core::robot::arm_kinematics;
@@ -45,7 +51,7 @@ fn paper_mode_realises_eq8_exactly_including_dual_arm() {
     b.pose0 = [-0.2, 0.6, 1.7];
     cfg.push_robot(a).unwrap();
     cfg.push_robot(b).unwrap();
-    cfg.formation.shape[0] = [1.2, 1.5708, 0.0];
+    cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
     cfg.formation.shape[1] = [0.7, 0.3, 0.05];
     cfg.trajectory = Trajectory::Circle {
         center: [0.0, 0.0, 0.55],
@@ -194,7 +200,7 @@ fn car_like_at_standstill_asked_to_turn_is_clamped_and_bounded() {
     other.pose0 = [0.0, 1.2, 0.0];
     cfg.push_robot(car).unwrap();
     cfg.push_robot(other).unwrap();
-    cfg.formation.shape[0] = [1.2, 1.5708, 0.0];
+    cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
     cfg.formation.theta = ThetaMode::Fixed;
     // Desired: rotate the pair by 90° in place, a pure turn for the car.
     cfg.trajectory = Trajectory::Hold {

@@ -1,5 +1,11 @@
 //! The virtual structure (SPEC §3): round trips, J_F⁻¹ against finite differences
 //! of f⁻¹, and J_F⁻¹·J_F = I, both weightings, M = 2..8.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)] // test code
 mod common;
 use comanip_core::formation::{Formation, Points};
 use comanip_core::*;

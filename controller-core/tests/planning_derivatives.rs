@@ -1,4 +1,10 @@
 //! The planner's analytic ζ̇_d (SPEC §5) against central finite differences of ζ_d.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)] // test code
 mod common;
 use comanip_core::planning::desired;
 use comanip_core::*;
@@ -28,7 +34,7 @@ fn analytic_derivatives_match_finite_differences() {
         for theta in [ThetaMode::Fixed, ThetaMode::Tangent] {
             let mut f = FleetConfig::<f64>::empty().formation;
             f.theta = theta;
-            f.shape[0] = [1.2, 1.5708, 0.0];
+            f.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
             f.shape[1] = [0.8, 0.0, 0.1];
             f.shape[2] = [1.0, 3.0, -0.2];
             for i in 0..200 {

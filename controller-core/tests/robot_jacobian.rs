@@ -1,5 +1,11 @@
 //! The analytic end-effector Jacobian (SPEC §2) against central finite differences
 //! of the forward kinematics, for every platform kind with one and two arms.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)] // test code
 mod common;
 use comanip_core::robot::{arm_kinematics, state_derivative};
 use comanip_core::*;

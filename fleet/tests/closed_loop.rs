@@ -72,8 +72,8 @@ fn arm_drift(f: &Fleet) -> (f64, f64) {
                 let q = s.states[i].q[j];
                 let stretch = arm_reach(&a.links, &q) / (a.links[1] + a.links[2] + a.links[3]);
                 worst.0 = worst.0.max(stretch);
-                for k in 0..4 {
-                    worst.1 = worst.1.max((q[k] - a.q_nominal[k]).abs());
+                for (qk, qn) in q.iter().zip(&a.q_nominal) {
+                    worst.1 = worst.1.max((qk - qn).abs());
                 }
             }
         }
