@@ -4,8 +4,9 @@
     clippy::unwrap_used,
     clippy::expect_used,
     clippy::indexing_slicing,
-    clippy::panic
-)] // test code
+    clippy::panic,
+    clippy::needless_range_loop
+)] // test code: index loops mirror the maths
 mod common;
 use comanip_core::formation::{Formation, Points};
 use comanip_core::*;

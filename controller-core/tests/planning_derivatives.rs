@@ -3,8 +3,9 @@
     clippy::unwrap_used,
     clippy::expect_used,
     clippy::indexing_slicing,
-    clippy::panic
-)] // test code
+    clippy::panic,
+    clippy::needless_range_loop
+)] // test code: index loops mirror the maths
 mod common;
 use comanip_core::planning::desired;
 use comanip_core::*;
