@@ -740,3 +740,95 @@ pub fn simulate_config<T: comanip_core::Real>(
     }
     Ok(samples)
 }
+
+/// Column names of a closed-loop CSV, in the FMU variable names of SPEC §7
+/// (`t`, states, commands, end-effectors, ζ, ζ_d, ζ̃, V, status).
+pub fn csv_header(cfg: &FleetConfig<f64>) -> Vec<String> {
+    let mut h = vec!["t".to_string()];
+    for (i, r) in cfg.robots().iter().enumerate() {
+        let i = i + 1;
+        for v in ["x", "y", "psi"] {
+            h.push(format!("robot[{i}].{v}"));
+        }
+        for j in 1..=r.n_arms {
+            for k in 1..=4 {
+                h.push(format!("robot[{i}].arm[{j}].q[{k}]"));
+            }
+        }
+    }
+    for (i, r) in cfg.robots().iter().enumerate() {
+        let i = i + 1;
+        h.push(format!("robot[{i}].u"));
+        h.push(format!("robot[{i}].omega"));
+        match r.platform {
+            Platform::Omnidirectional => h.push(format!("robot[{i}].u_lat")),
+            Platform::CarLike => h.push(format!("robot[{i}].delta")),
+            Platform::Unicycle => {}
+        }
+        for j in 1..=r.n_arms {
+            for k in 1..=4 {
+                h.push(format!("robot[{i}].arm[{j}].dq[{k}]"));
+            }
+        }
+    }
+    for e in 1..=cfg.n_ee() {
+        for v in ["x", "y", "z"] {
+            h.push(format!("ee[{e}].{v}"));
+        }
+    }
+    for name in ["zeta", "zeta_d", "error"] {
+        for m in 1..=cfg.n_zeta() {
+            h.push(format!("formation.{name}[{m}]"));
+        }
+    }
+    h.push("formation.V".into());
+    h.push("status".into());
+    h
+}
+
+/// One CSV row matching [`csv_header`].
+pub fn csv_row(cfg: &FleetConfig<f64>, s: &Sample) -> Vec<f64> {
+    let mut row = vec![s.t];
+    for (r, st) in cfg.robots().iter().zip(&s.states) {
+        row.extend(st.pose);
+        for q in st.q.iter().take(r.n_arms) {
+            row.extend(q);
+        }
+    }
+    for (r, c) in cfg.robots().iter().zip(&s.output.commands) {
+        row.push(c.u);
+        row.push(c.omega);
+        match r.platform {
+            Platform::Omnidirectional => row.push(c.u_lat),
+            Platform::CarLike => row.push(c.delta),
+            Platform::Unicycle => {}
+        }
+        for dq in c.dq.iter().take(r.n_arms) {
+            row.extend(dq);
+        }
+    }
+    for h in s.output.ee.iter().take(cfg.n_ee()) {
+        row.extend(h);
+    }
+    let n = cfg.n_zeta();
+    for v in [&s.output.zeta, &s.output.zeta_d, &s.output.error] {
+        row.extend(&v[..n]);
+    }
+    row.push(s.output.lyapunov);
+    row.push(f64::from(s.output.status.0));
+    row
+}
+
+/// Writes a closed-loop run as CSV (header + one row per sample, full precision).
+pub fn write_csv(
+    cfg: &FleetConfig<f64>,
+    samples: &[Sample],
+    mut w: impl std::io::Write,
+) -> std::io::Result<()> {
+    writeln!(w, "{}", csv_header(cfg).join(","))?;
+    for s in samples {
+        let row: Vec<String> = csv_row(cfg, s).iter().map(|x| format!("{x:e}")).collect();
+        writeln!(w, "{}", row.join(","))?;
+    }
+    Ok(())
+}
