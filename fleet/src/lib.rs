@@ -742,9 +742,9 @@ pub fn simulate_config<T: comanip_core::Real>(
 }
 
 /// Column names of a closed-loop CSV, in the FMU variable names of SPEC §7
-/// (`t`, states, commands, end-effectors, ζ, ζ_d, ζ̃, V, status).
+/// (`time`, states, commands, end-effectors, ζ, ζ_d, ζ̃, V, status).
 pub fn csv_header(cfg: &FleetConfig<f64>) -> Vec<String> {
-    let mut h = vec!["t".to_string()];
+    let mut h = vec!["time".to_string()];
     for (i, r) in cfg.robots().iter().enumerate() {
         let i = i + 1;
         for v in ["x", "y", "psi"] {

@@ -1,1 +1,72 @@
-//! FMI 2.0 Co-Simulation wrapper (work in progress).
+//! FMI 2.0 Co-Simulation FMUs of comanip: the controller and the plant (SPEC §7).
+//!
+//! One shared library serves both models: the packager copies it into
+//! `controller.fmu` as `binaries/linux64/controller.so` and into `plant.fmu` as
+//! `binaries/linux64/plant.so`. At `fmi2Instantiate` it loads
+//! `resources/fleet.toml`, builds both variable tables and their GUIDs, and the
+//! GUID the master passes selects the model (any other GUID is refused).
+//!
+//! - [`fmi2`]: the C ABI (34 functions, state machine, panics → `fmi2Fatal`);
+//! - [`model`]: the variable table, the [`model::Model`] trait, XML and GUID;
+//! - [`controller`], [`plant`]: the two models; [`resources`]: finding the fleet.
+
+// Index loops mirror the variable tables' structure (robot, arm, joint).
+#![allow(clippy::needless_range_loop)]
+
+pub mod controller;
+pub mod fmi2;
+pub mod model;
+pub mod plant;
+pub mod resources;
+
+use comanip_fleet::Fleet;
+use model::{Header, Model};
+
+/// Which of the two models.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// The controller FMU.
+    Controller = 1,
+    /// The plant FMU.
+    Plant = 2,
+}
+
+impl Kind {
+    /// The `modelIdentifier` (and binary name).
+    pub fn identifier(self) -> &'static str {
+        match self {
+            Kind::Controller => "controller",
+            Kind::Plant => "plant",
+        }
+    }
+    fn description(self) -> &'static str {
+        match self {
+            Kind::Controller => "comanip cooperative formation controller (planner, formation law eq. 7, kinematic law eq. 8)",
+            Kind::Plant => "comanip kinematic plant: mobile manipulators integrated with RK4",
+        }
+    }
+}
+
+fn header(kind: Kind) -> Header<'static> {
+    Header {
+        model_identifier: kind.identifier(),
+        description: kind.description(),
+    }
+}
+
+/// The model of `kind` for a fleet, and its GUID.
+pub fn build(kind: Kind, fleet: &Fleet, text: &str) -> Result<(Box<dyn Model>, String), String> {
+    let m: Box<dyn Model> = match kind {
+        Kind::Controller => Box::new(controller::ControllerModel::new(fleet)?),
+        Kind::Plant => Box::new(plant::PlantModel::new(fleet)?),
+    };
+    let g = model::guid(&header(kind), m.table(), text);
+    Ok((m, g))
+}
+
+/// `modelDescription.xml` of `kind` for the fleet-file text `text`.
+pub fn model_description(kind: Kind, text: &str) -> Result<String, String> {
+    let fleet = comanip_fleet::parse(text).map_err(|e| e.to_string())?;
+    let (m, g) = build(kind, &fleet, text)?;
+    Ok(model::model_description(&header(kind), m.table(), &g))
+}

@@ -4,6 +4,8 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo` — runs the reference fleets in closed loop and writes
 //!   `out/<fleet>/trajectory.csv` and `out/<fleet>/summary.md`.
+mod fmu;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
@@ -37,18 +39,46 @@ pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
-fn test() -> Result<(), String> {
-    run(cargo().args(["fmt", "--all", "--", "--check"]))?;
-    run(cargo().args(["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"]))?;
-    run(cargo().args(["test", "--workspace", "--release"]))?;
-    run(cargo().args([
-        "build",
-        "-p",
-        "comanip-core",
-        "--release",
-        "--target",
-        "thumbv7em-none-eabihf",
-    ]))?;
+/// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
+const PARTS: [&str; 4] = ["lint", "rust", "embedded", "fmu"];
+
+fn test(only: &[String]) -> Result<(), String> {
+    for part in only {
+        if !PARTS.contains(&part.as_str()) {
+            return Err(format!(
+                "unknown test part {part} (parts: {})",
+                PARTS.join(", ")
+            ));
+        }
+    }
+    let wanted = |p: &str| only.is_empty() || only.iter().any(|o| o == p);
+    if wanted("lint") {
+        run(cargo().args(["fmt", "--all", "--", "--check"]))?;
+        run(cargo().args([
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))?;
+    }
+    if wanted("rust") {
+        run(cargo().args(["test", "--workspace", "--release"]))?;
+    }
+    if wanted("embedded") {
+        run(cargo().args([
+            "build",
+            "-p",
+            "comanip-core",
+            "--release",
+            "--target",
+            "thumbv7em-none-eabihf",
+        ]))?;
+    }
+    if wanted("fmu") {
+        fmu::test(&root())?;
+    }
     eprintln!("xtask: all checks passed");
     Ok(())
 }
@@ -78,14 +108,39 @@ fn demo() -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test|demo>".into()
+    "usage: cargo xtask <test [PART…]|demo|bless|fmu --fleet FILE --out DIR>".into()
+}
+
+/// `cargo xtask fmu --fleet FILE --out DIR`.
+fn fmu_command(args: &[String]) -> Result<(), String> {
+    let mut fleet = None;
+    let mut out = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--fleet" => fleet = it.next().map(PathBuf::from),
+            "--out" => out = it.next().map(PathBuf::from),
+            other => return Err(format!("fmu: unknown argument {other}; {}", usage())),
+        }
+    }
+    let (Some(fleet), Some(out)) = (fleet, out) else {
+        return Err(usage());
+    };
+    fmu::package(&fleet, &out)?;
+    eprintln!(
+        "xtask: wrote {0}/controller.fmu and {0}/plant.fmu",
+        out.display()
+    );
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("test") => test(),
+        Some("test") => test(&args[1..]),
         Some("demo") => demo(),
+        Some("bless") => fmu::bless(&root()),
+        Some("fmu") => fmu_command(&args[1..]),
         _ => Err(usage()),
     };
     match result {

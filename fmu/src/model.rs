@@ -1,0 +1,338 @@
+//! The generic side of the export layer: the variable table that drives both the
+//! C functions and the generated `modelDescription.xml`, and the [`Model`] trait
+//! the two models implement.
+
+use std::fmt::Write as _;
+
+/// Base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ty {
+    /// `fmi2Real`.
+    Real,
+    /// `fmi2Integer`.
+    Integer,
+}
+
+/// FMI 2.0 causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    /// A parameter (settable before/while initialising, or tunable).
+    Parameter,
+    /// An input.
+    Input,
+    /// An output.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    /// Fixed after initialisation.
+    Fixed,
+    /// Changeable at communication points.
+    Tunable,
+    /// Continuous in time.
+    Continuous,
+}
+
+/// One scalar variable. Its value reference is its position in the table, so
+/// its 1-based ModelStructure index is `vr + 1`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Var {
+    /// Dotted name (SPEC §7).
+    pub name: String,
+    /// Base type.
+    pub ty: Ty,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Start value (inputs and parameters; outputs are `calculated`, no start).
+    pub start: Option<f64>,
+    /// SI unit, declared in `UnitDefinitions`.
+    pub unit: Option<&'static str>,
+    /// Human-readable description.
+    pub description: String,
+    /// Outputs only: value references this output depends on at communication
+    /// points (`dependencies` of ModelStructure/Outputs).
+    pub deps: Vec<usize>,
+    /// Outputs only: value references this output depends on during initialisation
+    /// (`dependencies` of ModelStructure/InitialUnknowns).
+    pub init_deps: Vec<usize>,
+}
+
+impl Var {
+    /// A real variable.
+    pub fn real(
+        name: String,
+        causality: Causality,
+        variability: Variability,
+        start: Option<f64>,
+        unit: Option<&'static str>,
+        description: String,
+    ) -> Var {
+        Var {
+            name,
+            ty: Ty::Real,
+            causality,
+            variability,
+            start,
+            unit,
+            description,
+            deps: Vec::new(),
+            init_deps: Vec::new(),
+        }
+    }
+    /// The FMI `initial` attribute implied by causality and variability.
+    pub fn initial(&self) -> &'static str {
+        match self.causality {
+            Causality::Output => "calculated",
+            Causality::Parameter => "exact",
+            Causality::Input => "",
+        }
+    }
+}
+
+/// Units used by the models (every `Var::unit` must be listed here).
+pub const UNITS: &[(&str, &str)] = &[
+    ("m", r#"<BaseUnit m="1"/>"#),
+    ("rad", r#"<BaseUnit rad="1"/>"#),
+    ("s", r#"<BaseUnit s="1"/>"#),
+    ("m/s", r#"<BaseUnit m="1" s="-1"/>"#),
+    ("rad/s", r#"<BaseUnit s="-1" rad="1"/>"#),
+    ("1/m", r#"<BaseUnit m="-1"/>"#),
+    ("1/rad", r#"<BaseUnit rad="-1"/>"#),
+    ("1/s", r#"<BaseUnit s="-1"/>"#),
+];
+
+/// Log categories of both models (index = bit in the instance's category mask).
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    (
+        "logStatusError",
+        "Errors: illegal calls, invalid arguments, model errors",
+    ),
+    ("logStatusWarning", "Warnings"),
+    ("logEvents", "State transitions of the FMI state machine"),
+    ("logCalls", "Every FMI function call"),
+];
+
+/// A model behind the generic layer. Value references passed to the methods are
+/// already checked against the table (range, type, causality/state rules) and
+/// real values are finite.
+pub trait Model: Send {
+    /// The variable table (value reference = index).
+    fn table(&self) -> &[Var];
+    /// Reads a real value at communication time `t` (outputs may be computed lazily).
+    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String>;
+    /// Writes a real input or parameter; on error the value is not stored.
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String>;
+    /// Reads an integer.
+    fn get_integer(&mut self, vr: usize) -> Result<i32, String>;
+    /// Writes an integer parameter.
+    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String>;
+    /// Leaves initialisation mode at time `t` (start time).
+    fn exit_initialization(&mut self, t: f64) -> Result<(), String>;
+    /// Advances from `t` by `h` (> 0).
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    /// Back to the state right after instantiation (start values).
+    fn reset(&mut self);
+    /// Everything needed to restore the model later, as bytes.
+    fn save(&self) -> Vec<u8>;
+    /// Restores what [`Model::save`] produced.
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), String>;
+}
+
+/// Little-endian f64 packing used by the models' `save`/`restore`.
+pub fn pack(values: &[f64]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// Inverse of [`pack`]; `None` unless exactly `n` values are present.
+pub fn unpack(bytes: &[u8], n: usize) -> Option<Vec<f64>> {
+    if bytes.len() != 8 * n {
+        return None;
+    }
+    Some(
+        bytes
+            .chunks_exact(8)
+            .map(|c| {
+                let mut b = [0u8; 8];
+                b.copy_from_slice(c);
+                f64::from_le_bytes(b)
+            })
+            .collect(),
+    )
+}
+
+fn esc(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&apos;"),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// Shortest round-trip formatting of a real start value.
+fn num(v: f64) -> String {
+    let s = format!("{v:?}");
+    s
+}
+
+fn deps_attr(d: &[usize]) -> String {
+    d.iter()
+        .map(|i| (i + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// What identifies a model description besides its table.
+pub struct Header<'a> {
+    /// `modelIdentifier` (= `modelName`).
+    pub model_identifier: &'a str,
+    /// Description of the model.
+    pub description: &'a str,
+}
+
+/// The `modelDescription.xml` of a table, with `guid` written in.
+pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{d}" generationTool="comanip-fmu {v}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        id = esc(h.model_identifier),
+        d = esc(h.description),
+        v = env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+        esc(h.model_identifier)
+    );
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for (u, b) in UNITS {
+        if table.iter().any(|v| v.unit == Some(*u)) {
+            let _ = writeln!(x, r#"    <Unit name="{}">{}</Unit>"#, esc(u), b);
+        }
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+    let _ = writeln!(x, "  <LogCategories>");
+    for (n, d) in LOG_CATEGORIES {
+        let _ = writeln!(x, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0.0" stopTime="30.0" stepSize="0.01"/>"#
+    );
+    let _ = writeln!(x, "  <ModelVariables>");
+    for (vr, v) in table.iter().enumerate() {
+        let caus = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let var = match v.variability {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Continuous => match v.ty {
+                Ty::Real => "continuous",
+                Ty::Integer => "discrete",
+            },
+        };
+        let init = match v.initial() {
+            "" => String::new(),
+            i => format!(r#" initial="{i}""#),
+        };
+        let _ = writeln!(
+            x,
+            r#"    <!-- {idx} --><ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="{caus}" variability="{var}"{init}>"#,
+            idx = vr + 1,
+            n = esc(&v.name),
+            d = esc(&v.description),
+        );
+        let start = v.start.map(|s| match v.ty {
+            Ty::Real => format!(r#" start="{}""#, num(s)),
+            Ty::Integer => format!(r#" start="{}""#, s as i64),
+        });
+        let start = start.unwrap_or_default();
+        match v.ty {
+            Ty::Real => {
+                let unit = v
+                    .unit
+                    .map(|u| format!(r#" unit="{}""#, esc(u)))
+                    .unwrap_or_default();
+                let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
+            }
+            Ty::Integer => {
+                let _ = writeln!(x, r#"      <Integer{start}/>"#);
+            }
+        }
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+    let _ = writeln!(x, "  <ModelStructure>");
+    let _ = writeln!(x, "    <Outputs>");
+    for (vr, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}" dependencies="{}"/>"#,
+                vr + 1,
+                deps_attr(&v.deps)
+            );
+        }
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for (vr, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}" dependencies="{}"/>"#,
+                vr + 1,
+                deps_attr(&v.init_deps)
+            );
+        }
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}
+
+/// 64-bit FNV-1a.
+fn fnv1a(seed: u64, data: &[u8]) -> u64 {
+    let mut h = seed;
+    for &b in data {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The GUID of a model: a 128-bit content hash (two FNV-1a passes) of the model
+/// description written with an empty GUID and of the fleet file text.
+pub fn guid(h: &Header<'_>, table: &[Var], fleet_text: &str) -> String {
+    let md = model_description(h, table, "");
+    let mut data = md.into_bytes();
+    data.push(0);
+    data.extend_from_slice(fleet_text.as_bytes());
+    let a = fnv1a(0xcbf2_9ce4_8422_2325, &data);
+    let b = fnv1a(0x8422_2325_cbf2_9ce4, &data);
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        a >> 32,
+        (a >> 16) & 0xffff,
+        a & 0xffff,
+        b >> 48,
+        b & 0xffff_ffff_ffff
+    )
+}
