@@ -4,6 +4,7 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo` — runs the reference fleets in closed loop and writes
 //!   `out/<fleet>/trajectory.csv` and `out/<fleet>/summary.md`.
+mod capi;
 mod fmu;
 
 use std::path::{Path, PathBuf};
@@ -40,7 +41,7 @@ pub fn cargo() -> Command {
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
-const PARTS: [&str; 4] = ["lint", "rust", "embedded", "fmu"];
+const PARTS: [&str; 5] = ["lint", "rust", "embedded", "capi", "fmu"];
 
 fn test(only: &[String]) -> Result<(), String> {
     for part in only {
@@ -76,6 +77,9 @@ fn test(only: &[String]) -> Result<(), String> {
             "thumbv7em-none-eabihf",
         ]))?;
     }
+    if wanted("capi") {
+        capi::test(&root())?;
+    }
     if wanted("fmu") {
         fmu::test(&root())?;
     }
@@ -108,7 +112,7 @@ fn demo() -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo|bless|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo|bless|capi-header|fmu --fleet FILE --out DIR>".into()
 }
 
 /// `cargo xtask fmu --fleet FILE --out DIR`.
@@ -140,6 +144,7 @@ fn main() -> ExitCode {
         Some("test") => test(&args[1..]),
         Some("demo") => demo(),
         Some("bless") => fmu::bless(&root()),
+        Some("capi-header") => capi::header(&root()),
         Some("fmu") => fmu_command(&args[1..]),
         _ => Err(usage()),
     };

@@ -1,0 +1,608 @@
+//! C API tasks (issue 4): `header` regenerates the committed C files, `test`
+//! checks and exercises the C API end to end.
+//!
+//! Generated, committed files:
+//! - `c-api/include/comanip.h` — cbindgen from `c-api/src` with `c-api/cbindgen.toml`;
+//! - `examples/c/paper3_fleet.h` — the `paper-3` fleet as C assignments, generated
+//!   from `examples/fleets/paper-3.toml` by the fleet loader, so the C example and
+//!   the native Rust loop always run the same fleet.
+//!
+//! `test` fails if either is stale, then: compiles the header alone as C99 and
+//! C++17 (`-Wall -Wextra -Werror -pedantic`); builds the library (release) for the
+//! host and `thumbv7em-none-eabihf` (`--no-default-features`); builds and runs the
+//! C test `c-api/ctest/test_capi.c` (against the .so) and, if installed, under
+//! valgrind memcheck (0 errors required); builds `examples/c/host.c` and
+//! `examples/c/firmware_main.c` against the staticlib, runs them, and compares the
+//! host's closed loop with the native Rust loop (`comanip_fleet::simulate`) to
+//! 1e-12; checks `nm -u` (only libc/libm/ld/libgcc_s symbols) and
+//! `nm -D --defined-only` (exactly the functions declared in the header).
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const HEADER: &str = "c-api/include/comanip.h";
+const FLEET_TOML: &str = "examples/fleets/paper-3.toml";
+const FLEET_H: &str = "examples/c/paper3_fleet.h";
+const CFLAGS: &[&str] = &["-Wall", "-Wextra", "-Werror", "-pedantic"];
+/// Closed-loop agreement required between the C example and the native loop (double).
+const TOLERANCE: f64 = 1e-12;
+
+/// Regenerates `c-api/include/comanip.h` and `examples/c/paper3_fleet.h`.
+pub fn header(root: &Path) -> Result<(), String> {
+    let h = generate_header(root)?;
+    write(&root.join(HEADER), &h)?;
+    let f = generate_fleet_header(root)?;
+    write(&root.join(FLEET_H), &f)?;
+    println!("wrote {HEADER} and {FLEET_H}");
+    Ok(())
+}
+
+/// The whole C API check (see the module documentation).
+pub fn test(root: &Path) -> Result<(), String> {
+    // 1. Committed generated files are up to date.
+    for (path, text) in [
+        (HEADER, generate_header(root)?),
+        (FLEET_H, generate_fleet_header(root)?),
+    ] {
+        let committed = fs::read_to_string(root.join(path)).unwrap_or_default();
+        if committed != text {
+            return Err(format!(
+                "{path} is stale: run `cargo xtask capi-header` and commit the result"
+            ));
+        }
+    }
+    println!("capi: {HEADER} and {FLEET_H} are up to date");
+    let header_text =
+        fs::read_to_string(root.join(HEADER)).map_err(|e| format!("{HEADER}: {e}"))?;
+    let n_docs = documented(&header_text)?;
+    println!("capi: every one of the header's {n_docs} items has a doc comment");
+
+    let out = root.join("target/capi");
+    fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let include = root.join("c-api/include");
+
+    // 2. The header alone compiles as C99 and C++17, warnings as errors.
+    let probe = out.join("header_probe.c");
+    write(
+        &probe,
+        "#include \"comanip.h\"\nint main(void) { return (int)sizeof(comanip_controller_t) == 0; }\n",
+    )?;
+    let probe_cpp = out.join("header_probe.cpp");
+    write(
+        &probe_cpp,
+        "#include \"comanip.h\"\nint main() { comanip_controller_f_t c; return comanip_rearm_f(&c) == COMANIP_OK; }\n",
+    )?;
+    run(Command::new("gcc")
+        .args(["-std=c99", "-fsyntax-only"])
+        .args(CFLAGS)
+        .arg("-I")
+        .arg(&include)
+        .arg(&probe))?;
+    run(Command::new("g++")
+        .args(["-std=c++17", "-fsyntax-only"])
+        .args(CFLAGS)
+        .arg("-I")
+        .arg(&include)
+        .arg(&probe_cpp))?;
+    println!("capi: header compiles as C99 and C++17 with -Wall -Wextra -Werror -pedantic");
+
+    // 3. Libraries: host (release) and the MCU target (no_std).
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    run(Command::new(&cargo)
+        .current_dir(root)
+        .args(["build", "-p", "comanip-capi", "--release"]))?;
+    run(Command::new(&cargo).current_dir(root).args([
+        "build",
+        "-p",
+        "comanip-capi",
+        "--release",
+        "--target",
+        "thumbv7em-none-eabihf",
+        "--no-default-features",
+    ]))?;
+    let target_dir = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let rel = target_dir.join("release");
+    let so = rel.join("libcomanip_capi.so");
+    let staticlib = rel.join("libcomanip_capi.a");
+    println!(
+        "capi: built {} and the thumbv7em-none-eabihf staticlib",
+        so.display()
+    );
+
+    // 4. Symbols of the shared library.
+    symbols(root, &so)?;
+
+    // 5. The C test, against the shared library, plain and under valgrind.
+    let test_bin = out.join("test_capi");
+    run(Command::new("gcc")
+        .args(["-std=c99", "-g", "-O1"])
+        .args(CFLAGS)
+        .arg("-I")
+        .arg(&include)
+        .arg(root.join("c-api/ctest/test_capi.c"))
+        .arg("-o")
+        .arg(&test_bin)
+        .arg("-L")
+        .arg(&rel)
+        .arg(format!("-Wl,-rpath,{}", rel.display()))
+        .args(["-lcomanip_capi", "-lm"]))?;
+    let o = run(&mut Command::new(&test_bin))?;
+    print!("{}", String::from_utf8_lossy(&o.stdout));
+    if which("valgrind") {
+        let log = out.join("valgrind.log");
+        let o = run(Command::new("valgrind")
+            .args([
+                "--tool=memcheck",
+                "--error-exitcode=99",
+                "--leak-check=full",
+                "--track-origins=yes",
+            ])
+            .arg(format!("--log-file={}", log.display()))
+            .arg(&test_bin));
+        let text = fs::read_to_string(&log).unwrap_or_default();
+        let summary = text
+            .lines()
+            .find(|l| l.contains("ERROR SUMMARY"))
+            .unwrap_or("no ERROR SUMMARY line")
+            .to_string();
+        o.map_err(|e| format!("valgrind: {e}\n{text}"))?;
+        if !summary.contains("ERROR SUMMARY: 0 errors") {
+            return Err(format!("valgrind: {summary}\n{text}"));
+        }
+        let summary = summary.split("== ").last().unwrap_or(&summary).trim();
+        println!("capi: valgrind memcheck of test_capi: {summary}");
+    } else {
+        println!("capi: valgrind not installed; memcheck skipped");
+    }
+
+    // 6. The C examples against the staticlib.
+    let libs = [
+        "-lgcc_s",
+        "-lutil",
+        "-lrt",
+        "-lpthread",
+        "-lm",
+        "-ldl",
+        "-lc",
+    ];
+    let examples = root.join("examples/c");
+    let mut exe = Vec::new();
+    for name in ["host", "firmware_main"] {
+        let bin = out.join(name);
+        run(Command::new("gcc")
+            .args(["-std=c99", "-O2"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(&include)
+            .arg(examples.join(format!("{name}.c")))
+            .arg(&staticlib)
+            .args(libs)
+            .arg("-o")
+            .arg(&bin))?;
+        exe.push(bin);
+    }
+    let fw = run(&mut Command::new(&exe[1]))?;
+    println!(
+        "capi: firmware_main: {}",
+        String::from_utf8_lossy(&fw.stdout)
+            .lines()
+            .last()
+            .unwrap_or("")
+    );
+    mcu_firmware(root, &include, &target_dir, &out)?;
+    let host = run(&mut Command::new(&exe[0]))?;
+    let c_csv = String::from_utf8_lossy(&host.stdout).into_owned();
+    write(&out.join("host.csv"), &c_csv)?;
+
+    // 7. The same closed loop natively.
+    let fleet = comanip_fleet::load(&root.join(FLEET_TOML)).map_err(|e| e.to_string())?;
+    let samples = comanip_fleet::simulate(&fleet, fleet.step, fleet.duration)
+        .map_err(|e| format!("native loop: {e}"))?;
+    let mut native = String::new();
+    for s in &samples {
+        let mut row = vec![s.t, s.output.lyapunov];
+        for (st, rc) in s.states.iter().zip(fleet.config.robots()) {
+            row.extend(st.pose);
+            for q in st.q.iter().take(rc.n_arms) {
+                row.extend(q);
+            }
+        }
+        for (c, rc) in s.output.commands.iter().zip(fleet.config.robots()) {
+            row.extend([c.u, c.u_lat, c.omega, c.delta]);
+            for dq in c.dq.iter().take(rc.n_arms) {
+                row.extend(dq);
+            }
+        }
+        let line: Vec<String> = row.iter().map(|x| format!("{x:e}")).collect();
+        native.push_str(&line.join(","));
+        native.push('\n');
+    }
+    write(&out.join("native.csv"), &native)?;
+    let worst = compare_csv(&c_csv, &native)?;
+    if worst.is_nan() || worst > TOLERANCE {
+        return Err(format!(
+            "C host loop differs from the native loop by {worst:e} (> {TOLERANCE:e}); see target/capi/{{host,native}}.csv"
+        ));
+    }
+    println!(
+        "capi: C host closed loop = native Rust loop over {} steps (max |diff| = {worst:e} <= {TOLERANCE:e})",
+        samples.len()
+    );
+    println!("capi: all C API checks passed");
+    Ok(())
+}
+
+/// If `arm-none-eabi-gcc` and `qemu-system-arm` are installed: links
+/// `examples/c/firmware_main.c` with the thumbv7em-none-eabihf staticlib (the C
+/// firmware carries no Rust runtime beyond the library) and runs it on QEMU's
+/// Cortex-M4F board `mps2-an386` with semihosting.
+fn mcu_firmware(root: &Path, include: &Path, target_dir: &Path, out: &Path) -> Result<(), String> {
+    if !which("arm-none-eabi-gcc") || !which("qemu-system-arm") {
+        println!("capi: arm-none-eabi-gcc or qemu-system-arm missing; MCU firmware run skipped");
+        return Ok(());
+    }
+    let mcu = root.join("examples/c/mcu");
+    let elf = out.join("firmware.elf");
+    run(Command::new("arm-none-eabi-gcc")
+        .args(["-std=c99", "-O2"])
+        .args(CFLAGS)
+        .args([
+            "-mcpu=cortex-m4",
+            "-mthumb",
+            "-mfloat-abi=hard",
+            "-mfpu=fpv4-sp-d16",
+            "--specs=rdimon.specs",
+            "-Wl,--gc-sections",
+        ])
+        .arg("-I")
+        .arg(include)
+        .arg("-T")
+        .arg(mcu.join("mps2-an386.ld"))
+        .arg(mcu.join("startup.c"))
+        .arg(root.join("examples/c/firmware_main.c"))
+        .arg(target_dir.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
+        .arg("-lm")
+        .arg("-o")
+        .arg(&elf))?;
+    let log = out.join("firmware_qemu.txt");
+    let file = fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
+    // QEMU's output goes to a file, never a pipe (it can hang when a pipe closes).
+    let status = Command::new("timeout")
+        .args([
+            "120",
+            "qemu-system-arm",
+            "-machine",
+            "mps2-an386",
+            "-cpu",
+            "cortex-m4",
+        ])
+        .args([
+            "-nographic",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        .arg("-kernel")
+        .arg(&elf)
+        .stdout(file)
+        .status()
+        .map_err(|e| format!("qemu-system-arm: {e}"))?;
+    let text = fs::read_to_string(&log).unwrap_or_default();
+    let last = text.lines().last().unwrap_or("").to_string();
+    if !status.success() || !last.starts_with("firmware_main: 6000 ticks") {
+        return Err(format!("firmware under QEMU failed ({status}):\n{text}"));
+    }
+    println!("capi: firmware_main on QEMU mps2-an386 (Cortex-M4F, thumbv7em staticlib): {last}");
+    Ok(())
+}
+
+/// Max absolute difference of two numeric CSVs (header lines starting with a
+/// letter are skipped); errors if their shapes differ.
+fn compare_csv(a: &str, b: &str) -> Result<f64, String> {
+    let rows = |s: &str| -> Result<Vec<Vec<f64>>, String> {
+        s.lines()
+            .filter(|l| !l.is_empty() && !l.starts_with(|c: char| c.is_ascii_alphabetic()))
+            .map(|l| {
+                l.split(',')
+                    .map(|x| x.trim().parse::<f64>().map_err(|e| format!("{x:?}: {e}")))
+                    .collect()
+            })
+            .collect()
+    };
+    let (ra, rb) = (rows(a)?, rows(b)?);
+    if ra.len() != rb.len() {
+        return Err(format!(
+            "C host: {} rows, native: {} rows",
+            ra.len(),
+            rb.len()
+        ));
+    }
+    let mut worst = 0.0f64;
+    for (i, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        if x.len() != y.len() {
+            return Err(format!("row {i}: {} vs {} columns", x.len(), y.len()));
+        }
+        for (p, q) in x.iter().zip(y) {
+            let d = (p - q).abs();
+            if d.is_nan() {
+                worst = f64::INFINITY;
+            } else if d > worst {
+                worst = d;
+            }
+        }
+    }
+    Ok(worst)
+}
+
+/// `nm -u` and `nm -D --defined-only` of the shared library.
+fn symbols(root: &Path, so: &Path) -> Result<(), String> {
+    let undef = run(Command::new("nm").args(["-u", "-D"]).arg(so))?;
+    let undef = String::from_utf8_lossy(&undef.stdout).into_owned();
+    let mut bad = Vec::new();
+    let mut seen = BTreeSet::new();
+    for line in undef.lines() {
+        let name = line.split_whitespace().last().unwrap_or("");
+        // Versioned symbols say which library provides them.
+        let ok = ["@GLIBC_", "@GCC_", "@LIBGCC_"]
+            .iter()
+            .any(|v| name.contains(v))
+            || matches!(
+                name,
+                "__gmon_start__" | "_ITM_registerTMCloneTable" | "_ITM_deregisterTMCloneTable"
+            );
+        let lib = match name.split('@').nth(1) {
+            Some(v) if v.starts_with("GLIBC_") => "libc",
+            Some(_) => "libgcc_s (unwinder)",
+            None => "weak (crt)",
+        };
+        seen.insert(lib);
+        if !ok {
+            bad.push(name.to_string());
+        }
+    }
+    if !bad.is_empty() {
+        return Err(format!("nm -u: unexpected undefined symbols: {bad:?}"));
+    }
+    println!(
+        "capi: nm -u: {} undefined symbols, all from {:?}",
+        undef.lines().count(),
+        seen
+    );
+    let def = run(Command::new("nm").args(["-D", "--defined-only"]).arg(so))?;
+    let exported: BTreeSet<String> = String::from_utf8_lossy(&def.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().last().map(str::to_string))
+        .collect();
+    let header = fs::read_to_string(root.join(HEADER)).map_err(|e| format!("{HEADER}: {e}"))?;
+    let declared = declared_functions(&header);
+    if exported != declared {
+        let extra: Vec<_> = exported.difference(&declared).collect();
+        let missing: Vec<_> = declared.difference(&exported).collect();
+        return Err(format!(
+            "nm -D --defined-only differs from the header: extra {extra:?}, missing {missing:?}"
+        ));
+    }
+    println!(
+        "capi: nm -D --defined-only: exactly the {} functions of the header",
+        exported.len()
+    );
+    Ok(())
+}
+
+/// Checks that every declaration of the header (macro, type, field, enumerator,
+/// function) follows a doc comment; returns how many were checked.
+fn documented(header: &str) -> Result<usize, String> {
+    let mut prev = "";
+    let mut n = 0;
+    let mut missing = Vec::new();
+    for (i, line) in header.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() {
+            continue;
+        }
+        let is_decl = (l.starts_with("#define COMANIP_") && l != "#define COMANIP_H")
+            || l.starts_with("typedef ")
+            || l.starts_with("enum ")
+            || (l.starts_with("COMANIP_") && l.contains(" = "))
+            || ((l.starts_with("comanip_status ")
+                || l.starts_with("size_t ")
+                || l.starts_with("const char *"))
+                && l.contains('('))
+            || (line.starts_with("    ")
+                && l.ends_with(';')
+                && !l.ends_with(");")
+                && !l.starts_with('*')
+                && !l.starts_with("//"));
+        if is_decl {
+            n += 1;
+            // cbindgen's own C/C++ enum typedef boilerplate sits inside #if blocks.
+            if !(prev.ends_with("*/") || prev.starts_with('#')) {
+                missing.push(format!("{}: {l}", i + 1));
+            }
+        }
+        prev = l;
+    }
+    if missing.is_empty() {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{HEADER}: items without a doc comment:\n{}",
+            missing.join("\n")
+        ))
+    }
+}
+
+/// Names of the functions declared in the header (`... comanip_x(`).
+fn declared_functions(header: &str) -> BTreeSet<String> {
+    let mut set = BTreeSet::new();
+    for line in header.lines() {
+        let l = line.trim_start();
+        if l.starts_with('*') || l.starts_with("/*") || l.starts_with('#') {
+            continue;
+        }
+        if let Some(p) = l.find('(') {
+            if let Some(name) = l[..p].split_whitespace().last() {
+                let name = name.trim_start_matches('*');
+                if name.starts_with("comanip_") {
+                    set.insert(name.to_string());
+                }
+            }
+        }
+    }
+    set
+}
+
+fn generate_header(root: &Path) -> Result<String, String> {
+    let crate_dir = root.join("c-api");
+    let config = cbindgen::Config::from_file(crate_dir.join("cbindgen.toml"))
+        .map_err(|e| format!("cbindgen.toml: {e}"))?;
+    let bindings = cbindgen::Builder::new()
+        .with_crate(&crate_dir)
+        .with_config(config)
+        .generate()
+        .map_err(|e| format!("cbindgen: {e}"))?;
+    let mut buf = Vec::new();
+    bindings.write(&mut buf);
+    String::from_utf8(buf).map_err(|e| e.to_string())
+}
+
+/// The paper-3 fleet file as a C function filling a `comanip_fleet_t`.
+fn generate_fleet_header(root: &Path) -> Result<String, String> {
+    let fleet = comanip_fleet::load(&root.join(FLEET_TOML)).map_err(|e| e.to_string())?;
+    let c = &fleet.config;
+    let mut s = String::new();
+    let num = |x: f64| format!("{x:?}");
+    let arr = |s: &mut String, lhs: &str, xs: &[f64]| {
+        for (i, x) in xs.iter().enumerate() {
+            let _ = writeln!(s, "    {lhs}[{i}] = {};", num(*x));
+        }
+    };
+    let _ = writeln!(
+        s,
+        "/* Generated by `cargo xtask capi-header` from {FLEET_TOML}; do not edit. */\n\
+         /** @file paper3_fleet.h\n * @brief The `{}` fleet as C structs (same values the Rust loader reads). */\n\
+         #ifndef PAPER3_FLEET_H\n#define PAPER3_FLEET_H\n\n#include \"comanip.h\"\n\n\
+         /** Control period, s ([simulation] step). */\n#define PAPER3_STEP {}\n\
+         /** Simulated duration, s ([simulation] duration). */\n#define PAPER3_DURATION {}\n\
+         /** Number of steps PAPER3_DURATION / PAPER3_STEP. */\n#define PAPER3_N_STEPS {}\n\n\
+         /** Fills `*f` with the fleet. */\nstatic void paper3_fleet(comanip_fleet_t *f)\n{{\n    comanip_fleet_defaults(f);",
+        fleet.name,
+        num(fleet.step),
+        num(fleet.duration),
+        (fleet.duration / fleet.step).round() as u64
+    );
+    let _ = writeln!(s, "    f->n_robots = {};", c.n_robots);
+    let _ = writeln!(s, "    f->mode = {};", c.mode as u32);
+    for (i, r) in c.robots().iter().enumerate() {
+        let p = format!("f->robots[{i}]");
+        let _ = writeln!(
+            s,
+            "    {p}.platform = {}; /* {} */",
+            r.platform as u32,
+            r.platform.name()
+        );
+        let _ = writeln!(s, "    {p}.n_arms = {};", r.n_arms);
+        let _ = writeln!(s, "    {p}.height = {};", num(r.height));
+        arr(&mut s, &format!("{p}.pose0"), &r.pose0);
+        let _ = writeln!(s, "    {p}.wheelbase = {};", num(r.wheelbase));
+        let _ = writeln!(s, "    {p}.max_steer = {};", num(r.max_steer));
+        for (j, a) in r.arms().iter().enumerate() {
+            let q = format!("{p}.arms[{j}]");
+            arr(&mut s, &format!("{q}.mount"), &a.mount);
+            arr(&mut s, &format!("{q}.links"), &a.links);
+            arr(&mut s, &format!("{q}.q0"), &a.q0);
+            arr(&mut s, &format!("{q}.q_nominal"), &a.q_nominal);
+            let _ = writeln!(s, "    {q}.reach = {};", num(a.reach));
+        }
+    }
+    let _ = writeln!(
+        s,
+        "    f->formation.weighting = {};",
+        c.formation.weighting as u32
+    );
+    let _ = writeln!(s, "    f->formation.theta = {};", c.formation.theta as u32);
+    for k in 0..c.n_ee().saturating_sub(1) {
+        arr(
+            &mut s,
+            &format!("f->formation.shape[{k}]"),
+            &c.formation.shape[k],
+        );
+    }
+    use comanip_core::Trajectory as T;
+    let z3 = [0.0; 3];
+    let (kind, center, velocity, radius, period) = match c.trajectory {
+        T::Hold { center } => ("HOLD", center, z3, 0.0, 1.0),
+        T::Line { center, velocity } => ("LINE", center, velocity, 0.0, 1.0),
+        T::Circle {
+            center,
+            radius,
+            period,
+        } => ("CIRCLE", center, z3, radius, period),
+        T::FigureEight {
+            center,
+            radius,
+            period,
+        } => ("FIGURE_EIGHT", center, z3, radius, period),
+        T::External => ("EXTERNAL", z3, z3, 0.0, 1.0),
+    };
+    let _ = writeln!(s, "    f->trajectory.kind = COMANIP_TRAJECTORY_{kind};");
+    arr(&mut s, "f->trajectory.center", &center);
+    arr(&mut s, "f->trajectory.velocity", &velocity);
+    let _ = writeln!(s, "    f->trajectory.radius = {};", num(radius));
+    let _ = writeln!(s, "    f->trajectory.period = {};", num(period));
+    let nz = c.n_zeta();
+    arr(&mut s, "f->gains.k1", &c.gains.k1[..nz]);
+    arr(&mut s, "f->gains.k2", &c.gains.k2[..nz]);
+    arr(&mut s, "f->gains.k3", &c.gains.k3);
+    arr(&mut s, "f->gains.k4", &c.gains.k4);
+    let p = &c.robust;
+    for (name, v) in [
+        ("platform_weight", p.platform_weight),
+        ("joint_weight", p.joint_weight),
+        ("damping_threshold", p.damping_threshold),
+        ("damping_max", p.damping_max),
+        ("posture_gain", p.posture_gain),
+        ("base_heading_gain", p.base_heading_gain),
+        ("base_reach_gain", p.base_reach_gain),
+        ("max_speed", p.max_speed),
+        ("max_yaw_rate", p.max_yaw_rate),
+        ("max_joint_rate", p.max_joint_rate),
+    ] {
+        let _ = writeln!(s, "    f->robust.{name} = {};", num(v));
+    }
+    let _ = writeln!(s, "}}\n\n#endif /* PAPER3_FLEET_H */");
+    Ok(s)
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    if let Some(dir) = path.parent() {
+        fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn which(tool: &str) -> bool {
+    Command::new(tool)
+        .arg("--version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+}
+
+fn run(cmd: &mut Command) -> Result<Output, String> {
+    let shown = format!("{cmd:?}");
+    let o = cmd.output().map_err(|e| format!("{shown}: {e}"))?;
+    if !o.status.success() {
+        return Err(format!(
+            "{shown} failed ({})\n{}{}",
+            o.status,
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ));
+    }
+    Ok(o)
+}
