@@ -256,6 +256,19 @@ fn prepare(root: &Path) -> Result<PathBuf, String> {
         package_with(&so, &fleet, &out)?;
         native_csv(&fleet, &out.join("native.csv"))?;
     }
+    // Test-only fleets (e.g. the `external` trajectory kind) from tests/fleets/.
+    let extra = root.join("tests/fleets");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&extra)
+        .map_err(|e| format!("{}: {e}", extra.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    names.sort();
+    for fleet in names {
+        let stem = fleet.file_stem().map(|s| s.to_string_lossy().into_owned());
+        let stem = stem.ok_or_else(|| format!("{}: no file name", fleet.display()))?;
+        package_with(&so, &fleet, &dir.join(stem))?;
+    }
     std::fs::create_dir_all(dir.join("abi")).map_err(|e| e.to_string())?;
     abi_header(root, &dir.join("abi/comanip_fmu.h"))?;
     Ok(dir)
