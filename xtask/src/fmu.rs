@@ -233,14 +233,23 @@ fn abi_header(root: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn venv_python(root: &Path) -> Result<PathBuf, String> {
+/// The project's Python (`.venv/bin/python`): creates the venv if missing and
+/// (re)installs `tests/requirements.txt` whenever it differs from what was last
+/// installed (a copy is kept in `.venv/requirements.installed`).
+pub(crate) fn venv_python(root: &Path) -> Result<PathBuf, String> {
     let venv = root.join(".venv");
     let py = venv.join("bin").join("python");
     if !py.is_file() {
         run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
+    }
+    let req = root.join("tests/requirements.txt");
+    let wanted = std::fs::read_to_string(&req).map_err(|e| format!("{}: {e}", req.display()))?;
+    let stamp = venv.join("requirements.installed");
+    if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
         run(Command::new(&py)
             .args(["-m", "pip", "install", "-q", "-r"])
-            .arg(root.join("tests/requirements.txt")))?;
+            .arg(&req))?;
+        std::fs::write(&stamp, &wanted).map_err(|e| format!("{}: {e}", stamp.display()))?;
     }
     Ok(py)
 }

@@ -2,9 +2,10 @@
 //!
 //! - `cargo xtask test` — every check: fmt, clippy `-D warnings`, the workspace tests
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
-//! - `cargo xtask demo` — runs the reference fleets in closed loop and writes
-//!   `out/<fleet>/trajectory.csv` and `out/<fleet>/summary.md`.
+//! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
+//!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 mod capi;
+mod demo;
 mod fmu;
 
 use std::path::{Path, PathBuf};
@@ -87,32 +88,31 @@ fn test(only: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn demo() -> Result<(), String> {
-    let root = root();
-    for name in FLEETS {
-        let path = root.join("examples/fleets").join(format!("{name}.toml"));
-        let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        eprintln!(
-            "xtask: demo {name}: {} robots, M = {}, {} s at {} s steps (native loop)",
-            fleet.config.n_robots,
-            fleet.config.n_ee(),
-            fleet.duration,
-            fleet.step
-        );
-        let samples = comanip_fleet::simulate(&fleet, fleet.step, fleet.duration)
-            .map_err(|e| format!("{name}: {e}"))?;
-        let dir = root.join("out").join(name);
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let file = std::fs::File::create(dir.join("trajectory.csv")).map_err(|e| e.to_string())?;
-        comanip_fleet::write_csv(&fleet.config, &samples, std::io::BufWriter::new(file))
-            .map_err(|e| e.to_string())?;
-        eprintln!("xtask:   wrote {}", dir.join("trajectory.csv").display());
+/// `cargo xtask demo [--duration S] [FLEET…]` (default: the four reference fleets).
+fn demo_command(args: &[String]) -> Result<(), String> {
+    let mut duration = None;
+    let mut names: Vec<&str> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--duration" => {
+                let v = it.next().ok_or("demo: --duration needs a value")?;
+                duration = Some(
+                    v.parse::<f64>()
+                        .map_err(|e| format!("demo: --duration {v}: {e}"))?,
+                );
+            }
+            name => names.push(name),
+        }
     }
-    Ok(())
+    if names.is_empty() {
+        names = FLEETS.to_vec();
+    }
+    demo::demo(&root(), &names, duration)
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo|bless|capi-header|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|capi-header|fmu --fleet FILE --out DIR>".into()
 }
 
 /// `cargo xtask fmu --fleet FILE --out DIR`.
@@ -142,7 +142,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("test") => test(&args[1..]),
-        Some("demo") => demo(),
+        Some("demo") => demo_command(&args[1..]),
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
         Some("fmu") => fmu_command(&args[1..]),
