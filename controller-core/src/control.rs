@@ -7,7 +7,10 @@ use crate::config::{
 };
 use crate::error::{ConfigError, Error};
 use crate::formation::{wrap_error, Formation, Points, Vec3, Zeta};
-use crate::linalg::{add_at, at, cholesky, cholesky_solve, min_eigenvalue, put};
+use crate::linalg::{
+    add_at, at, cholesky, cholesky_solve, eigenvalues_above, min_eigenvalue, mul_abt, mul_atv,
+    mul_av, put,
+};
 use crate::planning;
 use crate::robot::{arm_kinematics, ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
@@ -247,6 +250,12 @@ impl<T: Real> Controller<T> {
         self.formation.inverse(&out.zeta_d, &mut out.ee_d);
         self.formation
             .inverse_jacobian_apply(&out.zeta, &xi, xdot_ref);
+        // Finite but absurd measurements (or references) can overflow ζ̃, V or ẋ_ref,
+        // f32 first: refuse them rather than report a non-finite output (issue 7).
+        let finite = |p: &Points<T>| p.iter().take(m).flatten().all(|x| Real::is_finite(*x));
+        if !Real::is_finite(v) || !finite(xdot_ref) || !finite(&out.ee_d) {
+            return Err(Error::NonFinite);
+        }
         Ok(status)
     }
 
@@ -611,12 +620,18 @@ fn weighted_solve<T: Real, const R: usize, const C: usize>(
     damping: Option<(T, T)>,
 ) -> Option<(SVector<T, C>, bool)> {
     let jw = SMatrix::<T, R, C>::from_fn(|r, c| at(j, r, c) * at(w_inv, c, 0));
-    let mut a: SMatrix<T, R, R> = jw * j.transpose();
+    let mut a: SMatrix<T, R, R> = mul_abt(&jw, j);
     let mut damped = false;
     if let Some((eps, lambda_max)) = damping {
-        // σ_min² = smallest eigenvalue of J W⁻¹ Jᵀ (R ≤ C here).
-        let smin2 = min_eigenvalue(&a).max_of(T::ZERO);
         let eps2 = eps * eps;
+        // σ_min² = smallest eigenvalue of J W⁻¹ Jᵀ (R ≤ C here). Only its
+        // comparison with ε² matters when it is certainly above ε² (the usual case),
+        // which a cheap LDLᵀ test proves without the Jacobi iteration.
+        let smin2 = if eigenvalues_above(&a, eps2) {
+            eps2
+        } else {
+            min_eigenvalue(&a).max_of(T::ZERO)
+        };
         if smin2 < eps2 {
             let lam2 = (T::ONE - smin2 / eps2) * lambda_max * lambda_max;
             if lam2 > T::ZERO {
@@ -629,11 +644,11 @@ fn weighted_solve<T: Real, const R: usize, const C: usize>(
     }
     let l = cholesky(&a)?;
     let y = cholesky_solve(&l, rhs);
-    let mut v: SVector<T, C> = jw.transpose() * y;
+    let mut v: SVector<T, C> = mul_atv(&jw, &y);
     if nu.iter().any(|x| *x != T::ZERO) {
-        let jn: SVector<T, R> = j * nu;
+        let jn: SVector<T, R> = mul_av(j, nu);
         let yn = cholesky_solve(&l, &jn);
-        let proj: SVector<T, C> = jw.transpose() * yn;
+        let proj: SVector<T, C> = mul_atv(&jw, &yn);
         v += nu - proj;
     }
     Some((v, damped))

@@ -21,6 +21,7 @@
 pub mod config;
 pub mod control;
 pub mod error;
+pub mod fastmath;
 pub mod formation;
 pub mod linalg;
 pub mod planning;

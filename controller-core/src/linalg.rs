@@ -99,6 +99,86 @@ pub fn cholesky_solve<T: Real, const N: usize>(
     y
 }
 
+/// `a bᵀ`, summing each entry in column order from the first product, as
+/// nalgebra's `a * b.transpose()` does (same bits, no temporaries, no gemm).
+pub fn mul_abt<T: Real, const R: usize, const C: usize>(
+    a: &SMatrix<T, R, C>,
+    b: &SMatrix<T, R, C>,
+) -> SMatrix<T, R, R> {
+    SMatrix::<T, R, R>::from_fn(|i, j| {
+        let mut s = at(a, i, 0) * at(b, j, 0);
+        for k in 1..C {
+            s = at(a, i, k) * at(b, j, k) + s;
+        }
+        s
+    })
+}
+
+/// `aᵀ y`, summed in row order from the first product, as nalgebra's
+/// `a.transpose() * y` does (same bits).
+pub fn mul_atv<T: Real, const R: usize, const C: usize>(
+    a: &SMatrix<T, R, C>,
+    y: &SVector<T, R>,
+) -> SVector<T, C> {
+    SVector::<T, C>::from_fn(|i, _| {
+        let mut s = at(a, 0, i) * at(y, 0, 0);
+        for k in 1..R {
+            s = at(a, k, i) * at(y, k, 0) + s;
+        }
+        s
+    })
+}
+
+/// `a x`, summed in column order from the first product, as nalgebra's `a * x`
+/// does (same bits).
+pub fn mul_av<T: Real, const R: usize, const C: usize>(
+    a: &SMatrix<T, R, C>,
+    x: &SVector<T, C>,
+) -> SVector<T, R> {
+    SVector::<T, R>::from_fn(|i, _| {
+        let mut s = at(a, i, 0) * at(x, 0, 0);
+        for k in 1..C {
+            s = at(a, i, k) * at(x, k, 0) + s;
+        }
+        s
+    })
+}
+
+/// True when the symmetric matrix `a` is certainly positive definite with smallest
+/// eigenvalue above `s`: the LDLᵀ factorisation of `a − (s + margin) I` has only
+/// positive pivots, with `margin = s/1024 + 1024 ε trace(a)`, larger than the
+/// rounding error of both this test and [`min_eigenvalue`]. So when it returns
+/// true, [`min_eigenvalue`]`(a) ≥ s` as well, and a caller that only compares the
+/// eigenvalue with `s` can skip the Jacobi iteration (~20 square roots for 3×3).
+pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) -> bool {
+    let mut trace = T::ZERO;
+    for i in 0..N {
+        trace += at(a, i, i).abs();
+    }
+    let shift = s + s / T::of(1024.0) + T::of(1024.0) * T::EPSILON * trace;
+    // LDLᵀ in place: l(i, j) for i > j, d(j) on the diagonal.
+    let mut l = SMatrix::<T, N, N>::zeros();
+    for j in 0..N {
+        let mut d = at(a, j, j) - shift;
+        for k in 0..j {
+            let ljk = at(&l, j, k);
+            d -= ljk * ljk * at(&l, k, k);
+        }
+        if !(d > T::ZERO) || !Real::is_finite(d) {
+            return false;
+        }
+        put(&mut l, j, j, d);
+        for i in (j + 1)..N {
+            let mut x = at(a, i, j);
+            for k in 0..j {
+                x -= at(&l, i, k) * at(&l, j, k) * at(&l, k, k);
+            }
+            put(&mut l, i, j, x / d);
+        }
+    }
+    true
+}
+
 /// Number of cyclic Jacobi sweeps (quadratic convergence: ample for N ≤ 6).
 const JACOBI_SWEEPS: usize = 8;
 

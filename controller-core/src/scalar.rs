@@ -2,7 +2,10 @@
 //!
 //! Every transcendental function the controller uses goes through [`Real`], never
 //! through std's inherent float methods, so that a host build and a microcontroller
-//! build compute the same bits. Both implementations currently call `libm`.
+//! build compute the same bits. The `f64` implementation calls `libm`; the `f32` one
+//! calls the f32-native [`fastmath`](crate::fastmath) functions (plain `f32`
+//! arithmetic, no `f64` inside, no FMA), fast on single-precision FPUs and
+//! bit-identical on every IEEE-754 target.
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -200,34 +203,37 @@ impl Real for f32 {
         n as f32
     }
     fn sin(self) -> Self {
-        libm::sinf(self)
+        crate::fastmath::sin(self)
     }
     fn cos(self) -> Self {
-        libm::cosf(self)
+        crate::fastmath::cos(self)
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        crate::fastmath::sin_cos(self)
     }
     fn tan(self) -> Self {
-        libm::tanf(self)
+        crate::fastmath::tan(self)
     }
     fn atan(self) -> Self {
-        libm::atanf(self)
+        crate::fastmath::atan(self)
     }
     fn atan2(self, x: Self) -> Self {
-        libm::atan2f(self, x)
+        crate::fastmath::atan2(self, x)
     }
     fn tanh(self) -> Self {
-        libm::tanhf(self)
+        crate::fastmath::tanh(self)
     }
     fn sqrt(self) -> Self {
-        libm::sqrtf(self)
+        crate::fastmath::sqrt(self)
     }
     fn hypot(self, y: Self) -> Self {
-        libm::hypotf(self, y)
+        crate::fastmath::hypot(self, y)
     }
     fn abs(self) -> Self {
-        libm::fabsf(self)
+        crate::fastmath::abs(self)
     }
     fn floor(self) -> Self {
-        libm::floorf(self)
+        crate::fastmath::floor(self)
     }
     fn is_finite(self) -> bool {
         f32::is_finite(self)

@@ -6,6 +6,7 @@
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 mod capi;
 mod demo;
+mod firmware;
 mod fmu;
 
 use std::path::{Path, PathBuf};
@@ -69,14 +70,9 @@ fn test(only: &[String]) -> Result<(), String> {
         run(cargo().args(["test", "--workspace", "--release"]))?;
     }
     if wanted("embedded") {
-        run(cargo().args([
-            "build",
-            "-p",
-            "comanip-core",
-            "--release",
-            "--target",
-            "thumbv7em-none-eabihf",
-        ]))?;
+        // The core for thumbv7em/thumbv7m/thumbv6m/riscv32imac, the no-panic probe,
+        // and the paper-4 firmware under QEMU compared bit for bit with the host.
+        firmware::test(&root())?;
     }
     if wanted("capi") {
         capi::test(&root())?;
@@ -112,7 +108,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|capi-header|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|capi-header|footprint|fmu --fleet FILE --out DIR>".into()
 }
 
 /// `cargo xtask fmu --fleet FILE --out DIR`.
@@ -145,6 +141,7 @@ fn main() -> ExitCode {
         Some("demo") => demo_command(&args[1..]),
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
+        Some("footprint") => firmware::footprint(&root()),
         Some("fmu") => fmu_command(&args[1..]),
         _ => Err(usage()),
     };

@@ -1,0 +1,306 @@
+//! f32-native elementary functions for the `f32` implementation of [`Real`](crate::Real).
+//!
+//! `libm`'s `sinf`/`cosf`/`tanf`/`atanf` evaluate in `f64` internally, which a
+//! single-precision FPU (Cortex-M4F) does in software at ~1,100 instructions a call.
+//! These versions use only `f32` additions, multiplications, divisions, comparisons
+//! and integer/bit conversions, written as plain Rust with no fused multiply-add, so
+//! every IEEE-754 target (x86_64, Cortex-M4F/M3/M0, RISC-V) computes the same bits.
+//!
+//! Polynomials are the Cephes single-precision minimax sets (S. L. Moshier), with
+//! Cody–Waite range reduction. Maximum errors against `f64` `libm` of the `f32`
+//! input, measured by `controller-core/tests/fastmath.rs` (1 ulp = one unit in the
+//! last place of the exact result; "abs" = absolute error):
+//!
+//! | function | domain measured | measured max error | bound asserted |
+//! |---|---|---|---|
+//! | [`sin`], [`cos`], [`sin_cos`] | \|x\| ≤ 8192, \|result\| ≥ 2⁻⁶ | 1.49 ulp | 2 ulp |
+//! | [`sin`], [`cos`], [`sin_cos`] | \|x\| ≤ 8192 (absolute) | 7.8e-8 | 1e-7 |
+//! | [`tan`] | \|x\| ≤ 1.57 | 2.37 ulp | 3 ulp |
+//! | [`tan`] | \|x\| ≤ 8192, 2⁻⁶ ≤ \|tan\| ≤ 64 | 2.56 ulp | 3 ulp |
+//! | [`atan`] | all f32 | 1.89 ulp (1.4e-7 abs) | 2 ulp |
+//! | [`atan2`] | \|y\|, \|x\| ≤ 1e6 | 3.09 ulp (2.7e-7 abs) | 3.5 ulp, 3e-7 |
+//! | [`tanh`] | all f32 | 1.32 ulp (7.9e-8 abs) | 3 ulp |
+//! | [`sqrt`] | all f32 ≥ 0, subnormals included | 0.75 ulp | 1 ulp |
+//! | [`hypot`] | \|x\|, \|y\| ≤ 1e30 | 1.41 ulp | 2 ulp |
+//! | [`floor`] | all f32 | exact (bit-equal to `libm::floorf`) | exact |
+//!
+//! The table in `docs/BENCHMARKS.md` holds the measured figures. Beyond |x| = 8192
+//! the trigonometric reduction loses accuracy gradually (results stay in [−1, 1] and
+//! deterministic); the controller's angles are wrapped or small.
+
+// The coefficients are written with the digits they were published with; each
+// literal denotes the f32 nearest to it, as a shorter spelling would.
+#![allow(clippy::excessive_precision)]
+
+use core::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+/// π/2 split in three parts for Cody–Waite reduction (`k·P1` exact for |k| < 2¹⁶).
+const P1: f32 = 1.570_312_5;
+const P2: f32 = 4.837_513e-4;
+const P3: f32 = 7.549_79e-8;
+
+/// Reduces `x` to `r ∈ [−π/4, π/4]` and the quadrant `k mod 4`.
+#[inline(always)]
+fn reduce(x: f32) -> (f32, i32) {
+    let h = if x < 0.0 { -0.5 } else { 0.5 };
+    let k = (x * core::f32::consts::FRAC_2_PI + h) as i32;
+    let kf = k as f32;
+    let r = ((x - kf * P1) - kf * P2) - kf * P3;
+    (r, k & 3)
+}
+
+/// sin on [−π/4, π/4].
+#[inline(always)]
+fn sin_poly(r: f32) -> f32 {
+    let z = r * r;
+    ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r
+}
+
+/// cos on [−π/4, π/4].
+#[inline(always)]
+fn cos_poly(r: f32) -> f32 {
+    let z = r * r;
+    ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0
+}
+
+/// Sine and cosine of `x` (rad) from one range reduction.
+pub fn sin_cos(x: f32) -> (f32, f32) {
+    if !x.is_finite() {
+        return (f32::NAN, f32::NAN);
+    }
+    let (r, q) = reduce(x);
+    let s = sin_poly(r);
+    let c = cos_poly(r);
+    match q {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// Sine of `x` (rad).
+pub fn sin(x: f32) -> f32 {
+    if !x.is_finite() {
+        return f32::NAN;
+    }
+    let (r, q) = reduce(x);
+    match q {
+        0 => sin_poly(r),
+        1 => cos_poly(r),
+        2 => -sin_poly(r),
+        _ => -cos_poly(r),
+    }
+}
+
+/// Cosine of `x` (rad).
+pub fn cos(x: f32) -> f32 {
+    if !x.is_finite() {
+        return f32::NAN;
+    }
+    let (r, q) = reduce(x);
+    match q {
+        0 => cos_poly(r),
+        1 => -sin_poly(r),
+        2 => -cos_poly(r),
+        _ => sin_poly(r),
+    }
+}
+
+/// Tangent of `x` (rad).
+pub fn tan(x: f32) -> f32 {
+    if !x.is_finite() {
+        return f32::NAN;
+    }
+    let (r, q) = reduce(x);
+    let z = r * r;
+    let t = if z > 1.0e-8 {
+        (((((9.385_402e-3 * z + 3.119_922_3e-3) * z + 2.443_013_5e-2) * z + 5.341_128e-2) * z
+            + 1.333_88e-1)
+            * z
+            + 3.333_315_7e-1)
+            * z
+            * r
+            + r
+    } else {
+        r
+    };
+    if q & 1 == 1 {
+        -1.0 / t
+    } else {
+        t
+    }
+}
+
+/// Arc tangent, rad in [−π/2, π/2].
+pub fn atan(x: f32) -> f32 {
+    if x.is_nan() {
+        return x;
+    }
+    let neg = x < 0.0;
+    let a = abs(x);
+    let (base, t) = if a > 2.414_213_5 {
+        (FRAC_PI_2, -1.0 / a)
+    } else if a > 0.414_213_57 {
+        (FRAC_PI_4, (a - 1.0) / (a + 1.0))
+    } else {
+        (0.0, a)
+    };
+    let z = t * t;
+    let y = base
+        + ((((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1)
+            * z
+            * t
+            + t);
+    if neg {
+        -y
+    } else {
+        y
+    }
+}
+
+/// Four-quadrant arc tangent of `y / x`, rad in [−π, π] (IEEE signed-zero and
+/// infinity conventions as C's `atan2f`).
+pub fn atan2(y: f32, x: f32) -> f32 {
+    if x.is_nan() || y.is_nan() {
+        return x + y;
+    }
+    let sy = if y.is_sign_negative() { -1.0 } else { 1.0 };
+    let ax = abs(x);
+    let ay = abs(y);
+    let xneg = x.is_sign_negative();
+    if ay == 0.0 {
+        return if xneg { sy * PI } else { y };
+    }
+    if ax == 0.0 {
+        return sy * FRAC_PI_2;
+    }
+    let t = if ax == f32::INFINITY {
+        if ay == f32::INFINITY {
+            FRAC_PI_4
+        } else {
+            0.0
+        }
+    } else if ay == f32::INFINITY {
+        FRAC_PI_2
+    } else if ay <= ax {
+        atan(ay / ax)
+    } else {
+        FRAC_PI_2 - atan(ax / ay)
+    };
+    let t = if xneg {
+        if ax == f32::INFINITY && ay == f32::INFINITY {
+            3.0 * FRAC_PI_4
+        } else {
+            PI - t
+        }
+    } else {
+        t
+    };
+    sy * t
+}
+
+/// `e^x` for |x| ≤ 88 (callers here pass |x| ≤ 18).
+#[inline(always)]
+fn exp_small(x: f32) -> f32 {
+    let h = if x < 0.0 { -0.5 } else { 0.5 };
+    let n = (x * core::f32::consts::LOG2_E + h) as i32;
+    let nf = n as f32;
+    let r = (x - nf * 0.693_359_4) - nf * -2.121_944_4e-4;
+    let z = r * r;
+    let p = (((((1.987_569_1e-4 * r + 1.398_2e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r
+        + 1.666_666_5e-1)
+        * r
+        + 5.000_000_1e-1)
+        * z
+        + r
+        + 1.0;
+    // 2^n as bits: n ∈ [−127, 127] here, so the biased exponent is in range.
+    let e = ((n + 127).clamp(1, 254) as u32) << 23;
+    p * f32::from_bits(e)
+}
+
+/// Hyperbolic tangent.
+pub fn tanh(x: f32) -> f32 {
+    if x.is_nan() {
+        return x;
+    }
+    let a = abs(x);
+    let y = if a >= 9.0 {
+        1.0
+    } else if a >= 0.625 {
+        1.0 - 2.0 / (exp_small(2.0 * a) + 1.0)
+    } else {
+        let z = a * a;
+        ((((-5.704_988_7e-3 * z + 2.063_908_9e-2) * z - 5.373_971_6e-2) * z + 1.333_144_2e-1) * z
+            - 3.333_328_2e-1)
+            * z
+            * a
+            + a
+    };
+    if x < 0.0 {
+        -y
+    } else {
+        y
+    }
+}
+
+/// Square root (NaN for negative input, `−0` for `−0`).
+pub fn sqrt(x: f32) -> f32 {
+    if !(x > 0.0) || x == f32::INFINITY {
+        // NaN, ±0, +∞ pass through; negatives give NaN.
+        return if x < 0.0 { f32::NAN } else { x };
+    }
+    // Scale subnormal and tiny inputs so the bit-level first guess is good.
+    let (xs, back) = if x < 1.0e-30 {
+        (x * 18_446_744_073_709_551_616.0, 2.328_306_4e-10) // 2⁶⁴, 2⁻³²
+    } else {
+        (x, 1.0)
+    };
+    let mut y = f32::from_bits(0x1fbd_1df5 + (xs.to_bits() >> 1));
+    y = 0.5 * (y + xs / y);
+    y = 0.5 * (y + xs / y);
+    y = 0.5 * (y + xs / y);
+    y * back
+}
+
+/// `sqrt(x² + y²)` without undue overflow or underflow.
+pub fn hypot(x: f32, y: f32) -> f32 {
+    let a = abs(x);
+    let b = abs(y);
+    if a == f32::INFINITY || b == f32::INFINITY {
+        return f32::INFINITY;
+    }
+    if a.is_nan() || b.is_nan() {
+        return a + b;
+    }
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    if hi == 0.0 {
+        return 0.0;
+    }
+    if !(1.0e-18..=1.0e18).contains(&hi) {
+        let r = lo / hi;
+        hi * sqrt(1.0 + r * r)
+    } else {
+        sqrt(a * a + b * b)
+    }
+}
+
+/// Absolute value (clears the sign bit).
+#[inline(always)]
+pub fn abs(x: f32) -> f32 {
+    f32::from_bits(x.to_bits() & 0x7fff_ffff)
+}
+
+/// Largest integer not above `x` (exact; `±0`, NaN, ±∞ and integers ≥ 2²³ unchanged).
+pub fn floor(x: f32) -> f32 {
+    if !(abs(x) < 8_388_608.0) || x == 0.0 {
+        return x;
+    }
+    let i = (x as i32) as f32;
+    if i > x {
+        i - 1.0
+    } else {
+        i
+    }
+}

@@ -1,0 +1,532 @@
+//! The controller on a microcontroller (issue 5): the `examples/firmware` crate
+//! under QEMU, compared bit for bit with the host's f32 run, and its footprint.
+//!
+//! - [`test`]: builds the core for the embedded targets, builds the Cortex-M4F
+//!   firmware, runs it under QEMU (`mps2-an386`, timeout, output to a file),
+//!   checks its hash and final end-effector bits against the host f32 closed loop
+//!   and its end-effectors within 1 mm of the host f64 run, and checks that the
+//!   release firmware (panic-halt) links no `core::panicking` symbol.
+//! - [`footprint`]: flash, RAM, painted stack and instructions per controller
+//!   step (QEMU `-icount shift=0` + SysTick) for M = 2, 4, 8 on the M4F and for
+//!   paper-4 on a Cortex-M0; writes the table into `docs/BENCHMARKS.md` and fails
+//!   when a paper-4 budget is exceeded.
+//!
+//! Needs `qemu-system-arm`, the rustup targets `thumbv7em-none-eabihf`,
+//! `thumbv7m-none-eabi`, `thumbv6m-none-eabi`, `riscv32imac-unknown-none-elf` and
+//! the `llvm-tools` component.
+
+use comanip_core::{FleetConfig, Output};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Targets the core must build for.
+const CORE_TARGETS: [&str; 4] = [
+    "thumbv6m-none-eabi",
+    "thumbv7m-none-eabi",
+    "riscv32imac-unknown-none-elf",
+    "thumbv7em-none-eabihf",
+];
+
+/// Budgets for paper-4 on the Cortex-M4F in f32 (issue 5).
+const BUDGET_INSTRUCTIONS: f64 = 20_000.0;
+const BUDGET_FLASH: u64 = 64 * 1024;
+const BUDGET_RAM: u64 = 16 * 1024;
+
+/// Steps after the initial one in `cargo xtask test` (60 s of paper-4).
+const TEST_STEPS: u32 = 6000;
+/// QEMU wall-clock limit per run, s.
+const QEMU_TIMEOUT: &str = "300";
+
+const BEGIN: &str = "<!-- footprint:begin -->";
+const END: &str = "<!-- footprint:end -->";
+
+fn cargo() -> Command {
+    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+fn run_in(dir: &Path, cmd: &mut Command) -> Result<(), String> {
+    eprintln!("xtask: $ (cd {}) {cmd:?}", dir.display());
+    let st = cmd
+        .current_dir(dir)
+        .status()
+        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+    if st.success() {
+        Ok(())
+    } else {
+        Err(format!("{cmd:?} failed: {st}"))
+    }
+}
+
+/// A QEMU board: machine, CPU, rustup target.
+#[derive(Clone, Copy)]
+struct Board {
+    label: &'static str,
+    machine: &'static str,
+    cpu: &'static str,
+    target: &'static str,
+    /// Instructions per SysTick tick under `-icount shift=0` (1 ns each): 40 at the
+    /// MPS2 boards' 25 MHz, 62.5 at the micro:bit's 16 MHz.
+    instr_per_tick: f64,
+}
+
+const M4F: Board = Board {
+    label: "Cortex-M4F (mps2-an386)",
+    machine: "mps2-an386",
+    cpu: "cortex-m4",
+    target: "thumbv7em-none-eabihf",
+    instr_per_tick: 40.0,
+};
+const M0: Board = Board {
+    label: "Cortex-M0 (microbit)",
+    machine: "microbit",
+    cpu: "cortex-m0",
+    target: "thumbv6m-none-eabi",
+    instr_per_tick: 62.5,
+};
+
+/// One firmware build: board, fleet file, step count.
+struct Build {
+    board: Board,
+    fleet: PathBuf,
+    steps: u32,
+}
+
+impl Build {
+    fn target_dir(&self, root: &Path) -> PathBuf {
+        root.join("target").join("firmware")
+    }
+    fn elf(&self, root: &Path) -> PathBuf {
+        self.target_dir(root)
+            .join(self.board.target)
+            .join("release")
+            .join("comanip-firmware")
+    }
+    fn build(&self, root: &Path) -> Result<PathBuf, String> {
+        let dir = root.join("examples").join("firmware");
+        let mut cmd = cargo();
+        cmd.args([
+            "build",
+            "--release",
+            "--locked",
+            "--target",
+            self.board.target,
+        ])
+        .env("CARGO_TARGET_DIR", self.target_dir(root))
+        .env("COMANIP_FW_FLEET", &self.fleet)
+        .env("COMANIP_FW_STEPS", self.steps.to_string())
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS");
+        run_in(&dir, &mut cmd)?;
+        Ok(self.elf(root))
+    }
+    /// Runs the ELF under QEMU (icount, semihosting), output to a file; parses it.
+    fn run(&self, root: &Path, elf: &Path, tag: &str) -> Result<Report, String> {
+        let out_path = self.target_dir(root).join(format!("{tag}.out"));
+        let out =
+            fs::File::create(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
+        let mut cmd = Command::new("timeout");
+        cmd.args([
+            QEMU_TIMEOUT,
+            "qemu-system-arm",
+            "-machine",
+            self.board.machine,
+            "-cpu",
+            self.board.cpu,
+            "-nographic",
+            "-monitor",
+            "none",
+            "-serial",
+            "none",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-icount",
+            "shift=0",
+            "-kernel",
+        ])
+        .arg(elf)
+        .stdin(std::process::Stdio::null())
+        .stdout(out);
+        eprintln!("xtask: $ {cmd:?} > {}", out_path.display());
+        let st = cmd.status().map_err(|e| {
+            format!("cannot start qemu-system-arm (apt-get install qemu-system-arm): {e}")
+        })?;
+        let text =
+            fs::read_to_string(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
+        if !st.success() {
+            return Err(format!(
+                "firmware {tag} under QEMU failed ({st}; 124 = timeout); output:\n{text}"
+            ));
+        }
+        Report::parse(&text).map_err(|e| format!("{tag}: {e}; output:\n{text}"))
+    }
+}
+
+/// What the firmware printed.
+#[derive(Debug)]
+struct Report {
+    fields: BTreeMap<String, String>,
+    ee: Vec<[u32; 3]>,
+}
+
+impl Report {
+    fn parse(text: &str) -> Result<Self, String> {
+        let mut fields = BTreeMap::new();
+        let mut ee = Vec::new();
+        for line in text.lines() {
+            let mut it = line.split_whitespace();
+            let Some(key) = it.next() else { continue };
+            if key == "ee" {
+                let v: Vec<&str> = it.collect();
+                let bits = |s: &str| u32::from_str_radix(s, 16).map_err(|e| format!("{line}: {e}"));
+                if v.len() != 4 {
+                    return Err(format!("bad line {line:?}"));
+                }
+                ee.push([bits(v[1])?, bits(v[2])?, bits(v[3])?]);
+            } else {
+                fields.insert(key.to_string(), it.collect::<Vec<_>>().join(" "));
+            }
+        }
+        if fields.get("status").map(String::as_str) != Some("ok") {
+            return Err("firmware status is not ok".into());
+        }
+        Ok(Report { fields, ee })
+    }
+    fn num(&self, key: &str) -> Result<u64, String> {
+        self.fields
+            .get(key)
+            .ok_or_else(|| format!("missing {key}"))?
+            .parse()
+            .map_err(|e| format!("{key}: {e}"))
+    }
+    fn hash(&self) -> Result<u64, String> {
+        let h = self.fields.get("hash").ok_or("missing hash")?;
+        u64::from_str_radix(h, 16).map_err(|e| format!("hash: {e}"))
+    }
+    /// Mean instructions per controller step, baseline (empty timed region) removed.
+    fn instructions_per_step(&self, per_tick: f64) -> Result<f64, String> {
+        let steps = self.num("steps")? + 1;
+        let net = self
+            .num("ticks_step")?
+            .saturating_sub(self.num("ticks_base")?);
+        Ok(net as f64 * per_tick / steps as f64)
+    }
+    fn plant_per_step(&self, per_tick: f64) -> Result<f64, String> {
+        let steps = self.num("steps")?;
+        Ok(self.num("ticks_plant")? as f64 * per_tick / steps.max(1) as f64)
+    }
+}
+
+/// FNV-1a 64 over 32-bit words, as the firmware computes it.
+struct Fnv(u64);
+
+impl Fnv {
+    fn word(&mut self, w: u32) {
+        for b in w.to_le_bytes() {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// The host's f32 closed loop over the firmware's steps: hash and final ee bits.
+fn host_f32(cfg: &FleetConfig<f64>, step: f64, steps: u32) -> Result<(u64, Vec<[u32; 3]>), String> {
+    let run = comanip_fleet::simulate_config::<f32>(cfg, step, f64::from(steps) * step)
+        .map_err(|e| format!("host f32 run: {e}"))?;
+    let m = cfg.n_ee();
+    let n = cfg.n_robots;
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let mut last: Option<&Output<f32>> = None;
+    for (_, _, o) in &run {
+        for p in o.ee.iter().take(m) {
+            for &x in p {
+                h.word(x.to_bits());
+            }
+        }
+        for c in o.commands.iter().take(n) {
+            for x in [c.u, c.u_lat, c.omega, c.delta] {
+                h.word(x.to_bits());
+            }
+            for row in &c.dq {
+                for &x in row {
+                    h.word(x.to_bits());
+                }
+            }
+        }
+        h.word(o.lyapunov.to_bits());
+        h.word(u32::from(o.status.0));
+        last = Some(o);
+    }
+    let last = last.ok_or("host f32 run: no samples")?;
+    let ee = last
+        .ee
+        .iter()
+        .take(m)
+        .map(|p| p.map(f32::to_bits))
+        .collect();
+    Ok((h.0, ee))
+}
+
+/// Worst end-effector distance between the host's f32 and f64 runs, m.
+fn f32_vs_f64(cfg: &FleetConfig<f64>, step: f64, steps: u32) -> Result<f64, String> {
+    let d = f64::from(steps) * step;
+    let a = comanip_fleet::simulate_config::<f64>(cfg, step, d).map_err(|e| e.to_string())?;
+    let b = comanip_fleet::simulate_config::<f32>(cfg, step, d).map_err(|e| e.to_string())?;
+    let m = cfg.n_ee();
+    let mut worst = 0.0f64;
+    for (x, y) in a.iter().zip(&b) {
+        for e in 0..m {
+            let d2: f64 = (0..3)
+                .map(|k| (x.2.ee[e][k] - f64::from(y.2.ee[e][k])).powi(2))
+                .sum();
+            worst = worst.max(d2.sqrt());
+        }
+    }
+    Ok(worst)
+}
+
+/// The rustup `llvm-tools` binary `name` (Debian's LLVM cannot read rustc's objects).
+fn llvm_tool(name: &str) -> Result<PathBuf, String> {
+    let out = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .map_err(|e| format!("rustc: {e}"))?;
+    let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    let vv = Command::new("rustc")
+        .arg("-vV")
+        .output()
+        .map_err(|e| format!("rustc: {e}"))?;
+    let host = String::from_utf8_lossy(&vv.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("host: ").map(str::to_string))
+        .ok_or("rustc -vV: no host")?;
+    let p = Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(host)
+        .join("bin")
+        .join(name);
+    if p.exists() {
+        Ok(p)
+    } else {
+        Err(format!(
+            "{} missing: rustup component add llvm-tools",
+            p.display()
+        ))
+    }
+}
+
+/// Fails if the linked ELF contains any `core::panicking` symbol.
+fn check_no_panics(elf: &Path) -> Result<(), String> {
+    let nm = llvm_tool("llvm-nm")?;
+    let out = Command::new(&nm)
+        .arg("-C")
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("{}: {e}", nm.display()))?;
+    if !out.status.success() {
+        return Err(format!("llvm-nm failed on {}", elf.display()));
+    }
+    let syms = String::from_utf8_lossy(&out.stdout);
+    let bad: Vec<&str> = syms
+        .lines()
+        .filter(|l| l.contains("core::panicking"))
+        .collect();
+    if bad.is_empty() {
+        eprintln!("xtask: no core::panicking symbol in {}", elf.display());
+        Ok(())
+    } else {
+        Err(format!(
+            "the release firmware links panic machinery:\n{}",
+            bad.join("\n")
+        ))
+    }
+}
+
+/// Section sizes (`llvm-size -A`).
+fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
+    let size = llvm_tool("llvm-size")?;
+    let out = Command::new(&size)
+        .arg("-A")
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("{}: {e}", size.display()))?;
+    let mut m = BTreeMap::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let v: Vec<&str> = line.split_whitespace().collect();
+        if let [name, sz, _addr] = v.as_slice() {
+            if let Ok(sz) = sz.parse::<u64>() {
+                m.insert((*name).to_string(), sz);
+            }
+        }
+    }
+    Ok(m)
+}
+
+fn fleet_file(root: &Path, name: &str) -> PathBuf {
+    if name == "m8" {
+        root.join("examples/firmware/fleets/m8.toml")
+    } else {
+        root.join("examples/fleets").join(format!("{name}.toml"))
+    }
+}
+
+/// `cargo xtask test`'s firmware part.
+pub fn test(root: &Path) -> Result<(), String> {
+    for t in CORE_TARGETS {
+        let mut cmd = cargo();
+        cmd.args(["build", "--release", "-p", "comanip-core", "--target", t])
+            .env("CARGO_TARGET_DIR", root.join("target").join("embedded"));
+        run_in(root, &mut cmd)?;
+    }
+    let fleet_path = fleet_file(root, "paper-4");
+    let b = Build {
+        board: M4F,
+        fleet: fleet_path.clone(),
+        steps: TEST_STEPS,
+    };
+    let elf = b.build(root)?;
+    check_no_panics(&elf)?;
+    let rep = b.run(root, &elf, "test-paper-4")?;
+
+    let fleet = comanip_fleet::load(&fleet_path).map_err(|e| e.to_string())?;
+    let (hash, ee) = host_f32(&fleet.config, fleet.step, TEST_STEPS)?;
+    let fw_hash = rep.hash()?;
+    if fw_hash != hash || rep.ee != ee {
+        return Err(format!(
+            "firmware and host f32 runs differ: hash {fw_hash:016x} vs {hash:016x}, \
+             final ee {:x?} vs {ee:x?}",
+            rep.ee
+        ));
+    }
+    eprintln!(
+        "xtask: firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
+        TEST_STEPS + 1
+    );
+    let worst = f32_vs_f64(&fleet.config, fleet.step, TEST_STEPS)?;
+    if worst.is_nan() || worst >= 1e-3 {
+        return Err(format!(
+            "f32 (firmware = host) vs f64 end-effectors: {worst:e} m > 1 mm"
+        ));
+    }
+    eprintln!("xtask: firmware f32 vs host f64 end-effectors: worst {worst:.2e} m (< 1 mm)");
+    Ok(())
+}
+
+/// One row of the footprint table.
+struct Row {
+    board: &'static str,
+    fleet: String,
+    m: u64,
+    instr: f64,
+    plant: f64,
+    flash: u64,
+    stat: u64,
+    stack: u64,
+}
+
+/// `cargo xtask footprint`: measures and writes the table into docs/BENCHMARKS.md.
+pub fn footprint(root: &Path) -> Result<(), String> {
+    let cases: [(Board, &str, u32); 4] = [
+        (M4F, "paper-2", 6000),
+        (M4F, "paper-4", 6000),
+        (M4F, "m8", 6000),
+        (M0, "paper-4", 1000),
+    ];
+    let mut rows = Vec::new();
+    for (board, name, steps) in cases {
+        let b = Build {
+            board,
+            fleet: fleet_file(root, name),
+            steps,
+        };
+        let elf = b.build(root)?;
+        let rep = b.run(root, &elf, &format!("footprint-{name}-{}", board.target))?;
+        let s = sections(&elf)?;
+        let g = |k: &str| s.get(k).copied().unwrap_or(0);
+        rows.push(Row {
+            board: board.label,
+            fleet: name.to_string(),
+            m: rep.num("m")?,
+            instr: rep.instructions_per_step(board.instr_per_tick)?,
+            plant: rep.plant_per_step(board.instr_per_tick)?,
+            flash: g(".vector_table") + g(".text") + g(".rodata") + g(".data"),
+            stat: g(".data") + g(".bss") + g(".uninit"),
+            stack: rep.num("stack")?,
+        });
+    }
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "Measured by `cargo xtask footprint` (release firmware, opt-level 2, fat LTO, f32; \
+         QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2, 62.5 on the micro:bit, baseline removed; \
+         mean over the run's steps).\n"
+    );
+    let _ = writeln!(
+        t,
+        "| board | fleet | M | instructions / controller step | instructions / plant step (RK4) | flash (vectors + .text + .rodata + .data), B | static RAM (.data + .bss), B | worst stack (painted), B | RAM total, B |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {:.0} | {:.0} | {} | {} | {} | {} |",
+            r.board,
+            r.fleet,
+            r.m,
+            r.instr,
+            r.plant,
+            r.flash,
+            r.stat,
+            r.stack,
+            r.stat + r.stack
+        );
+    }
+    let _ = writeln!(
+        t,
+        "\nBudgets (paper-4, Cortex-M4F): ≤ {BUDGET_INSTRUCTIONS:.0} instructions / step, \
+         flash ≤ {BUDGET_FLASH} B, RAM (static + stack) ≤ {BUDGET_RAM} B."
+    );
+    write_section(&root.join("docs").join("BENCHMARKS.md"), &t)?;
+    print!("{t}");
+
+    let p4 = rows
+        .iter()
+        .find(|r| r.fleet == "paper-4" && r.board == M4F.label)
+        .ok_or("no paper-4 M4F row")?;
+    let mut over = Vec::new();
+    if p4.instr > BUDGET_INSTRUCTIONS {
+        over.push(format!(
+            "{:.0} instructions/step > {BUDGET_INSTRUCTIONS:.0}",
+            p4.instr
+        ));
+    }
+    if p4.flash > BUDGET_FLASH {
+        over.push(format!("flash {} B > {BUDGET_FLASH} B", p4.flash));
+    }
+    if p4.stat + p4.stack > BUDGET_RAM {
+        over.push(format!(
+            "RAM {} B (static {} + stack {}) > {BUDGET_RAM} B",
+            p4.stat + p4.stack,
+            p4.stat,
+            p4.stack
+        ));
+    }
+    if over.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("paper-4 budget exceeded: {}", over.join("; ")))
+    }
+}
+
+/// Replaces the text between the footprint markers (appending them if absent).
+fn write_section(path: &Path, body: &str) -> Result<(), String> {
+    let old = fs::read_to_string(path).unwrap_or_else(|_| "# Benchmarks\n".to_string());
+    let block = format!("{BEGIN}\n{body}{END}");
+    let new = match (old.find(BEGIN), old.find(END)) {
+        (Some(a), Some(b)) if a < b => format!("{}{block}{}", &old[..a], &old[b + END.len()..]),
+        _ => format!("{}\n## Firmware footprint\n\n{block}\n", old.trim_end()),
+    };
+    fs::write(path, new).map_err(|e| format!("{}: {e}", path.display()))
+}
