@@ -823,7 +823,8 @@ unsafe fn step_checked<T: Flavour>(
     if cmd.is_null() || meas.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
-    let cfg = *st.ctl.config();
+    // Borrowed, not copied: the configuration is ~6 KB (f64) and this is the hot path.
+    let cfg = st.ctl.config();
     let n = cfg.n_robots;
     if n_meas != n || n_cmd < n {
         return S::COMANIP_BAD_LENGTH;
@@ -851,10 +852,11 @@ unsafe fn step_checked<T: Flavour>(
         }
     }
     let external = matches!(cfg.trajectory, Trajectory::External);
-    let mut rf = Reference::zero();
+    let rf_store;
     let rf = match (external, reference) {
         (false, None) => None,
         (true, Some(r)) => {
+            let mut rf = Reference::zero();
             if r.zeta_d.is_null() || r.zeta_d_dot.is_null() {
                 return S::COMANIP_NULL_POINTER;
             }
@@ -877,7 +879,8 @@ unsafe fn step_checked<T: Flavour>(
             {
                 return S::COMANIP_NON_FINITE;
             }
-            Some(&rf)
+            rf_store = rf;
+            Some(&rf_store)
         }
         _ => return S::COMANIP_REFERENCE,
     };

@@ -642,7 +642,26 @@ fn weighted_solve<T: Real, const R: usize, const C: usize>(
             }
         }
     }
-    let l = cholesky(&a)?;
+    let l = match cholesky(&a) {
+        Some(l) => l,
+        None if damping.is_some() => {
+            // λ_max too small for the scalar's precision (f32 with damping_max ≲ 1e-3,
+            // or damping_max = 0) at a singular J: raise λ² just above Cholesky's pivot
+            // tolerance instead of failing — robust mode never reports `Singular`
+            // (issue 7, found by the property tests).
+            let mut scale = T::ZERO;
+            for r in 0..R {
+                scale = scale.max_of(at(&a, r, r).abs());
+            }
+            let floor = T::of(1024.0) * T::EPSILON * scale.max_of(T::EPSILON);
+            for r in 0..R {
+                add_at(&mut a, r, r, floor);
+            }
+            damped = true;
+            cholesky(&a)?
+        }
+        None => return None,
+    };
     let y = cholesky_solve(&l, rhs);
     let mut v: SVector<T, C> = mul_atv(&jw, &y);
     if nu.iter().any(|x| *x != T::ZERO) {

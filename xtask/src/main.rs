@@ -4,10 +4,13 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
+mod bench;
 mod capi;
 mod demo;
 mod firmware;
 mod fmu;
+mod fuzz;
+mod robustness;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -43,7 +46,7 @@ pub fn cargo() -> Command {
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
-const PARTS: [&str; 5] = ["lint", "rust", "embedded", "capi", "fmu"];
+const PARTS: [&str; 6] = ["lint", "rust", "embedded", "capi", "fmu", "fuzz"];
 
 fn test(only: &[String]) -> Result<(), String> {
     for part in only {
@@ -80,6 +83,9 @@ fn test(only: &[String]) -> Result<(), String> {
     if wanted("fmu") {
         fmu::test(&root())?;
     }
+    if wanted("fuzz") {
+        fuzz::smoke(&root())?;
+    }
     eprintln!("xtask: all checks passed");
     Ok(())
 }
@@ -108,7 +114,19 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|capi-header|footprint|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR>".into()
+}
+
+/// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
+fn fuzz_command(args: &[String]) -> Result<(), String> {
+    let seconds = match args {
+        [] => 60,
+        [flag, n] if flag == "--seconds" => {
+            n.parse().map_err(|e| format!("fuzz: --seconds {n}: {e}"))?
+        }
+        _ => return Err(usage()),
+    };
+    fuzz::fuzz(&root(), seconds)
 }
 
 /// `cargo xtask fmu --fleet FILE --out DIR`.
@@ -142,6 +160,9 @@ fn main() -> ExitCode {
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
         Some("footprint") => firmware::footprint(&root()),
+        Some("bench") => bench::bench(&root()),
+        Some("fuzz") => fuzz_command(&args[1..]),
+        Some("robustness") => robustness::robustness(&root()),
         Some("fmu") => fmu_command(&args[1..]),
         _ => Err(usage()),
     };

@@ -1,0 +1,534 @@
+//! Benchmark harnesses of comanip (issue 6): the fleets the benchmarks run (the
+//! four reference fleets and generated fleets of M = 2, 4, 8, 16 end-effectors),
+//! and one controller step driven three ways — the core directly, the C API
+//! (`comanip_step`, the rlib's `extern "C"` function, exactly what the `.so`
+//! exports), and the controller FMU (`fmi2SetReal` + `fmi2DoStep` + `fmi2GetReal`
+//! of the rlib's exported FMI functions, on an instance that loaded its fleet from
+//! a `resources/fleet.toml` like a packaged FMU).
+//!
+//! The benches are in `benches/layers.rs` (`cargo bench -p comanip-bench`); the
+//! no-allocation proof is `tests/no_alloc.rs`.
+
+#![allow(clippy::missing_safety_doc)]
+
+use comanip_capi as capi;
+use comanip_core::{
+    formation::Formation, planning, Controller, FleetConfig, Output, Plant, Real, RobotCommand,
+    RobotState, MAX_ZETA,
+};
+use comanip_fleet::Fleet;
+use comanip_fmu::fmi2;
+use std::ffi::{c_char, c_void, CString};
+use std::path::{Path, PathBuf};
+
+/// Root of the workspace.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// A reference fleet of `examples/fleets` (`paper-2`, `paper-3`, `paper-4`, `dual-arm`).
+pub fn reference_fleet(name: &str) -> (Fleet, String) {
+    let path = root().join("examples/fleets").join(format!("{name}.toml"));
+    let text = std::fs::read_to_string(&path).expect("fleet file");
+    (comanip_fleet::parse(&text).expect("valid fleet"), text)
+}
+
+const LINKS: [f64; 4] = [0.10, 0.35, 0.30, 0.10];
+const Q0: [f64; 4] = [0.0, 0.6, -0.9, 0.3];
+const MOUNT_X: f64 = 0.2;
+const PLATFORMS: [&str; 3] = ["unicycle", "omnidirectional", "car-like"];
+
+fn robot_toml(i: usize, platform: &str, pose: [f64; 3], arms: &[([f64; 2], [f64; 4])]) -> String {
+    let mut s = format!(
+        "\n[[robot]]\nname = \"r{}\"\nplatform = \"{platform}\"\nheight = 0.30\npose = [{:.6}, {:.6}, {:.6}]\n",
+        i + 1,
+        pose[0],
+        pose[1],
+        pose[2]
+    );
+    if platform == "car-like" {
+        s.push_str("wheelbase = 0.5\nmax_steer = 0.6\n");
+    }
+    for (mount, q) in arms {
+        s.push_str(&format!(
+            "  [[robot.arm]]\n  mount = [{}, {}]\n  links = [{}, {}, {}, {}]\n  q = [{:.6}, {}, {}, {}]\n",
+            mount[0], mount[1], LINKS[0], LINKS[1], LINKS[2], LINKS[3], q[0], q[1], q[2], q[3]
+        ));
+    }
+    s
+}
+
+/// A generated fleet of `m` end-effectors (2..=16) carrying one object around a
+/// 3 m circle (centroid weighting, tangent θ): `m` single-arm robots cycling through
+/// unicycle, omnidirectional and car-like platforms, or (`dual`) `m / 2`
+/// omnidirectional dual-arm robots. Shape k: `d = 1 m` from the centroid of the
+/// first k end-effectors at bearing `2πk/m` (per dual-arm robot, its second arm
+/// 0.5 m across). Each robot starts a few centimetres and hundredths of a radian off
+/// its place, as the reference scenarios do. `mode` is `paper` or `robust`.
+pub fn generated_fleet_toml(m: usize, dual: bool, mode: &str) -> String {
+    assert!((2..=16).contains(&m) && (!dual || m % 2 == 0));
+    let mut shapes = Vec::new();
+    for k in 1..m {
+        if dual && k % 2 == 1 {
+            shapes.push([0.5, std::f64::consts::FRAC_PI_2, 0.0]);
+        } else {
+            let b = 2.0 * std::f64::consts::PI * k as f64 / m as f64;
+            shapes.push([1.0 + 0.05 * (k % 3) as f64, b, 0.0]);
+        }
+    }
+    let shape = shapes
+        .iter()
+        .map(|s| format!("[{:.6}, {:.6}, {:.6}]", s[0], s[1], s[2]))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let head = format!(
+        "name = \"gen-{m}{}\"\n[trajectory]\nkind = \"circle\"\ncenter = [0.0, 0.0, 0.55]\nradius = 3.0\nperiod = 60.0\n\
+         [formation]\nweighting = \"centroid\"\ntheta = \"tangent\"\nshape = [{shape}]\n\
+         [gains]\nk1 = 0.5\nk2 = 1.0\nk3 = 0.5\nk4 = 1.0\n[control]\nmode = \"{mode}\"\n[simulation]\nstep = 0.01\n",
+        if dual { "-dual" } else { "" }
+    );
+    // Desired end-effector positions at t = 0 from the core's own planner and
+    // inverse formation map, to place the robots.
+    let mut placeholder = head.clone();
+    let per = if dual { 2 } else { 1 };
+    for i in 0..m / per {
+        let arms: Vec<_> = (0..per)
+            .map(|a| {
+                (
+                    [MOUNT_X, if dual { 0.25 - 0.5 * a as f64 } else { 0.0 }],
+                    Q0,
+                )
+            })
+            .collect();
+        let p = if dual {
+            "omnidirectional"
+        } else {
+            PLATFORMS[i % 3]
+        };
+        placeholder.push_str(&robot_toml(i, p, [i as f64, 0.0, 0.0], &arms));
+    }
+    let fleet = comanip_fleet::parse(&placeholder).expect("generated fleet parses");
+    let cfg = &fleet.config;
+    let f = Formation {
+        m,
+        weighting: cfg.formation.weighting,
+    };
+    let (mut zd, mut zdd) = ([0.0; MAX_ZETA], [0.0; MAX_ZETA]);
+    planning::desired(&cfg.trajectory, &cfg.formation, m, 0.0, &mut zd, &mut zdd);
+    let mut hd = [[0.0; 3]; 16];
+    f.inverse(&zd, &mut hd);
+    let r0 = LINKS[1] * Q0[1].cos()
+        + LINKS[2] * (Q0[1] + Q0[2]).cos()
+        + LINKS[3] * (Q0[1] + Q0[2] + Q0[3]).cos();
+    let heading = std::f64::consts::FRAC_PI_2; // circle at (R, 0) heads +y
+    let mut text = head;
+    for i in 0..m / per {
+        let jit = |k: usize| 0.05 * (((i * 7 + k * 3) % 5) as f64 - 2.0) / 2.0;
+        let psi = heading + jit(2);
+        if dual {
+            // Platform centre behind the pair's midpoint; arms yawed towards their points.
+            let (a, b) = (hd[2 * i], hd[2 * i + 1]);
+            let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+            let px = mid[0] - (MOUNT_X + r0) * psi.cos() + jit(0);
+            let py = mid[1] - (MOUNT_X + r0) * psi.sin() + jit(1);
+            let mut arms = Vec::new();
+            for (j, h) in [a, b].iter().enumerate() {
+                let my = 0.25 - 0.5 * j as f64;
+                let mx_w = px + MOUNT_X * psi.cos() - my * psi.sin();
+                let my_w = py + MOUNT_X * psi.sin() + my * psi.cos();
+                let q1 = (h[1] - my_w).atan2(h[0] - mx_w) - psi;
+                arms.push(([MOUNT_X, my], [q1, Q0[1], Q0[2], Q0[3]]));
+            }
+            text.push_str(&robot_toml(i, "omnidirectional", [px, py, psi], &arms));
+        } else {
+            let h = hd[i];
+            let px = h[0] - (MOUNT_X + r0) * psi.cos() + jit(0);
+            let py = h[1] - (MOUNT_X + r0) * psi.sin() + jit(1);
+            text.push_str(&robot_toml(
+                i,
+                PLATFORMS[i % 3],
+                [px, py, psi],
+                &[([MOUNT_X, 0.0], Q0)],
+            ));
+        }
+    }
+    text
+}
+
+/// A generated fleet (see [`generated_fleet_toml`]), parsed.
+pub fn generated_fleet(m: usize, dual: bool, mode: &str) -> (Fleet, String) {
+    let text = generated_fleet_toml(m, dual, mode);
+    (comanip_fleet::parse(&text).expect("generated fleet"), text)
+}
+
+/// The fleet's initial states (the plant's start).
+pub fn initial_states<T: Real>(cfg: &FleetConfig<f64>) -> Vec<RobotState<T>> {
+    let c: FleetConfig<T> = cfg.cast();
+    c.robots().iter().map(RobotState::initial).collect()
+}
+
+/// States a short way into the closed loop (`steps` periods of 10 ms from the
+/// start), so the benchmarks see a typical, not a special, configuration.
+pub fn warm_states(cfg: &FleetConfig<f64>, steps: usize) -> Vec<RobotState<f64>> {
+    let ctl = Controller::new(*cfg).expect("controller");
+    let mut plant = Plant::new(*cfg, 1).expect("plant");
+    let mut out = Output::zero();
+    for k in 0..steps {
+        ctl.step(k as f64 * 0.01, plant.states(), None, &mut out)
+            .expect("step");
+        let n = cfg.n_robots;
+        plant.step(&out.commands[..n], 0.01).expect("plant step");
+    }
+    plant.states().to_vec()
+}
+
+/// Casts states to another scalar.
+pub fn cast_states<T: Real>(s: &[RobotState<f64>]) -> Vec<RobotState<T>> {
+    s.iter()
+        .map(|s| RobotState {
+            pose: s.pose.map(T::of),
+            q: s.q.map(|q| q.map(T::of)),
+        })
+        .collect()
+}
+
+/// One controller step through the C API (caller storage, `comanip_step`).
+pub struct CapiStep<T> {
+    storage: Vec<u64>,
+    meas: Vec<capi::comanip_measurement<T>>,
+    cmd: Vec<capi::comanip_command<T>>,
+}
+
+/// Scalars the C API has a flavour for.
+pub trait CapiReal: Real {
+    /// `comanip_init` / `comanip_init_f`.
+    unsafe fn init(ctl: *mut u64, f: &capi::comanip_fleet<Self>) -> capi::comanip_status;
+    /// `comanip_step` / `comanip_step_f`.
+    unsafe fn step(
+        ctl: *mut u64,
+        t: Self,
+        m: *const capi::comanip_measurement<Self>,
+        nm: usize,
+        c: *mut capi::comanip_command<Self>,
+        nc: usize,
+    ) -> capi::comanip_status;
+}
+
+impl CapiReal for f64 {
+    unsafe fn init(ctl: *mut u64, f: &capi::comanip_fleet<f64>) -> capi::comanip_status {
+        unsafe { capi::comanip_init(ctl.cast(), f) }
+    }
+    unsafe fn step(
+        ctl: *mut u64,
+        t: f64,
+        m: *const capi::comanip_measurement<f64>,
+        nm: usize,
+        c: *mut capi::comanip_command<f64>,
+        nc: usize,
+    ) -> capi::comanip_status {
+        unsafe { capi::comanip_step(ctl.cast(), t, m, nm, c, nc) }
+    }
+}
+
+impl CapiReal for f32 {
+    unsafe fn init(ctl: *mut u64, f: &capi::comanip_fleet<f32>) -> capi::comanip_status {
+        unsafe { capi::comanip_init_f(ctl.cast(), f) }
+    }
+    unsafe fn step(
+        ctl: *mut u64,
+        t: f32,
+        m: *const capi::comanip_measurement<f32>,
+        nm: usize,
+        c: *mut capi::comanip_command<f32>,
+        nc: usize,
+    ) -> capi::comanip_status {
+        unsafe { capi::comanip_step_f(ctl.cast(), t, m, nm, c, nc) }
+    }
+}
+
+impl<T: CapiReal> CapiStep<T> {
+    /// A C API controller for the fleet, measuring `states` (timestamps 0).
+    pub fn new(cfg: &FleetConfig<f64>, states: &[RobotState<T>]) -> Self {
+        let cfg_t: FleetConfig<T> = cfg.cast();
+        let desc = capi::from_config(&cfg_t, T::of(f64::INFINITY));
+        let mut storage = vec![0u64; capi::COMANIP_CONTROLLER_WORDS];
+        // SAFETY: storage has COMANIP_CONTROLLER_WORDS words (enough for both flavours).
+        let st = unsafe { T::init(storage.as_mut_ptr(), &desc) };
+        assert_eq!(st, capi::comanip_status::COMANIP_OK);
+        let meas = states
+            .iter()
+            .map(|s| capi::comanip_measurement {
+                timestamp: T::ZERO,
+                pose: s.pose,
+                q: s.q,
+            })
+            .collect();
+        let zero = capi::comanip_command {
+            u: T::ZERO,
+            u_lat: T::ZERO,
+            omega: T::ZERO,
+            delta: T::ZERO,
+            dq: [[T::ZERO; 4]; 2],
+        };
+        CapiStep {
+            storage,
+            meas,
+            cmd: vec![zero; states.len()],
+        }
+    }
+
+    /// One `comanip_step` at time `t` (≥ the previous one).
+    #[inline]
+    pub fn step(&mut self, t: T) -> capi::comanip_status {
+        // SAFETY: live storage initialised by comanip_init; lengths are the vectors'.
+        unsafe {
+            T::step(
+                self.storage.as_mut_ptr(),
+                t,
+                self.meas.as_ptr(),
+                self.meas.len(),
+                self.cmd.as_mut_ptr(),
+                self.cmd.len(),
+            )
+        }
+    }
+
+    /// The last commands.
+    pub fn commands(&self) -> Vec<RobotCommand<T>> {
+        self.cmd
+            .iter()
+            .map(|c| RobotCommand {
+                u: c.u,
+                u_lat: c.u_lat,
+                omega: c.omega,
+                delta: c.delta,
+                dq: c.dq,
+            })
+            .collect()
+    }
+}
+
+unsafe extern "C" fn quiet_logger(
+    _env: *mut c_void,
+    _name: *const c_char,
+    _status: u32,
+    _cat: *const c_char,
+    _msg: *const c_char,
+) {
+}
+
+/// One controller step through the controller FMU's FMI 2.0 functions.
+pub struct FmuStep {
+    comp: fmi2::Fmi2Component,
+    _dir: PathBuf,
+    _cb: Box<fmi2::Fmi2CallbackFunctions>,
+    /// Value references of the state inputs.
+    pub in_vr: Vec<u32>,
+    /// Values for them (the measured states).
+    pub in_val: Vec<f64>,
+    /// Value references of the command outputs (`robot[i].u`, `omega`, `u_lat`, `delta`, `dq`).
+    pub cmd_vr: Vec<u32>,
+    /// Value references of every output (commands, `ee.*`, `formation.*`).
+    pub all_vr: Vec<u32>,
+    /// Output buffer (length of `all_vr`).
+    pub out: Vec<f64>,
+    /// Current communication point.
+    pub t: f64,
+}
+
+impl FmuStep {
+    /// Instantiates the controller model of the fleet `text` from a resources
+    /// directory written under `target/bench-fmu/<name>`, and initialises it.
+    pub fn new(name: &str, text: &str, states: &[RobotState<f64>]) -> Self {
+        let fleet = comanip_fleet::parse(text).expect("fleet");
+        let (model, guid) =
+            comanip_fmu::build(comanip_fmu::Kind::Controller, &fleet, text).expect("model");
+        let dir = root().join("target/bench-fmu").join(name);
+        std::fs::create_dir_all(dir.join("resources")).expect("dir");
+        std::fs::write(dir.join("resources/fleet.toml"), text).expect("write fleet");
+        let uri = format!("file://{}", dir.join("resources").display());
+        let table = model.table();
+        let vr_of = |n: &str| {
+            table
+                .iter()
+                .position(|v| v.name == n)
+                .unwrap_or_else(|| panic!("no variable {n}")) as u32
+        };
+        let mut in_vr = Vec::new();
+        let mut in_val = Vec::new();
+        for (i, (r, s)) in fleet.config.robots().iter().zip(states).enumerate() {
+            for (c, n) in ["x", "y", "psi"].iter().enumerate() {
+                in_vr.push(vr_of(&format!("robot[{}].{n}", i + 1)));
+                in_val.push(s.pose[c]);
+            }
+            for j in 0..r.n_arms {
+                for k in 0..4 {
+                    in_vr.push(vr_of(&format!(
+                        "robot[{}].arm[{}].q[{}]",
+                        i + 1,
+                        j + 1,
+                        k + 1
+                    )));
+                    in_val.push(s.q[j][k]);
+                }
+            }
+        }
+        let is_cmd = |n: &str| {
+            n.starts_with("robot[")
+                && [".u", ".omega", ".u_lat", ".delta"]
+                    .iter()
+                    .any(|s| n.ends_with(s))
+                || n.contains(".dq[")
+        };
+        let outputs: Vec<(u32, &str)> = table
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == comanip_fmu::model::Causality::Output)
+            .map(|(i, v)| (i as u32, v.name.as_str()))
+            .collect();
+        let cmd_vr: Vec<u32> = outputs
+            .iter()
+            .filter(|(_, n)| is_cmd(n))
+            .map(|(i, _)| *i)
+            .collect();
+        let all_vr: Vec<u32> = outputs.iter().map(|(i, _)| *i).collect();
+        // SAFETY (all FMI calls below): FMI 2.0 calling conventions; the logger is
+        // called with the variadic signature, whose extra arguments a non-variadic
+        // x86-64/aarch64 SysV callee ignores.
+        let logger: fmi2::Fmi2CallbackLogger = unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(*mut c_void, *const c_char, u32, *const c_char, *const c_char),
+                fmi2::Fmi2CallbackLogger,
+            >(quiet_logger)
+        };
+        let cb = Box::new(fmi2::Fmi2CallbackFunctions {
+            logger,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        });
+        let iname = CString::new("bench").expect("name");
+        let cguid = CString::new(guid).expect("guid");
+        let curi = CString::new(uri).expect("uri");
+        let comp = unsafe {
+            fmi2::fmi2Instantiate(
+                iname.as_ptr(),
+                1, // fmi2CoSimulation
+                cguid.as_ptr(),
+                curi.as_ptr(),
+                &*cb,
+                0,
+                0,
+            )
+        };
+        assert!(!comp.is_null(), "fmi2Instantiate failed");
+        unsafe {
+            assert_eq!(
+                fmi2::fmi2SetupExperiment(comp, 0, 0.0, 0.0, 0, 0.0),
+                fmi2::OK
+            );
+            assert_eq!(fmi2::fmi2EnterInitializationMode(comp), fmi2::OK);
+            assert_eq!(fmi2::fmi2ExitInitializationMode(comp), fmi2::OK);
+        }
+        let n_out = all_vr.len();
+        FmuStep {
+            comp,
+            _dir: dir,
+            _cb: cb,
+            in_vr,
+            in_val,
+            cmd_vr,
+            all_vr,
+            out: vec![0.0; n_out],
+            t: 0.0,
+        }
+    }
+
+    /// One communication period as an FMI master runs it: set the state inputs,
+    /// read the command outputs (the controller step runs here: direct
+    /// feedthrough, computed lazily), then `fmi2DoStep` to the next point.
+    /// With `all`, read every output (ζ, ζ_d, ζ̃, V, end-effectors) instead.
+    #[inline]
+    pub fn period(&mut self, h: f64, all: bool) -> u32 {
+        let vr = if all { &self.all_vr } else { &self.cmd_vr };
+        unsafe {
+            let s1 = fmi2::fmi2SetReal(
+                self.comp,
+                self.in_vr.as_ptr(),
+                self.in_vr.len(),
+                self.in_val.as_ptr(),
+            );
+            let s2 = fmi2::fmi2GetReal(self.comp, vr.as_ptr(), vr.len(), self.out.as_mut_ptr());
+            let s3 = fmi2::fmi2DoStep(self.comp, self.t, h, 1);
+            self.t += h;
+            s1 | s2 | s3
+        }
+    }
+}
+
+impl FmuStep {
+    /// `fmi2SetReal` of the state inputs alone.
+    #[inline]
+    pub fn set_inputs(&mut self) -> u32 {
+        unsafe {
+            fmi2::fmi2SetReal(
+                self.comp,
+                self.in_vr.as_ptr(),
+                self.in_vr.len(),
+                self.in_val.as_ptr(),
+            )
+        }
+    }
+    /// `fmi2GetReal` of the command outputs alone (after a first call at the same
+    /// point, the controller step is cached: this is the pure access cost).
+    #[inline]
+    pub fn get_commands(&mut self) -> u32 {
+        unsafe {
+            fmi2::fmi2GetReal(
+                self.comp,
+                self.cmd_vr.as_ptr(),
+                self.cmd_vr.len(),
+                self.out.as_mut_ptr(),
+            )
+        }
+    }
+    /// `fmi2DoStep` alone.
+    #[inline]
+    pub fn do_step(&mut self, h: f64) -> u32 {
+        let s = unsafe { fmi2::fmi2DoStep(self.comp, self.t, h, 1) };
+        self.t += h;
+        s
+    }
+}
+
+impl Drop for FmuStep {
+    fn drop(&mut self) {
+        unsafe {
+            fmi2::fmi2Terminate(self.comp);
+            fmi2::fmi2FreeInstance(self.comp);
+        }
+    }
+}
+
+/// The bare native closed loop (controller + RK4 plant, no recording) over `n`
+/// periods of `dt`; returns the final time.
+pub fn native_loop<T: Real>(ctl: &Controller<T>, plant: &mut Plant<T>, n: usize, dt: T) -> T {
+    let mut out = Output::zero();
+    let nr = ctl.config().n_robots;
+    let mut t = T::ZERO;
+    for _ in 0..n {
+        if ctl.step(t, plant.states(), None, &mut out).is_err() {
+            break;
+        }
+        let cmds = out.commands;
+        if plant.step(&cmds[..nr], dt).is_err() {
+            break;
+        }
+        t += dt;
+    }
+    t
+}

@@ -1,0 +1,32 @@
+//! Regression tests of what fuzzing found (issue 7; inputs in fuzz/corpus/*/seed-regress-*).
+#![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)] // test code
+mod common;
+use comanip_core::*;
+use common::*;
+
+/// Finite but absurd measurements overflowed ζ̃ and V = ½|ζ̃|² to ∞ while the
+/// step still returned `Ok` (the robust limits kept the commands finite): found by
+/// `controller_step` (f64, a pose at 1e300 m) and `capi_step` (`comanip_get_lyapunov`
+/// returned OK with ∞). The step now refuses them with `NonFinite` and zero commands.
+#[test]
+fn overflowing_measurements_are_refused() {
+    fn check<T: Real>(big: f64) {
+        let cfg: FleetConfig<T> = two_robot_fleet().cast();
+        for mode in [ControlMode::Robust, ControlMode::Paper] {
+            let mut c = cfg;
+            c.mode = mode;
+            let ctl = Controller::new(c).unwrap();
+            let mut st: Vec<RobotState<T>> = c.robots().iter().map(RobotState::initial).collect();
+            st[0].pose[1] = T::of(big);
+            let mut out = Output::zero();
+            out.commands[1].u = T::ONE;
+            let r = ctl.step(T::ZERO, &st, None, &mut out);
+            assert_eq!(r, Err(Error::NonFinite), "{mode:?} at {big}");
+            assert!(out.commands.iter().all(|c| *c == RobotCommand::zero()));
+        }
+    }
+    check::<f64>(1e300);
+    check::<f64>(-1e200);
+    check::<f32>(1e30);
+    check::<f32>(-3e19);
+}
