@@ -70,7 +70,7 @@
 /**
  * Size in 8-byte words of the storage of a `double` controller.
  */
-#define COMANIP_CONTROLLER_WORDS 1408
+#define COMANIP_CONTROLLER_WORDS 1472
 
 /**
  * Size in 8-byte words of the storage of a `float` controller.

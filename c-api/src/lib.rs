@@ -45,7 +45,7 @@ pub const COMANIP_MAX_ZETA: usize = 48;
 /// Maximum number of formation shape triples (M - 1).
 pub const COMANIP_MAX_SHAPES: usize = 15;
 /// Size in 8-byte words of the storage of a `double` controller.
-pub const COMANIP_CONTROLLER_WORDS: usize = 1408;
+pub const COMANIP_CONTROLLER_WORDS: usize = 1472;
 /// Size in 8-byte words of the storage of a `float` controller.
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 768;
 
@@ -448,6 +448,9 @@ pub(crate) struct State<T> {
     max_age: T,
     ctl: Controller<T>,
     out: Output<T>,
+    /// Scratch copy of the last measurements (kept here, not on the stack, so a
+    /// step does not zero-fill a 16-robot array each period).
+    meas: [RobotState<T>; COMANIP_MAX_ROBOTS],
 }
 
 fn kind<K: Copy>(v: u32, table: &[K]) -> Result<K, comanip_status> {
@@ -745,6 +748,7 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).max_age).write(f.max_measurement_age);
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
+                ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
                 ptr::addr_of_mut!((*ctl).magic).write(T::MAGIC);
             }
             S::COMANIP_OK
@@ -835,8 +839,7 @@ unsafe fn step_checked<T: Flavour>(
     if st.have_t && t < st.last_t {
         return S::COMANIP_TIME_BACKWARDS;
     }
-    let mut states = [RobotState::<T>::zero(); COMANIP_MAX_ROBOTS];
-    for (i, (s, rc)) in states.iter_mut().zip(cfg.robots()).enumerate() {
+    for (i, (s, rc)) in st.meas.iter_mut().zip(cfg.robots()).enumerate() {
         // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
         let m = unsafe { meas.add(i).read() };
         s.pose = m.pose;
@@ -884,7 +887,7 @@ unsafe fn step_checked<T: Flavour>(
         }
         _ => return S::COMANIP_REFERENCE,
     };
-    let states = states.get(..n).unwrap_or(&[]);
+    let states = st.meas.get(..n).unwrap_or(&[]);
     if let Err(e) = st.ctl.step(t, states, rf, &mut st.out) {
         return step_error(e);
     }
