@@ -48,6 +48,15 @@ class Unit:
         return s
 
 
+@pytest.fixture(autouse=True)
+def _keep_cwd():
+    """fmpy changes directory while it loads a library; never let a test leave the
+    process inside a temporary directory that is about to be deleted."""
+    cwd = os.getcwd()
+    yield
+    os.chdir(cwd)
+
+
 @pytest.fixture
 def tmpdir_path():
     d = tempfile.mkdtemp()

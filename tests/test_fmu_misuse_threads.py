@@ -12,8 +12,10 @@ from conftest import Unit, fmu_path, start
 from test_fmu_misuse import MESSAGES, callbacks, init, last_error
 
 
-def _run(unit, name, u, steps=200, poison=False):
-    s = unit.slave(name)
+def _run(unit, name, u, steps=200, poison=False, s=None):
+    # fmpy loads the library with a chdir() round trip that is not thread-safe:
+    # threads get slaves constructed beforehand in the main thread.
+    s = s or unit.slave(name)
     start(s)
     vr_u, vr_x = unit.vr["robot[1].u"], unit.vr["robot[1].x"]
     t = 0.0
@@ -42,8 +44,10 @@ def start_again(s):
 def test_instances_in_threads_are_independent(tmpdir_path):
     u = Unit(fmu_path("paper-2", "plant"), tmpdir_path)
     speeds = [0.05 * (i % 4) for i in range(16)]
+    slaves = [u.slave(f"p{i}") for i in range(len(speeds))]
     with ThreadPoolExecutor(max_workers=8) as ex:
-        xs = list(ex.map(lambda a: _run(u, f"p{a[0]}", a[1], poison=a[0] % 3 == 0),
+        xs = list(ex.map(lambda a: _run(u, f"p{a[0]}", a[1], poison=a[0] % 3 == 0,
+                                        s=slaves[a[0]]),
                          enumerate(speeds)))
     # same input, same result: no shared state between instances
     ref = {sp: _run(u, "ref", sp) for sp in set(speeds)}
