@@ -464,7 +464,11 @@ impl ControllerModel {
     fn compute(&mut self, t: f64) -> Result<(), String> {
         if let Some((ct, r)) = &self.cache {
             if *ct == t {
-                return r.clone();
+                // Hot path (every output of a communication point): no String clone.
+                return match r {
+                    Ok(()) => Ok(()),
+                    Err(e) => Err(e.clone()),
+                };
             }
         }
         let reference = match self.ctl.config().trajectory {
@@ -526,13 +530,13 @@ impl ControllerModel {
 
     fn store(&mut self, b: B, v: f64) -> Result<(), String> {
         self.cache = None;
-        let nz = self.initial_cfg.n_zeta();
         match b {
             B::Pose(i, c) => self.states[i].pose[c] = v,
             B::Q(i, j, k) => self.states[i].q[j][k] = v,
             B::RefZd(m) => self.reference.zeta_d[m] = v,
             B::RefZdd(m) => self.reference.zeta_d_dot[m] = v,
             _ => {
+                let nz = self.initial_cfg.n_zeta();
                 let mut cfg = *self.ctl.config();
                 let g = &mut cfg.gains;
                 match b {
@@ -597,33 +601,62 @@ impl Model for ControllerModel {
     }
 
     fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String> {
-        let b = self.binds[vr];
-        if let Some(v) = self.stored(b) {
-            return Ok(v);
+        let mut v = [0.0];
+        let vr = u32::try_from(vr).map_err(|_| format!("invalid value reference {vr}"))?;
+        self.get_reals(&[vr], &mut v, t).map(|_| v[0])
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+        // Inputs and parameters are stored values; outputs come from the step at
+        // this communication point, computed (or taken from the cache) once per call.
+        let mut step: Option<Result<(), String>> = None;
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            let b = self.binds[vr as usize];
+            if let Some(v) = self.stored(b) {
+                *o = v;
+                continue;
+            }
+            let ok = match &step {
+                Some(r) => r.is_ok(),
+                None => {
+                    let r = match &self.cache {
+                        Some((ct, Ok(()))) if *ct == t => Ok(()),
+                        _ => self.compute(t),
+                    };
+                    let ok = r.is_ok();
+                    step = Some(r);
+                    ok
+                }
+            };
+            let c = |i: usize| &self.out.commands[i];
+            // After a failed step only the (zero) commands are meaningful.
+            *o = match b {
+                B::U(i) => c(i).u,
+                B::Omega(i) => c(i).omega,
+                B::ULat(i) => c(i).u_lat,
+                B::Delta(i) => c(i).delta,
+                B::Dq(i, j, k) => c(i).dq[j][k],
+                _ if !ok => 0.0,
+                B::Ee(e, k) => self.out.ee[e][k],
+                B::Zeta(m) => self.out.zeta[m],
+                B::ZetaD(m) => self.out.zeta_d[m],
+                B::Err(m) => self.out.error[m],
+                _ => self.out.lyapunov,
+            };
         }
-        let r = self.compute(t);
-        let o = &self.out;
-        let c = |i: usize| &o.commands[i];
-        let v = match b {
-            B::U(i) => c(i).u,
-            B::Omega(i) => c(i).omega,
-            B::ULat(i) => c(i).u_lat,
-            B::Delta(i) => c(i).delta,
-            B::Dq(i, j, k) => c(i).dq[j][k],
-            _ if r.is_err() => 0.0,
-            B::Ee(e, k) => o.ee[e][k],
-            B::Zeta(m) => o.zeta[m],
-            B::ZetaD(m) => o.zeta_d[m],
-            B::Err(m) => o.error[m],
-            B::Lyap => o.lyapunov,
-            _ => 0.0,
-        };
-        r.map(|_| v)
+        step.unwrap_or(Ok(()))
     }
 
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
-        let b = self.binds[vr];
-        self.store(b, v)
+        // Inputs (the hot path of every communication point) are stored here;
+        // parameters go through `store`, which re-validates the configuration.
+        match self.binds[vr] {
+            B::Pose(i, c) => self.states[i].pose[c] = v,
+            B::Q(i, j, k) => self.states[i].q[j][k] = v,
+            b => return self.store(b, v),
+        }
+        self.cache = None;
+        Ok(())
     }
 
     fn get_integer(&mut self, _vr: usize) -> Result<i32, String> {

@@ -170,9 +170,40 @@ pub struct Instance {
     state: u32,
     kind: Kind,
     model: Box<dyn Model>,
+    /// Per value reference, what `fmi2Get*`/`fmi2Set*` check, derived once from the
+    /// model's table: the hot path then reads two bytes, not a `Var`, per value.
+    access: Vec<Access>,
     time: f64,
     start_time: f64,
     status_string: CString,
+}
+
+/// Compact per-variable facts for the get/set checks.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Access {
+    ty: Ty,
+    settable: Settable,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Settable {
+    /// Inputs and tunable parameters.
+    Always,
+    /// Fixed parameters: only before initialisation ends.
+    BeforeInit,
+    /// Outputs.
+    Never,
+}
+
+impl Access {
+    fn of(v: &crate::model::Var) -> Access {
+        let settable = match (v.causality, v.variability) {
+            (Causality::Output, _) => Settable::Never,
+            (Causality::Parameter, Variability::Fixed) => Settable::BeforeInit,
+            _ => Settable::Always,
+        };
+        Access { ty: v.ty, settable }
+    }
 }
 
 const SNAPSHOT_MAGIC: [u8; 8] = *b"CMNPFMU1";
@@ -276,36 +307,48 @@ impl Instance {
         }
     }
 
+    #[inline]
     fn check_vr(&mut self, f: &str, vr: Fmi2ValueReference, ty: Ty) -> Result<usize, Fmi2Status> {
         let idx = vr as usize;
-        match self.model.table().get(idx) {
-            Some(v) if v.ty == ty => Ok(idx),
-            _ => Err(self.fail(f, &format!("invalid {ty:?} value reference {vr}"))),
+        match self.access.get(idx) {
+            Some(a) if a.ty == ty => Ok(idx),
+            _ => Err(self.invalid_vr(f, vr, ty)),
         }
     }
 
+    #[cold]
+    fn invalid_vr(&mut self, f: &str, vr: Fmi2ValueReference, ty: Ty) -> Fmi2Status {
+        self.fail(f, &format!("invalid {ty:?} value reference {vr}"))
+    }
+
     /// May variable `idx` be set in the current state?
+    #[inline]
     fn check_settable(&mut self, f: &str, idx: usize) -> Result<(), Fmi2Status> {
-        let v = &self.model.table()[idx];
-        let ok = match (v.causality, v.variability) {
-            (Causality::Output, _) => false,
-            (Causality::Parameter, Variability::Fixed) => {
-                self.state & (INSTANTIATED | INITIALIZATION_MODE) != 0
-            }
-            _ => true,
+        let ok = match self.access.get(idx).map(|a| a.settable) {
+            Some(Settable::Always) => true,
+            Some(Settable::BeforeInit) => self.state & (INSTANTIATED | INITIALIZATION_MODE) != 0,
+            Some(Settable::Never) | None => false,
         };
         if ok {
             Ok(())
         } else {
-            let msg = format!(
+            Err(self.not_settable(f, idx))
+        }
+    }
+
+    #[cold]
+    fn not_settable(&mut self, f: &str, idx: usize) -> Fmi2Status {
+        let msg = match self.model.table().get(idx) {
+            Some(v) => format!(
                 "variable {} ({:?}, {:?}) cannot be set in state {}",
                 v.name,
                 v.causality,
                 v.variability,
                 state_name(self.state)
-            );
-            Err(self.fail(f, &msg))
-        }
+            ),
+            None => format!("invalid value reference {idx}"),
+        };
+        self.fail(f, &msg)
     }
 }
 
@@ -528,6 +571,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             categories: vec![logging_on != 0; LOG_CATEGORIES.len()],
             state: INSTANTIATED,
             kind,
+            access: model.table().iter().map(Access::of).collect(),
             model,
             time: 0.0,
             start_time: 0.0,
@@ -666,24 +710,15 @@ pub unsafe extern "C" fn fmi2GetReal(
         else {
             return inst.fail(F, "vr or value is NULL with nvr > 0");
         };
-        let mut first_err = None;
-        for (r, out) in vrs.iter().zip(vals.iter_mut()) {
-            let idx = match inst.check_vr(F, *r, Ty::Real) {
-                Ok(i) => i,
-                Err(s) => return s,
-            };
-            let t = inst.time;
-            match inst.model.get_real(idx, t) {
-                Ok(v) => *out = v,
-                Err(e) => {
-                    *out = 0.0;
-                    first_err.get_or_insert(e);
-                }
+        for r in vrs {
+            if let Err(s) = inst.check_vr(F, *r, Ty::Real) {
+                return s;
             }
         }
-        match first_err {
-            Some(e) => inst.fail(F, &e),
-            None => OK,
+        let t = inst.time;
+        match inst.model.get_reals(vrs, vals, t) {
+            Ok(()) => OK,
+            Err(e) => inst.fail(F, &e),
         }
     })
 }

@@ -126,6 +126,24 @@ pub trait Model: Send {
     fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String>;
     /// Writes a real input or parameter; on error the value is not stored.
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String>;
+    /// Reads several reals (checked value references) at time `t`: every entry of
+    /// `out` is written (0 where it failed) and the first error is returned. One
+    /// dynamic call per `fmi2GetReal`; models may override it to compute once.
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+        let mut first = Ok(());
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            match self.get_real(vr as usize, t) {
+                Ok(v) => *o = v,
+                Err(e) => {
+                    *o = 0.0;
+                    if first.is_ok() {
+                        first = Err(e);
+                    }
+                }
+            }
+        }
+        first
+    }
     /// Reads an integer.
     fn get_integer(&mut self, vr: usize) -> Result<i32, String>;
     /// Writes an integer parameter.
