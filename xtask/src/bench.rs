@@ -13,19 +13,6 @@
 use std::path::Path;
 use std::process::Command;
 
-fn run(cmd: &mut Command, root: &Path) -> Result<(), String> {
-    eprintln!("xtask: $ {cmd:?}");
-    let st = cmd
-        .current_dir(root)
-        .status()
-        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
-    if st.success() {
-        Ok(())
-    } else {
-        Err(format!("{cmd:?} failed: {st}"))
-    }
-}
-
 /// Runs the benchmarks and the comparisons and writes the tables.
 pub fn bench(root: &Path) -> Result<(), String> {
     bench_with(root, &[])
@@ -37,10 +24,11 @@ pub fn bench_with(root: &Path, criterion_args: &[String]) -> Result<(), String> 
     let mut c = Command::new(&cargo);
     c.args(["bench", "-p", "comanip-bench", "--bench", "layers", "--"]);
     c.args(criterion_args);
-    run(&mut c, root)?;
-    run(
-        Command::new(&cargo).args(["build", "--release", "-p", "comanip-bench", "--bins"]),
-        root,
+    crate::run(c.current_dir(root))?;
+    crate::run(
+        Command::new(&cargo)
+            .args(["build", "--release", "-p", "comanip-bench", "--bins"])
+            .current_dir(root),
     )?;
     let python = std::env::var("COMANIP_BENCH_PYTHON").unwrap_or_else(|_| {
         let venv = root.join(".venv/bin/python");
@@ -50,8 +38,9 @@ pub fn bench_with(root: &Path, criterion_args: &[String]) -> Result<(), String> 
             "python3".into()
         }
     });
-    run(
-        Command::new(python).args(["bench/python/report.py", "--write"]),
-        root,
+    crate::run(
+        Command::new(python)
+            .args(["bench/python/report.py", "--write"])
+            .current_dir(root),
     )
 }

@@ -47,19 +47,6 @@ fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
-fn run_in(dir: &Path, cmd: &mut Command) -> Result<(), String> {
-    eprintln!("xtask: $ (cd {}) {cmd:?}", dir.display());
-    let st = cmd
-        .current_dir(dir)
-        .status()
-        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
-    if st.success() {
-        Ok(())
-    } else {
-        Err(format!("{cmd:?} failed: {st}"))
-    }
-}
-
 /// A QEMU board: machine, CPU, rustup target.
 #[derive(Clone, Copy)]
 struct Board {
@@ -119,7 +106,7 @@ impl Build {
         .env("COMANIP_FW_STEPS", self.steps.to_string())
         .env_remove("RUSTFLAGS")
         .env_remove("CARGO_ENCODED_RUSTFLAGS");
-        run_in(&dir, &mut cmd)?;
+        crate::run(cmd.current_dir(&dir))?;
         Ok(self.elf(root))
     }
     /// Runs the ELF under QEMU (icount, semihosting), output to a file; parses it.
@@ -378,7 +365,7 @@ pub fn test(root: &Path) -> Result<(), String> {
         let mut cmd = cargo();
         cmd.args(["build", "--release", "-p", "comanip-core", "--target", t])
             .env("CARGO_TARGET_DIR", root.join("target").join("embedded"));
-        run_in(root, &mut cmd)?;
+        crate::run(cmd.current_dir(root))?;
     }
     let fleet_path = fleet_file(root, "paper-4");
     let b = Build {

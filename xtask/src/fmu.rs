@@ -19,11 +19,6 @@ pub const FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
 /// Duration of the native reference loop written for the tests, s.
 const NATIVE_DURATION: f64 = 30.0;
 
-fn workspace_root() -> PathBuf {
-    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    here.parent().map(Path::to_path_buf).unwrap_or(here)
-}
-
 fn target_dir(root: &Path) -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -41,21 +36,10 @@ fn platform_dir() -> &'static str {
     }
 }
 
-fn run(cmd: &mut Command) -> Result<(), String> {
-    let st = cmd
-        .status()
-        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
-    if st.success() {
-        Ok(())
-    } else {
-        Err(format!("{cmd:?} failed: {st}"))
-    }
-}
-
 /// Builds the shared library (release) and returns its path.
 fn build_library(root: &Path) -> Result<PathBuf, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    run(Command::new(cargo).current_dir(root).args([
+    crate::run(Command::new(cargo).current_dir(root).args([
         "build",
         "--release",
         "-p",
@@ -77,7 +61,7 @@ fn build_library(root: &Path) -> Result<PathBuf, String> {
 
 /// Writes `out/controller.fmu` and `out/plant.fmu` for `fleet`.
 pub fn package(fleet: &Path, out: &Path) -> Result<(), String> {
-    let so = build_library(&workspace_root())?;
+    let so = build_library(&crate::root())?;
     package_with(&so, fleet, out)
 }
 
@@ -240,15 +224,17 @@ pub(crate) fn venv_python(root: &Path) -> Result<PathBuf, String> {
     let venv = root.join(".venv");
     let py = venv.join("bin").join("python");
     if !py.is_file() {
-        run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
+        crate::run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
     }
     let req = root.join("tests/requirements.txt");
     let wanted = std::fs::read_to_string(&req).map_err(|e| format!("{}: {e}", req.display()))?;
     let stamp = venv.join("requirements.installed");
     if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
-        run(Command::new(&py)
-            .args(["-m", "pip", "install", "-q", "-r"])
-            .arg(&req))?;
+        crate::run(
+            Command::new(&py)
+                .args(["-m", "pip", "install", "-q", "-r"])
+                .arg(&req),
+        )?;
         std::fs::write(&stamp, &wanted).map_err(|e| format!("{}: {e}", stamp.display()))?;
     }
     Ok(py)
@@ -294,7 +280,7 @@ fn pytest(root: &Path, dir: &Path, args: &[&str], bless: bool) -> Result<(), Str
     if bless {
         cmd.env("COMANIP_BLESS", "1");
     }
-    run(&mut cmd)
+    crate::run(&mut cmd)
 }
 
 /// `cargo xtask test` (FMU part): build, package, then pytest on `tests/`.

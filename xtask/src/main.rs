@@ -26,11 +26,14 @@ pub fn root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// Runs a command in the workspace root, echoing it; error if it fails.
+/// Runs a command (in the workspace root unless it has a directory of its own),
+/// echoing it; error if it cannot start or fails.
 pub fn run(cmd: &mut Command) -> Result<(), String> {
+    if cmd.get_current_dir().is_none() {
+        cmd.current_dir(root());
+    }
     eprintln!("xtask: $ {cmd:?}");
     let status = cmd
-        .current_dir(root())
         .status()
         .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
     if status.success() {
