@@ -12,12 +12,8 @@ use crate::*;
 /// Returns `COMANIP_NULL_POINTER` if `fleet` is NULL.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_fleet_defaults(fleet: *mut comanip_fleet_t) -> comanip_status {
-    if fleet.is_null() {
-        return comanip_status::COMANIP_NULL_POINTER;
-    }
-    // SAFETY: non-NULL, and the caller passes a writable fleet.
-    unsafe { fleet.write(fleet_defaults()) };
-    comanip_status::COMANIP_OK
+    // SAFETY: NULL or writable (caller contract).
+    unsafe { write_fleet_defaults(fleet) }
 }
 
 /// Sets an arm's robust-mode targets from its other fields (double flavour):
@@ -26,13 +22,7 @@ pub unsafe extern "C" fn comanip_fleet_defaults(fleet: *mut comanip_fleet_t) -> 
 #[no_mangle]
 pub unsafe extern "C" fn comanip_arm_defaults(arm: *mut comanip_arm_t) -> comanip_status {
     // SAFETY: NULL or a valid, writable arm (caller contract).
-    match unsafe { arm.as_mut() } {
-        Some(a) => {
-            arm_defaults(a);
-            comanip_status::COMANIP_OK
-        }
-        None => comanip_status::COMANIP_NULL_POINTER,
-    }
+    unsafe { arm_defaults_at(arm) }
 }
 
 /// Validates `*fleet` and initialises the controller in the caller's storage
@@ -223,12 +213,8 @@ pub unsafe extern "C" fn comanip_get_flags(
 /// Returns `COMANIP_NULL_POINTER` if `fleet` is NULL.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_fleet_defaults_f(fleet: *mut comanip_fleet_f_t) -> comanip_status {
-    if fleet.is_null() {
-        return comanip_status::COMANIP_NULL_POINTER;
-    }
-    // SAFETY: non-NULL, and the caller passes a writable fleet.
-    unsafe { fleet.write(fleet_defaults()) };
-    comanip_status::COMANIP_OK
+    // SAFETY: NULL or writable (caller contract).
+    unsafe { write_fleet_defaults(fleet) }
 }
 
 /// Sets an arm's robust-mode targets from its other fields (float flavour):
@@ -237,13 +223,7 @@ pub unsafe extern "C" fn comanip_fleet_defaults_f(fleet: *mut comanip_fleet_f_t)
 #[no_mangle]
 pub unsafe extern "C" fn comanip_arm_defaults_f(arm: *mut comanip_arm_f_t) -> comanip_status {
     // SAFETY: NULL or a valid, writable arm (caller contract).
-    match unsafe { arm.as_mut() } {
-        Some(a) => {
-            arm_defaults(a);
-            comanip_status::COMANIP_OK
-        }
-        None => comanip_status::COMANIP_NULL_POINTER,
-    }
+    unsafe { arm_defaults_at(arm) }
 }
 
 /// Validates `*fleet` and initialises the controller in the caller's storage

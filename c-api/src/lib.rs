@@ -709,6 +709,34 @@ pub(crate) fn fleet_defaults<T: Real>() -> comanip_fleet<T> {
     from_config(&FleetConfig::<T>::empty(), T::of(0.1))
 }
 
+/// `comanip_fleet_defaults[_f]`: writes the defaults through a possibly NULL pointer.
+///
+/// # Safety
+/// `fleet` is NULL or valid for a write.
+pub(crate) unsafe fn write_fleet_defaults<T: Real>(fleet: *mut comanip_fleet<T>) -> comanip_status {
+    if fleet.is_null() {
+        return S::COMANIP_NULL_POINTER;
+    }
+    // SAFETY: non-NULL, and the caller passes a writable fleet.
+    unsafe { fleet.write(fleet_defaults()) };
+    S::COMANIP_OK
+}
+
+/// `comanip_arm_defaults[_f]` through a possibly NULL pointer.
+///
+/// # Safety
+/// `arm` is NULL or valid for reads and writes.
+pub(crate) unsafe fn arm_defaults_at<T: Real>(arm: *mut comanip_arm<T>) -> comanip_status {
+    // SAFETY: NULL or a valid, writable arm (caller contract).
+    match unsafe { arm.as_mut() } {
+        Some(a) => {
+            arm_defaults(a);
+            S::COMANIP_OK
+        }
+        None => S::COMANIP_NULL_POINTER,
+    }
+}
+
 pub(crate) fn arm_defaults<T: Real>(a: &mut comanip_arm<T>) {
     a.q_nominal = a.q0;
     a.reach = arm_reach(&a.links, &a.q_nominal);

@@ -141,6 +141,49 @@ pub enum Trajectory<T> {
     External,
 }
 
+impl<T: Copy> Trajectory<T> {
+    /// `center`, m: every kind but `External`.
+    pub fn center_mut(&mut self) -> Option<&mut [T; 3]> {
+        match self {
+            Trajectory::Hold { center }
+            | Trajectory::Line { center, .. }
+            | Trajectory::Circle { center, .. }
+            | Trajectory::FigureEight { center, .. } => Some(center),
+            Trajectory::External => None,
+        }
+    }
+    /// `velocity`, m/s: `Line` only.
+    pub fn velocity_mut(&mut self) -> Option<&mut [T; 3]> {
+        match self {
+            Trajectory::Line { velocity, .. } => Some(velocity),
+            _ => None,
+        }
+    }
+    /// `(radius, period)`, m and s: `Circle` and `FigureEight`.
+    pub fn radius_period_mut(&mut self) -> Option<(&mut T, &mut T)> {
+        match self {
+            Trajectory::Circle { radius, period, .. }
+            | Trajectory::FigureEight { radius, period, .. } => Some((radius, period)),
+            _ => None,
+        }
+    }
+    /// `center`, m, if the kind has one.
+    pub fn center(&self) -> Option<[T; 3]> {
+        let mut t = *self;
+        t.center_mut().map(|c| *c)
+    }
+    /// `velocity`, m/s, if the kind has one.
+    pub fn velocity(&self) -> Option<[T; 3]> {
+        let mut t = *self;
+        t.velocity_mut().map(|v| *v)
+    }
+    /// `(radius, period)`, m and s, if the kind has them.
+    pub fn radius_period(&self) -> Option<(T, T)> {
+        let mut t = *self;
+        t.radius_period_mut().map(|(r, p)| (*r, *p))
+    }
+}
+
 /// The formation's desired shape and weighting (SPEC §3, §5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FormationConfig<T> {

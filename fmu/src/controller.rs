@@ -241,21 +241,11 @@ impl ControllerModel {
                 push(&mut t, &mut b, v, bb);
             }
         }
-        let (center, velocity, rp) = match cfg.trajectory {
-            Trajectory::Hold { center } => (Some(center), None, None),
-            Trajectory::Line { center, velocity } => (Some(center), Some(velocity), None),
-            Trajectory::Circle {
-                center,
-                radius,
-                period,
-            }
-            | Trajectory::FigureEight {
-                center,
-                radius,
-                period,
-            } => (Some(center), None, Some((radius, period))),
-            Trajectory::External => (None, None, None),
-        };
+        let (center, velocity, rp) = (
+            cfg.trajectory.center(),
+            cfg.trajectory.velocity(),
+            cfg.trajectory.radius_period(),
+        );
         if let Some(c) = center {
             for (k, ax) in XYZ.iter().enumerate() {
                 let v = par(
@@ -497,33 +487,10 @@ impl ControllerModel {
             B::K2(m) => g.k2[m.unwrap_or(0)],
             B::K3(c) => g.k3[c.unwrap_or(0)],
             B::K4(c) => g.k4[c.unwrap_or(0)],
-            B::Radius | B::Period | B::Center(_) | B::Velocity(_) => match cfg.trajectory {
-                Trajectory::Hold { center } => match b {
-                    B::Center(k) => center[k],
-                    _ => return None,
-                },
-                Trajectory::Line { center, velocity } => match b {
-                    B::Center(k) => center[k],
-                    B::Velocity(k) => velocity[k],
-                    _ => return None,
-                },
-                Trajectory::Circle {
-                    center,
-                    radius,
-                    period,
-                }
-                | Trajectory::FigureEight {
-                    center,
-                    radius,
-                    period,
-                } => match b {
-                    B::Center(k) => center[k],
-                    B::Radius => radius,
-                    B::Period => period,
-                    _ => return None,
-                },
-                Trajectory::External => return None,
-            },
+            B::Center(k) => cfg.trajectory.center()?[k],
+            B::Velocity(k) => cfg.trajectory.velocity()?[k],
+            B::Radius => cfg.trajectory.radius_period()?.0,
+            B::Period => cfg.trajectory.radius_period()?.1,
             _ => return None,
         })
     }
@@ -548,35 +515,17 @@ impl ControllerModel {
                     B::K3(None) => g.k3 = [v; 3],
                     B::K4(Some(c)) => g.k4[c] = v,
                     B::K4(None) => g.k4 = [v; 3],
-                    _ => match &mut cfg.trajectory {
-                        Trajectory::Hold { center } => match b {
-                            B::Center(k) => center[k] = v,
-                            _ => return Err("not a parameter of this trajectory".into()),
-                        },
-                        Trajectory::Line { center, velocity } => match b {
-                            B::Center(k) => center[k] = v,
-                            B::Velocity(k) => velocity[k] = v,
-                            _ => return Err("not a parameter of this trajectory".into()),
-                        },
-                        Trajectory::Circle {
-                            center,
-                            radius,
-                            period,
-                        }
-                        | Trajectory::FigureEight {
-                            center,
-                            radius,
-                            period,
-                        } => match b {
-                            B::Center(k) => center[k] = v,
-                            B::Radius => *radius = v,
-                            B::Period => *period = v,
-                            _ => return Err("not a parameter of this trajectory".into()),
-                        },
-                        Trajectory::External => {
-                            return Err("not a parameter of this trajectory".into())
-                        }
-                    },
+                    _ => {
+                        let tr = &mut cfg.trajectory;
+                        let slot = match b {
+                            B::Center(k) => tr.center_mut().map(|c| &mut c[k]),
+                            B::Velocity(k) => tr.velocity_mut().map(|c| &mut c[k]),
+                            B::Radius => tr.radius_period_mut().map(|(r, _)| r),
+                            B::Period => tr.radius_period_mut().map(|(_, p)| p),
+                            _ => None,
+                        };
+                        *slot.ok_or("not a parameter of this trajectory")? = v;
+                    }
                 }
                 self.ctl
                     .retune(&cfg)
