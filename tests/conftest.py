@@ -22,10 +22,18 @@ CAR_LIKE = {"paper-3", "paper-4"}
 STEP = 0.01
 
 
+def missing(why):
+    """A prerequisite is missing: skip on a developer's machine, fail in CI (where
+    .ci/run installs everything), so CI can never pass by skipping."""
+    if os.environ.get("CI"):
+        pytest.fail(f"{why} (CI must provide it)")
+    pytest.skip(why)
+
+
 def fmu_path(fleet, kind):
     p = FMU_DIR / fleet / f"{kind}.fmu"
     if not p.is_file():
-        pytest.skip(f"{p} missing: run `cargo xtask test`")
+        pytest.fail(f"{p} missing: run `cargo xtask test`, which packages it")
     return p
 
 

@@ -8,7 +8,7 @@ import subprocess
 import fmpy
 import pytest
 
-from conftest import FMU_DIR, ROOT
+from conftest import FMU_DIR, ROOT, missing
 
 FMI2_CS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate
 fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode
@@ -27,7 +27,7 @@ def test_34_functions():
 def test_header_compiles(tmp_path):
     gcc = shutil.which("gcc") or shutil.which("cc")
     if gcc is None:
-        pytest.skip("no C compiler")
+        missing("no C compiler")
     header = FMU_DIR / "abi" / "comanip_fmu.h"
     assert header.is_file(), "run cargo xtask test (generates the header)"
     inc = pathlib.Path(fmpy.__file__).parent / "c-code"

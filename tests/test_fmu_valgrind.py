@@ -20,7 +20,7 @@ import subprocess
 
 import pytest
 
-from conftest import Unit, fmu_path
+from conftest import Unit, fmu_path, missing
 
 HERE = pathlib.Path(__file__).resolve().parent
 DRIVER_C = HERE / "fmi_misuse_driver.c"
@@ -30,7 +30,7 @@ DRIVER_C = HERE / "fmi_misuse_driver.c"
 def driver(tmp_path_factory):
     cc = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
     if not cc:
-        pytest.skip("no C compiler (set CC or install gcc)")
+        missing("no C compiler (set CC or install gcc)")
     import fmpy
     inc = pathlib.Path(fmpy.__file__).parent / "c-code"
     exe = tmp_path_factory.mktemp("driver") / "fmi_misuse_driver"
@@ -68,7 +68,7 @@ def test_misuse_driver_native(driver, tmpdir_path, fleet, kind, inp, out, par):
 def test_misuse_driver_under_valgrind(driver, tmpdir_path, fleet, kind, inp, out, par):
     vg = shutil.which("valgrind")
     if not vg:
-        pytest.skip("valgrind not installed (CI: apt-get install valgrind)")
+        missing("valgrind not installed (apt-get install valgrind)")
     u = Unit(fmu_path(fleet, kind), tmpdir_path)
     cmd = [vg, "--tool=memcheck", "--error-exitcode=99", "--leak-check=full",
            "--errors-for-leak-kinds=definite", "--show-leak-kinds=definite",
