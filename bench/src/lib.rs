@@ -252,8 +252,9 @@ impl CapiReal for f32 {
 impl<T: CapiReal> CapiStep<T> {
     /// A C API controller for the fleet, measuring `states` (timestamps 0).
     pub fn new(cfg: &FleetConfig<f64>, states: &[RobotState<T>]) -> Self {
-        let cfg_t: FleetConfig<T> = cfg.cast();
-        let desc = capi::from_config(&cfg_t, T::of(f64::INFINITY));
+        let mut cfg_t: FleetConfig<T> = cfg.cast();
+        cfg_t.control.max_measurement_age = T::of(f64::INFINITY);
+        let desc = capi::from_config(&cfg_t);
         let mut storage = vec![0u64; capi::COMANIP_CONTROLLER_WORDS];
         // SAFETY: storage has COMANIP_CONTROLLER_WORDS words (enough for both flavours).
         let st = unsafe { T::init(storage.as_mut_ptr(), &desc) };

@@ -146,7 +146,7 @@ static void test_init(void)
     EXPECT_INIT(f->n_robots = 0, COMANIP_NO_ROBOTS);
     EXPECT_INIT(f->n_robots = COMANIP_MAX_ROBOTS + 1, COMANIP_TOO_MANY_ROBOTS);
     EXPECT_INIT(f->robots[1].platform = 3, COMANIP_BAD_KIND);
-    EXPECT_INIT(f->mode = 2, COMANIP_BAD_KIND);
+    EXPECT_INIT(f->control.mode = 2, COMANIP_BAD_KIND);
     EXPECT_INIT(f->trajectory.kind = 5, COMANIP_BAD_KIND);
     EXPECT_INIT(f->formation.weighting = 2, COMANIP_BAD_KIND);
     EXPECT_INIT(f->formation.theta = 0xffffffffu, COMANIP_BAD_KIND);
@@ -190,10 +190,11 @@ static void test_init(void)
     EXPECT_INIT(f->gains.k4[2] = NAN, COMANIP_BAD_GAIN);
     EXPECT_INIT(f->trajectory.period = 0.0, COMANIP_BAD_TRAJECTORY);
     EXPECT_INIT(f->trajectory.radius = -1.0, COMANIP_BAD_TRAJECTORY);
-    EXPECT_INIT(f->robust.max_speed = 0.0, COMANIP_BAD_ROBUST);
-    EXPECT_INIT(f->max_measurement_age = 0.0, COMANIP_BAD_WATCHDOG);
-    EXPECT_INIT(f->max_measurement_age = NAN, COMANIP_BAD_WATCHDOG);
-    EXPECT_INIT(f->max_measurement_age = INFINITY, COMANIP_OK);
+    EXPECT_INIT(f->control.max_speed = 0.0, COMANIP_BAD_ROBUST);
+    EXPECT_INIT(f->simulation.step = 0.0, COMANIP_BAD_SIMULATION);
+    EXPECT_INIT(f->control.max_measurement_age = 0.0, COMANIP_BAD_WATCHDOG);
+    EXPECT_INIT(f->control.max_measurement_age = NAN, COMANIP_BAD_WATCHDOG);
+    EXPECT_INIT(f->control.max_measurement_age = INFINITY, COMANIP_OK);
 
     /* A refused init leaves the storage uninitialised. */
     EXPECT_INIT(f->n_robots = 0, COMANIP_NO_ROBOTS);
@@ -388,7 +389,7 @@ static void test_external_and_paper(void)
 
     /* Paper mode: an arm pointing straight up has a rank-2 Jacobian. */
     make_fleet(&f);
-    f.mode = COMANIP_MODE_PAPER;
+    f.control.mode = COMANIP_MODE_PAPER;
     EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
     measure(&f, 0.0, m);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_OK);
@@ -414,7 +415,7 @@ static void test_float(void)
     make_fleet(&f);
     EXPECT(comanip_fleet_defaults_f(&g), COMANIP_OK);
     g.n_robots = f.n_robots;
-    g.mode = f.mode;
+    g.control.mode = f.control.mode;
     for (i = 0; i < N; ++i) {
         g.robots[i].platform = f.robots[i].platform;
         g.robots[i].n_arms = f.robots[i].n_arms;
@@ -479,14 +480,14 @@ static void test_float(void)
 static void test_strings(void)
 {
     int a, b;
-    for (a = 0; a <= COMANIP_PANIC; ++a) {
+    for (a = 0; a < COMANIP_N_STATUS; ++a) {
         const char *s = comanip_status_str(a);
         CHECK(s != NULL && s[0] != '\0');
         CHECK(strcmp(s, "unknown status code") != 0);
         for (b = 0; b < a; ++b) CHECK(strcmp(s, comanip_status_str(b)) != 0);
     }
     CHECK(strcmp(comanip_status_str(-1), "unknown status code") == 0);
-    CHECK(strcmp(comanip_status_str(COMANIP_PANIC + 1), "unknown status code") == 0);
+    CHECK(strcmp(comanip_status_str(COMANIP_N_STATUS), "unknown status code") == 0);
     CHECK(sizeof(comanip_controller_t) == 8 * COMANIP_CONTROLLER_WORDS);
     CHECK(sizeof(comanip_controller_f_t) == 8 * COMANIP_CONTROLLER_F_WORDS);
 }
@@ -503,7 +504,7 @@ int main(void)
      * invalid input cannot cause; covered by the crate's Rust unit test) and
      * COMANIP_HALTED (seen via expect_latch) must have been produced. */
     seen[COMANIP_PANIC] = 1;
-    for (code = 0; code <= COMANIP_PANIC; ++code) {
+    for (code = 0; code < COMANIP_N_STATUS; ++code) {
         if (!seen[code]) {
             fprintf(stderr, "status %d (%s) never produced\n", code, comanip_status_str(code));
             ++missing;
@@ -512,6 +513,6 @@ int main(void)
     CHECK(missing == 0);
     printf("test_capi: %d checks, %d failures; %d of the %d status codes produced by C calls "
            "(COMANIP_PANIC only by the Rust unit test)\n",
-           checks, failures, COMANIP_PANIC - missing, COMANIP_PANIC + 1);
+           checks, failures, COMANIP_N_STATUS - 1 - missing, COMANIP_N_STATUS);
     return failures == 0 ? 0 : 1;
 }

@@ -78,6 +78,11 @@
 #define COMANIP_CONTROLLER_F_WORDS 768
 
 /**
+ * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
+ */
+#define COMANIP_N_STATUS 33
+
+/**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
  */
 #define COMANIP_FLAG_DAMPED 1
@@ -235,6 +240,11 @@ enum comanip_status
      * Internal error: a panic was caught at the API boundary (host builds only).
      */
     COMANIP_PANIC = 31,
+    /**
+     * Configuration: a `simulation` value (control period, duration), or a time
+     * step, that is not finite and > 0.
+     */
+    COMANIP_BAD_SIMULATION = 32,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -245,7 +255,7 @@ typedef int32_t comanip_status;
 #endif // __cplusplus
 
 /**
- * Platform kinds (`comanip_robot_t.platform`).
+ * Platform kind (`platform` values).
  */
 enum comanip_platform
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -253,15 +263,15 @@ enum comanip_platform
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
     /**
-     * Differential drive: commands `u`, `omega`.
+     * `unicycle`: Differential drive: inputs `u` (m/s), `ω` (rad/s).
      */
     COMANIP_PLATFORM_UNICYCLE = 0,
     /**
-     * Ackermann steering (rear-axle reference): commands `u`, `delta` (and the yaw rate `omega`).
+     * `car-like`: Ackermann steering (rear-axle reference): inputs `u` (m/s), `δ` (rad).
      */
     COMANIP_PLATFORM_CAR_LIKE = 1,
     /**
-     * Holonomic: commands `u`, `u_lat`, `omega`.
+     * `omnidirectional`: Holonomic: inputs `u`, `u_lat` (m/s), `ω` (rad/s).
      */
     COMANIP_PLATFORM_OMNIDIRECTIONAL = 2,
 };
@@ -274,7 +284,7 @@ typedef uint32_t comanip_platform;
 #endif // __cplusplus
 
 /**
- * Trajectory kinds of the point of interest (`comanip_trajectory_t.kind`).
+ * Trajectory kind of the point of interest (`kind` values).
  */
 enum comanip_trajectory_kind
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -282,23 +292,23 @@ enum comanip_trajectory_kind
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
     /**
-     * `P_d = center`.
+     * `hold`: `P_d = center`.
      */
     COMANIP_TRAJECTORY_HOLD = 0,
     /**
-     * `P_d = center + velocity * t`.
+     * `line`: `P_d = center + velocity·t`.
      */
     COMANIP_TRAJECTORY_LINE = 1,
     /**
-     * `P_d = center + radius [cos wt, sin wt, 0]`, `w = 2 pi / period`.
+     * `circle`: `P_d = center + R [cos wt, sin wt, 0]`, `w = 2π/period`.
      */
     COMANIP_TRAJECTORY_CIRCLE = 2,
     /**
-     * Gerono lemniscate `P_d = center + [R sin wt, R sin wt cos wt, 0]`.
+     * `figure-eight`: Gerono lemniscate `P_d = center + [R sin wt, R sin wt cos wt, 0]`.
      */
     COMANIP_TRAJECTORY_FIGURE_EIGHT = 3,
     /**
-     * zeta_d and its derivative come from `comanip_step_external` at every step.
+     * `external`: ζ_d and ζ̇_d are supplied by the caller at every step.
      */
     COMANIP_TRAJECTORY_EXTERNAL = 4,
 };
@@ -311,7 +321,7 @@ typedef uint32_t comanip_trajectory_kind;
 #endif // __cplusplus
 
 /**
- * Formation chain weighting (`comanip_formation_t.weighting`).
+ * Weighting of the formation chain: midpoint (alpha = 1/2) or centroid (alpha_k = 1/(k+1)) (`weighting` values).
  */
 enum comanip_weighting
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -319,11 +329,11 @@ enum comanip_weighting
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
     /**
-     * alpha_k = 1/2 (the paper's midpoint).
+     * `midpoint`: α_k = ½ (the paper's midpoint).
      */
     COMANIP_WEIGHTING_MIDPOINT = 0,
     /**
-     * alpha_k = 1/(k+1): the point of interest is the centroid of the end-effectors.
+     * `centroid`: α_k = 1/(k+1): the point of interest is the centroid of all end-effectors.
      */
     COMANIP_WEIGHTING_CENTROID = 1,
 };
@@ -336,7 +346,7 @@ typedef uint32_t comanip_weighting;
 #endif // __cplusplus
 
 /**
- * How the desired theta_k are produced (`comanip_formation_t.theta`).
+ * Desired theta_k: fixed (the shape's theta_k) or tangent (path heading + shape theta_k) (`theta` values).
  */
 enum comanip_theta_mode
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -344,11 +354,11 @@ enum comanip_theta_mode
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
     /**
-     * theta_k = shape theta_k.
+     * `fixed`: θ_k = shape θ_k.
      */
     COMANIP_THETA_FIXED = 0,
     /**
-     * theta_k = path heading + shape theta_k.
+     * `tangent`: θ_k = path heading χ + shape θ_k.
      */
     COMANIP_THETA_TANGENT = 1,
 };
@@ -361,7 +371,7 @@ typedef uint32_t comanip_theta_mode;
 #endif // __cplusplus
 
 /**
- * Control modes (`comanip_fleet_t.mode`).
+ * Control mode: paper (the law as published) or robust (`mode` values).
  */
 enum comanip_mode
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -369,11 +379,11 @@ enum comanip_mode
 #endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
  {
     /**
-     * The law exactly as the paper writes it (W = I, no damping, no null-space terms).
+     * `paper`: The law as the paper writes it: W = I, λ = 0, ν = 0, steering clamped after the solve.
      */
     COMANIP_MODE_PAPER = 0,
     /**
-     * Weights, variable damping, null-space terms, car-like clamp-and-resolve, limits.
+     * `robust`: Weights, variable damping, null-space terms, car-like clamp-and-resolve, limits.
      */
     COMANIP_MODE_ROBUST = 1,
 };
@@ -386,58 +396,57 @@ typedef uint32_t comanip_mode;
 #endif // __cplusplus
 
 /**
- * One 4-DOF arm. `q_nominal` and `reach` are robust-mode targets;
- * `comanip_arm_defaults` sets them from `q0` and `links`.
+ * One 4-DOF arm (`[[robot.arm]]`): q1 yaw, q2..q4 pitch.
  */
 typedef struct {
     /**
-     * Mount point (mx, my) in the platform frame, m.
+     * Mount point (mx, my) of the arm in the platform frame (x forward, y left), m. Fleet key `robot.arm.mount`; default 0.
      */
     double mount[2];
     /**
-     * Link lengths l1..l4, m (l1 vertical).
+     * Link lengths l1 (vertical) .. l4, m. Fleet key `robot.arm.links`; default required.
      */
     double links[4];
     /**
-     * Initial joints q1..q4, rad (used by simulated plants).
+     * Initial joints q1 (yaw) .. q4 of the plant, rad. Fleet key `robot.arm.q`; default 0.
      */
     double q0[4];
     /**
-     * Nominal posture of the robust mode's joint-centring term, rad.
+     * Robust mode: nominal posture of the joint-centring term, rad. Fleet key `robot.arm.q_nominal`; default = q.
      */
     double q_nominal[4];
     /**
-     * Nominal horizontal reach from the mount point (robust mode's base term), m.
+     * Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m. Fleet key `robot.arm.reach`; default the reach at q_nominal.
      */
     double reach;
 } comanip_arm_f64;
 
 /**
- * One mobile manipulator.
+ * One mobile manipulator (`[[robot]]`).
  */
 typedef struct {
-    /**
-     * Platform kind, a `comanip_platform` value.
-     */
-    uint32_t platform;
     /**
      * Number of arms, 1 or 2.
      */
     uint32_t n_arms;
     /**
-     * Height of the arm bases above the ground (h_alt), m.
+     * Platform kind. A `comanip_platform` value. Fleet key `robot.platform`; default required.
+     */
+    uint32_t platform;
+    /**
+     * Height h_alt of the arm bases above the ground, m. Fleet key `robot.height`; default 0.
      */
     double height;
     /**
-     * Initial platform pose (x, y, psi), m, m, rad (used by simulated plants).
+     * Initial platform pose (x m, y m, psi rad) of the plant. Fleet key `robot.pose`; default 0.
      */
     double pose0[3];
     /**
-     * Car-like wheelbase L, m (ignored for other platforms).
+     * Car-like wheelbase L (rear axle to front axle), m. Fleet key `robot.wheelbase`; default required.
      */
     double wheelbase;
     /**
-     * Car-like steering limit, rad, in (0, pi/2) (ignored for other platforms).
+     * Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
      */
     double max_steer;
     /**
@@ -447,121 +456,142 @@ typedef struct {
 } comanip_robot_f64;
 
 /**
- * Desired formation shape and chain weighting.
+ * Desired trajectory of the point of interest (`[trajectory]`).
  */
 typedef struct {
     /**
-     * A `comanip_weighting` value.
-     */
-    uint32_t weighting;
-    /**
-     * A `comanip_theta_mode` value.
-     */
-    uint32_t theta;
-    /**
-     * (d_k, theta_k or theta offset, phi_k) for k = 1..M-1 (m, rad, rad).
-     */
-    double shape[COMANIP_MAX_SHAPES][3];
-} comanip_formation_f64;
-
-/**
- * Desired trajectory of the point of interest.
- */
-typedef struct {
-    /**
-     * A `comanip_trajectory_kind` value.
+     * Trajectory kind of the point of interest. A `comanip_trajectory_kind` value. Fleet key `trajectory.kind`; default hold.
      */
     uint32_t kind;
     /**
-     * Center (hold, circle, figure-eight) or start point (line), m.
+     * Center (hold, circle, figure-eight) or start point (line) of the point of interest, m; its z is the carrying height. Fleet key `trajectory.center`; default 0.
      */
     double center[3];
     /**
-     * Line velocity, m/s (line only).
+     * Velocity of the point of interest on a line, m/s. Fleet key `trajectory.velocity`; default 0.
      */
     double velocity[3];
     /**
-     * Radius R, m (circle, figure-eight).
+     * Radius R of the circle or figure-eight, m. Fleet key `trajectory.radius`; default 1.
      */
     double radius;
     /**
-     * Seconds per lap (circle, figure-eight).
+     * Time per lap of the circle or figure-eight, s. Fleet key `trajectory.period`; default 60.
      */
     double period;
 } comanip_trajectory_f64;
 
 /**
- * Gains of the formation law (k1, k2 per zeta component) and the kinematic law
- * (k3, k4 per axis x, y, z); all >= 0.
+ * Desired formation shape and chain weighting (`[formation]`).
  */
 typedef struct {
     /**
-     * K1 per zeta component (first 3M used).
+     * Weighting of the formation chain: midpoint (alpha = 1/2) or centroid (alpha_k = 1/(k+1)). A `comanip_weighting` value. Fleet key `formation.weighting`; default midpoint.
+     */
+    uint32_t weighting;
+    /**
+     * Desired theta_k: fixed (the shape's theta_k) or tangent (path heading + shape theta_k). A `comanip_theta_mode` value. Fleet key `formation.theta`; default tangent.
+     */
+    uint32_t theta;
+    /**
+     * Desired shape (d_k m, theta_k or theta offset rad, phi_k rad) for k = 1..M-1. Fleet key `formation.shape`; default required.
+     */
+    double shape[COMANIP_MAX_SHAPES][3];
+} comanip_formation_f64;
+
+/**
+ * Gains of the formation law (k1, k2 per zeta component) and the kinematic law (k3, k4 per axis x, y, z); all >= 0 (`[gains]`).
+ */
+typedef struct {
+    /**
+     * K1 of the formation law: cap of the corrective formation velocity, per zeta component. Fleet key `gains.k1`; default 0.5.
      */
     double k1[COMANIP_MAX_ZETA];
     /**
-     * K2 per zeta component (first 3M used).
+     * K2 of the formation law: slope of the formation correction, per zeta component. Fleet key `gains.k2`; default 1.
      */
     double k2[COMANIP_MAX_ZETA];
     /**
-     * k3 per axis x, y, z, m/s.
+     * k3 of the kinematic law: cap of the end-effector position correction, per axis x, y, z. Fleet key `gains.k3`; default 0.5.
      */
     double k3[3];
     /**
-     * k4 per axis x, y, z, 1/m.
+     * k4 of the kinematic law: slope of the end-effector position correction, per axis x, y, z. Fleet key `gains.k4`; default 1.
      */
     double k4[3];
 } comanip_gains_f64;
 
 /**
- * Robust-mode parameters (ignored in paper mode); defaults in brackets.
+ * Control mode, robust-mode parameters and the watchdog (`[control]`).
  */
 typedef struct {
     /**
-     * Weight of each platform input [5].
+     * Control mode: paper (the law as published) or robust. A `comanip_mode` value. Fleet key `control.mode`; default robust.
+     */
+    uint32_t mode;
+    /**
+     * Robust mode: weight of each platform input in W. Fleet key `control.platform_weight`; default 5.
      */
     double platform_weight;
     /**
-     * Weight of each joint [1].
+     * Robust mode: weight of each joint in W. Fleet key `control.joint_weight`; default 1.
      */
     double joint_weight;
     /**
-     * Damping starts when sigma_min(J W^-1/2) is below this [0.05].
+     * Robust mode: epsilon, damping starts when sigma_min(J W^-1/2) < epsilon. Fleet key `control.damping_threshold`; default 0.05.
      */
     double damping_threshold;
     /**
-     * Damping at sigma_min = 0 [0.05].
+     * Robust mode: lambda_max, the damping at sigma_min = 0. Fleet key `control.damping_max`; default 0.05.
      */
     double damping_max;
     /**
-     * Joint-centring gain, 1/s [1].
+     * Robust mode: gain of the joint-centring term nu_q = k (q_nominal - q), 1/s. Fleet key `control.posture_gain`; default 1.
      */
     double posture_gain;
     /**
-     * Base heading gain, 1/s [2].
+     * Robust mode: gain of the base-follows-end-effector heading term nu_omega = k a, 1/s. Fleet key `control.base_heading_gain`; default 2.
      */
     double base_heading_gain;
     /**
-     * Base reach gain, 1/s [1].
+     * Robust mode: gain of the base-follows-end-effector reach term, 1/s. Fleet key `control.base_reach_gain`; default 1.
      */
     double base_reach_gain;
     /**
-     * Platform speed limit, m/s [1.5].
+     * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */
     double max_speed;
     /**
-     * Platform yaw-rate limit, rad/s [3].
+     * Robust mode: platform yaw-rate limit |omega|, rad/s. Fleet key `control.max_yaw_rate`; default 3.
      */
     double max_yaw_rate;
     /**
-     * Joint rate limit, rad/s [3].
+     * Robust mode: joint-rate limit |dq|, rad/s. Fleet key `control.max_joint_rate`; default 3.
      */
     double max_joint_rate;
-} comanip_robust_f64;
+    /**
+     * C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off). Fleet key `control.max_measurement_age`; default 0.1.
+     */
+    double max_measurement_age;
+} comanip_control_f64;
 
 /**
- * The whole fleet configuration. Start from `comanip_fleet_defaults`, then fill
- * the robots and the scenario.
+ * Control period and duration of a simulated loop (`[simulation]`).
+ */
+typedef struct {
+    /**
+     * Control period Delta t of the closed loop (the FMUs' default step), s. Fleet key `simulation.step`; default 0.01.
+     */
+    double step;
+    /**
+     * Simulated duration of the closed loop (the FMUs' default stop time), s. Fleet key `simulation.duration`; default 3 laps, at least 60 s.
+     */
+    double duration;
+} comanip_simulation_f64;
+
+/**
+ * The whole fleet configuration: start from `comanip_fleet_defaults`, then fill
+ * the robots and the scenario. Field paths are the fleet file's key paths.
  */
 typedef struct {
     /**
@@ -569,34 +599,29 @@ typedef struct {
      */
     uint32_t n_robots;
     /**
-     * A `comanip_mode` value [robust].
-     */
-    uint32_t mode;
-    /**
      * Robots; entries past `n_robots` are ignored.
      */
     comanip_robot_f64 robots[COMANIP_MAX_ROBOTS];
     /**
-     * Desired formation [midpoint, tangent, zero shapes].
-     */
-    comanip_formation_f64 formation;
-    /**
-     * Desired trajectory [hold at the origin].
+     * Desired trajectory of the point of interest (`[trajectory]`).
      */
     comanip_trajectory_f64 trajectory;
     /**
-     * Gains [k1 0.5, k2 1, k3 0.5, k4 1].
+     * Desired formation shape and chain weighting (`[formation]`).
+     */
+    comanip_formation_f64 formation;
+    /**
+     * Gains of the formation law (k1, k2 per zeta component) and the kinematic law (k3, k4 per axis x, y, z); all >= 0 (`[gains]`).
      */
     comanip_gains_f64 gains;
     /**
-     * Robust-mode parameters.
+     * Control mode, robust-mode parameters and the watchdog (`[control]`).
      */
-    comanip_robust_f64 robust;
+    comanip_control_f64 control;
     /**
-     * Watchdog: a measurement older than this (step time minus its timestamp), s,
-     * halts the controller; must be > 0, INFINITY disables it [0.1].
+     * Control period and duration of a simulated loop (`[simulation]`).
      */
-    double max_measurement_age;
+    comanip_simulation_f64 simulation;
 } comanip_fleet_f64;
 
 /**
@@ -676,58 +701,57 @@ typedef struct {
 typedef comanip_command_f64 comanip_command_t;
 
 /**
- * One 4-DOF arm. `q_nominal` and `reach` are robust-mode targets;
- * `comanip_arm_defaults` sets them from `q0` and `links`.
+ * One 4-DOF arm (`[[robot.arm]]`): q1 yaw, q2..q4 pitch.
  */
 typedef struct {
     /**
-     * Mount point (mx, my) in the platform frame, m.
+     * Mount point (mx, my) of the arm in the platform frame (x forward, y left), m. Fleet key `robot.arm.mount`; default 0.
      */
     float mount[2];
     /**
-     * Link lengths l1..l4, m (l1 vertical).
+     * Link lengths l1 (vertical) .. l4, m. Fleet key `robot.arm.links`; default required.
      */
     float links[4];
     /**
-     * Initial joints q1..q4, rad (used by simulated plants).
+     * Initial joints q1 (yaw) .. q4 of the plant, rad. Fleet key `robot.arm.q`; default 0.
      */
     float q0[4];
     /**
-     * Nominal posture of the robust mode's joint-centring term, rad.
+     * Robust mode: nominal posture of the joint-centring term, rad. Fleet key `robot.arm.q_nominal`; default = q.
      */
     float q_nominal[4];
     /**
-     * Nominal horizontal reach from the mount point (robust mode's base term), m.
+     * Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m. Fleet key `robot.arm.reach`; default the reach at q_nominal.
      */
     float reach;
 } comanip_arm_f32;
 
 /**
- * One mobile manipulator.
+ * One mobile manipulator (`[[robot]]`).
  */
 typedef struct {
-    /**
-     * Platform kind, a `comanip_platform` value.
-     */
-    uint32_t platform;
     /**
      * Number of arms, 1 or 2.
      */
     uint32_t n_arms;
     /**
-     * Height of the arm bases above the ground (h_alt), m.
+     * Platform kind. A `comanip_platform` value. Fleet key `robot.platform`; default required.
+     */
+    uint32_t platform;
+    /**
+     * Height h_alt of the arm bases above the ground, m. Fleet key `robot.height`; default 0.
      */
     float height;
     /**
-     * Initial platform pose (x, y, psi), m, m, rad (used by simulated plants).
+     * Initial platform pose (x m, y m, psi rad) of the plant. Fleet key `robot.pose`; default 0.
      */
     float pose0[3];
     /**
-     * Car-like wheelbase L, m (ignored for other platforms).
+     * Car-like wheelbase L (rear axle to front axle), m. Fleet key `robot.wheelbase`; default required.
      */
     float wheelbase;
     /**
-     * Car-like steering limit, rad, in (0, pi/2) (ignored for other platforms).
+     * Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
      */
     float max_steer;
     /**
@@ -737,121 +761,142 @@ typedef struct {
 } comanip_robot_f32;
 
 /**
- * Desired formation shape and chain weighting.
+ * Desired trajectory of the point of interest (`[trajectory]`).
  */
 typedef struct {
     /**
-     * A `comanip_weighting` value.
-     */
-    uint32_t weighting;
-    /**
-     * A `comanip_theta_mode` value.
-     */
-    uint32_t theta;
-    /**
-     * (d_k, theta_k or theta offset, phi_k) for k = 1..M-1 (m, rad, rad).
-     */
-    float shape[COMANIP_MAX_SHAPES][3];
-} comanip_formation_f32;
-
-/**
- * Desired trajectory of the point of interest.
- */
-typedef struct {
-    /**
-     * A `comanip_trajectory_kind` value.
+     * Trajectory kind of the point of interest. A `comanip_trajectory_kind` value. Fleet key `trajectory.kind`; default hold.
      */
     uint32_t kind;
     /**
-     * Center (hold, circle, figure-eight) or start point (line), m.
+     * Center (hold, circle, figure-eight) or start point (line) of the point of interest, m; its z is the carrying height. Fleet key `trajectory.center`; default 0.
      */
     float center[3];
     /**
-     * Line velocity, m/s (line only).
+     * Velocity of the point of interest on a line, m/s. Fleet key `trajectory.velocity`; default 0.
      */
     float velocity[3];
     /**
-     * Radius R, m (circle, figure-eight).
+     * Radius R of the circle or figure-eight, m. Fleet key `trajectory.radius`; default 1.
      */
     float radius;
     /**
-     * Seconds per lap (circle, figure-eight).
+     * Time per lap of the circle or figure-eight, s. Fleet key `trajectory.period`; default 60.
      */
     float period;
 } comanip_trajectory_f32;
 
 /**
- * Gains of the formation law (k1, k2 per zeta component) and the kinematic law
- * (k3, k4 per axis x, y, z); all >= 0.
+ * Desired formation shape and chain weighting (`[formation]`).
  */
 typedef struct {
     /**
-     * K1 per zeta component (first 3M used).
+     * Weighting of the formation chain: midpoint (alpha = 1/2) or centroid (alpha_k = 1/(k+1)). A `comanip_weighting` value. Fleet key `formation.weighting`; default midpoint.
+     */
+    uint32_t weighting;
+    /**
+     * Desired theta_k: fixed (the shape's theta_k) or tangent (path heading + shape theta_k). A `comanip_theta_mode` value. Fleet key `formation.theta`; default tangent.
+     */
+    uint32_t theta;
+    /**
+     * Desired shape (d_k m, theta_k or theta offset rad, phi_k rad) for k = 1..M-1. Fleet key `formation.shape`; default required.
+     */
+    float shape[COMANIP_MAX_SHAPES][3];
+} comanip_formation_f32;
+
+/**
+ * Gains of the formation law (k1, k2 per zeta component) and the kinematic law (k3, k4 per axis x, y, z); all >= 0 (`[gains]`).
+ */
+typedef struct {
+    /**
+     * K1 of the formation law: cap of the corrective formation velocity, per zeta component. Fleet key `gains.k1`; default 0.5.
      */
     float k1[COMANIP_MAX_ZETA];
     /**
-     * K2 per zeta component (first 3M used).
+     * K2 of the formation law: slope of the formation correction, per zeta component. Fleet key `gains.k2`; default 1.
      */
     float k2[COMANIP_MAX_ZETA];
     /**
-     * k3 per axis x, y, z, m/s.
+     * k3 of the kinematic law: cap of the end-effector position correction, per axis x, y, z. Fleet key `gains.k3`; default 0.5.
      */
     float k3[3];
     /**
-     * k4 per axis x, y, z, 1/m.
+     * k4 of the kinematic law: slope of the end-effector position correction, per axis x, y, z. Fleet key `gains.k4`; default 1.
      */
     float k4[3];
 } comanip_gains_f32;
 
 /**
- * Robust-mode parameters (ignored in paper mode); defaults in brackets.
+ * Control mode, robust-mode parameters and the watchdog (`[control]`).
  */
 typedef struct {
     /**
-     * Weight of each platform input [5].
+     * Control mode: paper (the law as published) or robust. A `comanip_mode` value. Fleet key `control.mode`; default robust.
+     */
+    uint32_t mode;
+    /**
+     * Robust mode: weight of each platform input in W. Fleet key `control.platform_weight`; default 5.
      */
     float platform_weight;
     /**
-     * Weight of each joint [1].
+     * Robust mode: weight of each joint in W. Fleet key `control.joint_weight`; default 1.
      */
     float joint_weight;
     /**
-     * Damping starts when sigma_min(J W^-1/2) is below this [0.05].
+     * Robust mode: epsilon, damping starts when sigma_min(J W^-1/2) < epsilon. Fleet key `control.damping_threshold`; default 0.05.
      */
     float damping_threshold;
     /**
-     * Damping at sigma_min = 0 [0.05].
+     * Robust mode: lambda_max, the damping at sigma_min = 0. Fleet key `control.damping_max`; default 0.05.
      */
     float damping_max;
     /**
-     * Joint-centring gain, 1/s [1].
+     * Robust mode: gain of the joint-centring term nu_q = k (q_nominal - q), 1/s. Fleet key `control.posture_gain`; default 1.
      */
     float posture_gain;
     /**
-     * Base heading gain, 1/s [2].
+     * Robust mode: gain of the base-follows-end-effector heading term nu_omega = k a, 1/s. Fleet key `control.base_heading_gain`; default 2.
      */
     float base_heading_gain;
     /**
-     * Base reach gain, 1/s [1].
+     * Robust mode: gain of the base-follows-end-effector reach term, 1/s. Fleet key `control.base_reach_gain`; default 1.
      */
     float base_reach_gain;
     /**
-     * Platform speed limit, m/s [1.5].
+     * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */
     float max_speed;
     /**
-     * Platform yaw-rate limit, rad/s [3].
+     * Robust mode: platform yaw-rate limit |omega|, rad/s. Fleet key `control.max_yaw_rate`; default 3.
      */
     float max_yaw_rate;
     /**
-     * Joint rate limit, rad/s [3].
+     * Robust mode: joint-rate limit |dq|, rad/s. Fleet key `control.max_joint_rate`; default 3.
      */
     float max_joint_rate;
-} comanip_robust_f32;
+    /**
+     * C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off). Fleet key `control.max_measurement_age`; default 0.1.
+     */
+    float max_measurement_age;
+} comanip_control_f32;
 
 /**
- * The whole fleet configuration. Start from `comanip_fleet_defaults`, then fill
- * the robots and the scenario.
+ * Control period and duration of a simulated loop (`[simulation]`).
+ */
+typedef struct {
+    /**
+     * Control period Delta t of the closed loop (the FMUs' default step), s. Fleet key `simulation.step`; default 0.01.
+     */
+    float step;
+    /**
+     * Simulated duration of the closed loop (the FMUs' default stop time), s. Fleet key `simulation.duration`; default 3 laps, at least 60 s.
+     */
+    float duration;
+} comanip_simulation_f32;
+
+/**
+ * The whole fleet configuration: start from `comanip_fleet_defaults`, then fill
+ * the robots and the scenario. Field paths are the fleet file's key paths.
  */
 typedef struct {
     /**
@@ -859,34 +904,29 @@ typedef struct {
      */
     uint32_t n_robots;
     /**
-     * A `comanip_mode` value [robust].
-     */
-    uint32_t mode;
-    /**
      * Robots; entries past `n_robots` are ignored.
      */
     comanip_robot_f32 robots[COMANIP_MAX_ROBOTS];
     /**
-     * Desired formation [midpoint, tangent, zero shapes].
-     */
-    comanip_formation_f32 formation;
-    /**
-     * Desired trajectory [hold at the origin].
+     * Desired trajectory of the point of interest (`[trajectory]`).
      */
     comanip_trajectory_f32 trajectory;
     /**
-     * Gains [k1 0.5, k2 1, k3 0.5, k4 1].
+     * Desired formation shape and chain weighting (`[formation]`).
+     */
+    comanip_formation_f32 formation;
+    /**
+     * Gains of the formation law (k1, k2 per zeta component) and the kinematic law (k3, k4 per axis x, y, z); all >= 0 (`[gains]`).
      */
     comanip_gains_f32 gains;
     /**
-     * Robust-mode parameters.
+     * Control mode, robust-mode parameters and the watchdog (`[control]`).
      */
-    comanip_robust_f32 robust;
+    comanip_control_f32 control;
     /**
-     * Watchdog: a measurement older than this (step time minus its timestamp), s,
-     * halts the controller; must be > 0, INFINITY disables it [0.1].
+     * Control period and duration of a simulated loop (`[simulation]`).
      */
-    float max_measurement_age;
+    comanip_simulation_f32 simulation;
 } comanip_fleet_f32;
 
 /**
@@ -984,11 +1024,6 @@ typedef comanip_formation_f64 comanip_formation_t;
 typedef comanip_gains_f64 comanip_gains_t;
 
 /**
- * `double` robust-mode parameters.
- */
-typedef comanip_robust_f64 comanip_robust_t;
-
-/**
  * `float` robot.
  */
 typedef comanip_robot_f32 comanip_robot_f_t;
@@ -1007,11 +1042,6 @@ typedef comanip_formation_f32 comanip_formation_f_t;
  * `float` gains.
  */
 typedef comanip_gains_f32 comanip_gains_f_t;
-
-/**
- * `float` robust-mode parameters.
- */
-typedef comanip_robust_f32 comanip_robust_f_t;
 
 #ifdef __cplusplus
 extern "C" {

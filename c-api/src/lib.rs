@@ -21,16 +21,18 @@
 #[cfg(feature = "std")]
 extern crate std;
 
-use comanip_core::robot::arm_reach;
 use comanip_core::{
-    ArmConfig, ControlMode, Controller, Error, FleetConfig, Output, Platform, Real, Reference,
-    RobotCommand, RobotConfig, RobotState, RobustParams, ThetaMode, Trajectory, Weighting,
+    ArmConfig, ConfigError, Controller, Error, FleetConfig, Output, ParamId, Real, Reference,
+    RobotCommand, RobotState, TrajectoryKind,
 };
 use core::ffi::c_char;
 use core::mem::{align_of, size_of};
 use core::ptr;
 
+mod config;
 mod impls;
+
+pub use config::*;
 
 /// Maximum number of robots in one fleet.
 pub const COMANIP_MAX_ROBOTS: usize = 16;
@@ -48,6 +50,9 @@ pub const COMANIP_MAX_SHAPES: usize = 15;
 pub const COMANIP_CONTROLLER_WORDS: usize = 1472;
 /// Size in 8-byte words of the storage of a `float` controller.
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 768;
+
+/// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
+pub const COMANIP_N_STATUS: i32 = 33;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
 pub const COMANIP_FLAG_DAMPED: u32 = 1;
@@ -146,197 +151,12 @@ pub enum comanip_status {
     COMANIP_BAD_WATCHDOG = 30,
     /// Internal error: a panic was caught at the API boundary (host builds only).
     COMANIP_PANIC = 31,
+    /// Configuration: a `simulation` value (control period, duration), or a time
+    /// step, that is not finite and > 0.
+    COMANIP_BAD_SIMULATION = 32,
 }
 
 use comanip_status as S;
-
-/// Platform kinds (`comanip_robot_t.platform`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum comanip_platform {
-    /// Differential drive: commands `u`, `omega`.
-    COMANIP_PLATFORM_UNICYCLE = 0,
-    /// Ackermann steering (rear-axle reference): commands `u`, `delta` (and the yaw rate `omega`).
-    COMANIP_PLATFORM_CAR_LIKE = 1,
-    /// Holonomic: commands `u`, `u_lat`, `omega`.
-    COMANIP_PLATFORM_OMNIDIRECTIONAL = 2,
-}
-
-/// Trajectory kinds of the point of interest (`comanip_trajectory_t.kind`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum comanip_trajectory_kind {
-    /// `P_d = center`.
-    COMANIP_TRAJECTORY_HOLD = 0,
-    /// `P_d = center + velocity * t`.
-    COMANIP_TRAJECTORY_LINE = 1,
-    /// `P_d = center + radius [cos wt, sin wt, 0]`, `w = 2 pi / period`.
-    COMANIP_TRAJECTORY_CIRCLE = 2,
-    /// Gerono lemniscate `P_d = center + [R sin wt, R sin wt cos wt, 0]`.
-    COMANIP_TRAJECTORY_FIGURE_EIGHT = 3,
-    /// zeta_d and its derivative come from `comanip_step_external` at every step.
-    COMANIP_TRAJECTORY_EXTERNAL = 4,
-}
-
-/// Formation chain weighting (`comanip_formation_t.weighting`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum comanip_weighting {
-    /// alpha_k = 1/2 (the paper's midpoint).
-    COMANIP_WEIGHTING_MIDPOINT = 0,
-    /// alpha_k = 1/(k+1): the point of interest is the centroid of the end-effectors.
-    COMANIP_WEIGHTING_CENTROID = 1,
-}
-
-/// How the desired theta_k are produced (`comanip_formation_t.theta`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum comanip_theta_mode {
-    /// theta_k = shape theta_k.
-    COMANIP_THETA_FIXED = 0,
-    /// theta_k = path heading + shape theta_k.
-    COMANIP_THETA_TANGENT = 1,
-}
-
-/// Control modes (`comanip_fleet_t.mode`).
-#[repr(u32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum comanip_mode {
-    /// The law exactly as the paper writes it (W = I, no damping, no null-space terms).
-    COMANIP_MODE_PAPER = 0,
-    /// Weights, variable damping, null-space terms, car-like clamp-and-resolve, limits.
-    COMANIP_MODE_ROBUST = 1,
-}
-
-/// One 4-DOF arm. `q_nominal` and `reach` are robust-mode targets;
-/// `comanip_arm_defaults` sets them from `q0` and `links`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_arm<T> {
-    /// Mount point (mx, my) in the platform frame, m.
-    pub mount: [T; 2],
-    /// Link lengths l1..l4, m (l1 vertical).
-    pub links: [T; 4],
-    /// Initial joints q1..q4, rad (used by simulated plants).
-    pub q0: [T; 4],
-    /// Nominal posture of the robust mode's joint-centring term, rad.
-    pub q_nominal: [T; 4],
-    /// Nominal horizontal reach from the mount point (robust mode's base term), m.
-    pub reach: T,
-}
-
-/// One mobile manipulator.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_robot<T> {
-    /// Platform kind, a `comanip_platform` value.
-    pub platform: u32,
-    /// Number of arms, 1 or 2.
-    pub n_arms: u32,
-    /// Height of the arm bases above the ground (h_alt), m.
-    pub height: T,
-    /// Initial platform pose (x, y, psi), m, m, rad (used by simulated plants).
-    pub pose0: [T; 3],
-    /// Car-like wheelbase L, m (ignored for other platforms).
-    pub wheelbase: T,
-    /// Car-like steering limit, rad, in (0, pi/2) (ignored for other platforms).
-    pub max_steer: T,
-    /// Arms; entries past `n_arms` are ignored.
-    pub arms: [comanip_arm<T>; COMANIP_MAX_ARMS],
-}
-
-/// Desired trajectory of the point of interest.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_trajectory<T> {
-    /// A `comanip_trajectory_kind` value.
-    pub kind: u32,
-    /// Center (hold, circle, figure-eight) or start point (line), m.
-    pub center: [T; 3],
-    /// Line velocity, m/s (line only).
-    pub velocity: [T; 3],
-    /// Radius R, m (circle, figure-eight).
-    pub radius: T,
-    /// Seconds per lap (circle, figure-eight).
-    pub period: T,
-}
-
-/// Desired formation shape and chain weighting.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_formation<T> {
-    /// A `comanip_weighting` value.
-    pub weighting: u32,
-    /// A `comanip_theta_mode` value.
-    pub theta: u32,
-    /// (d_k, theta_k or theta offset, phi_k) for k = 1..M-1 (m, rad, rad).
-    pub shape: [[T; 3]; COMANIP_MAX_SHAPES],
-}
-
-/// Gains of the formation law (k1, k2 per zeta component) and the kinematic law
-/// (k3, k4 per axis x, y, z); all >= 0.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_gains<T> {
-    /// K1 per zeta component (first 3M used).
-    pub k1: [T; COMANIP_MAX_ZETA],
-    /// K2 per zeta component (first 3M used).
-    pub k2: [T; COMANIP_MAX_ZETA],
-    /// k3 per axis x, y, z, m/s.
-    pub k3: [T; 3],
-    /// k4 per axis x, y, z, 1/m.
-    pub k4: [T; 3],
-}
-
-/// Robust-mode parameters (ignored in paper mode); defaults in brackets.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_robust<T> {
-    /// Weight of each platform input [5].
-    pub platform_weight: T,
-    /// Weight of each joint [1].
-    pub joint_weight: T,
-    /// Damping starts when sigma_min(J W^-1/2) is below this [0.05].
-    pub damping_threshold: T,
-    /// Damping at sigma_min = 0 [0.05].
-    pub damping_max: T,
-    /// Joint-centring gain, 1/s [1].
-    pub posture_gain: T,
-    /// Base heading gain, 1/s [2].
-    pub base_heading_gain: T,
-    /// Base reach gain, 1/s [1].
-    pub base_reach_gain: T,
-    /// Platform speed limit, m/s [1.5].
-    pub max_speed: T,
-    /// Platform yaw-rate limit, rad/s [3].
-    pub max_yaw_rate: T,
-    /// Joint rate limit, rad/s [3].
-    pub max_joint_rate: T,
-}
-
-/// The whole fleet configuration. Start from `comanip_fleet_defaults`, then fill
-/// the robots and the scenario.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct comanip_fleet<T> {
-    /// Number of robots, 1..`COMANIP_MAX_ROBOTS`.
-    pub n_robots: u32,
-    /// A `comanip_mode` value [robust].
-    pub mode: u32,
-    /// Robots; entries past `n_robots` are ignored.
-    pub robots: [comanip_robot<T>; COMANIP_MAX_ROBOTS],
-    /// Desired formation [midpoint, tangent, zero shapes].
-    pub formation: comanip_formation<T>,
-    /// Desired trajectory [hold at the origin].
-    pub trajectory: comanip_trajectory<T>,
-    /// Gains [k1 0.5, k2 1, k3 0.5, k4 1].
-    pub gains: comanip_gains<T>,
-    /// Robust-mode parameters.
-    pub robust: comanip_robust<T>,
-    /// Watchdog: a measurement older than this (step time minus its timestamp), s,
-    /// halts the controller; must be > 0, INFINITY disables it [0.1].
-    pub max_measurement_age: T,
-}
 
 /// The measured state of one robot with the time it was taken.
 #[repr(C)]
@@ -366,34 +186,6 @@ pub struct comanip_command<T> {
     pub dq: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
-/// `double` arm.
-pub type comanip_arm_t = comanip_arm<f64>;
-/// `float` arm.
-pub type comanip_arm_f_t = comanip_arm<f32>;
-/// `double` robot.
-pub type comanip_robot_t = comanip_robot<f64>;
-/// `float` robot.
-pub type comanip_robot_f_t = comanip_robot<f32>;
-/// `double` trajectory.
-pub type comanip_trajectory_t = comanip_trajectory<f64>;
-/// `float` trajectory.
-pub type comanip_trajectory_f_t = comanip_trajectory<f32>;
-/// `double` formation.
-pub type comanip_formation_t = comanip_formation<f64>;
-/// `float` formation.
-pub type comanip_formation_f_t = comanip_formation<f32>;
-/// `double` gains.
-pub type comanip_gains_t = comanip_gains<f64>;
-/// `float` gains.
-pub type comanip_gains_f_t = comanip_gains<f32>;
-/// `double` robust-mode parameters.
-pub type comanip_robust_t = comanip_robust<f64>;
-/// `float` robust-mode parameters.
-pub type comanip_robust_f_t = comanip_robust<f32>;
-/// `double` fleet.
-pub type comanip_fleet_t = comanip_fleet<f64>;
-/// `float` fleet.
-pub type comanip_fleet_f_t = comanip_fleet<f32>;
 /// `double` measurement.
 pub type comanip_measurement_t = comanip_measurement<f64>;
 /// `float` measurement.
@@ -453,28 +245,31 @@ pub(crate) struct State<T> {
     meas: [RobotState<T>; COMANIP_MAX_ROBOTS],
 }
 
-fn kind<K: Copy>(v: u32, table: &[K]) -> Result<K, comanip_status> {
-    table.get(v as usize).copied().ok_or(S::COMANIP_BAD_KIND)
-}
-
-fn config_error(e: comanip_core::ConfigError) -> comanip_status {
-    use comanip_core::ConfigError as E;
+fn config_error(e: ConfigError) -> comanip_status {
+    use comanip_core::schema::Section;
+    use ConfigError as E;
     match e {
         E::NoRobots => S::COMANIP_NO_ROBOTS,
         E::TooManyRobots => S::COMANIP_TOO_MANY_ROBOTS,
         E::ArmCount { .. } => S::COMANIP_BAD_ARM_COUNT,
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
-        E::NonFinite { .. } => S::COMANIP_CONFIG_NON_FINITE,
-        E::NegativeHeight { .. } => S::COMANIP_BAD_HEIGHT,
-        E::LinkLength { .. } => S::COMANIP_BAD_LINKS,
-        E::NegativeReach { .. } => S::COMANIP_BAD_REACH,
-        E::Wheelbase { .. } => S::COMANIP_BAD_WHEELBASE,
-        E::MaxSteer { .. } => S::COMANIP_BAD_MAX_STEER,
-        E::Shape { .. } => S::COMANIP_BAD_SHAPE,
-        E::Gain => S::COMANIP_BAD_GAIN,
-        E::Trajectory => S::COMANIP_BAD_TRAJECTORY,
-        E::Robust => S::COMANIP_BAD_ROBUST,
+        E::NoReach { .. } => S::COMANIP_BAD_LINKS,
+        E::Value { at, .. } => match (at.param, at.param.row().section) {
+            (ParamId::MaxMeasurementAge, _) => S::COMANIP_BAD_WATCHDOG,
+            (ParamId::Links, _) => S::COMANIP_BAD_LINKS,
+            (ParamId::Wheelbase, _) => S::COMANIP_BAD_WHEELBASE,
+            (ParamId::MaxSteer, _) => S::COMANIP_BAD_MAX_STEER,
+            (ParamId::FormationShape, _) => S::COMANIP_BAD_SHAPE,
+            (_, Section::Gains) => S::COMANIP_BAD_GAIN,
+            (_, Section::Trajectory) => S::COMANIP_BAD_TRAJECTORY,
+            (_, Section::Control) => S::COMANIP_BAD_ROBUST,
+            (_, Section::Simulation) => S::COMANIP_BAD_SIMULATION,
+            _ if e.is_non_finite() => S::COMANIP_CONFIG_NON_FINITE,
+            (ParamId::Height, _) => S::COMANIP_BAD_HEIGHT,
+            (ParamId::Reach, _) => S::COMANIP_BAD_REACH,
+            _ => S::COMANIP_CONFIG_NON_FINITE,
+        },
     }
 }
 
@@ -484,164 +279,22 @@ fn step_error(e: Error) -> comanip_status {
         Error::FormationUndefined { .. } => S::COMANIP_FORMATION_UNDEFINED,
         Error::Singular { .. } => S::COMANIP_SINGULAR,
         Error::Reference => S::COMANIP_REFERENCE,
-        Error::StepSize => S::COMANIP_PANIC,
+        Error::StepSize => S::COMANIP_BAD_SIMULATION,
+        Error::Count { .. } | Error::NoSuchRobot { .. } => S::COMANIP_BAD_LENGTH,
     }
 }
 
-/// The core's configuration from the C description, checked.
+/// The core's configuration from the C description, checked by the schema
+/// (`FleetConfig::validate`).
 pub fn to_config<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, comanip_status> {
-    let n = f.n_robots as usize;
-    if n == 0 {
-        return Err(S::COMANIP_NO_ROBOTS);
-    }
-    let robots = f.robots.get(..n).ok_or(S::COMANIP_TOO_MANY_ROBOTS)?;
-    let mut cfg = FleetConfig::<T>::empty();
-    use ControlMode as M;
-    cfg.mode = kind(f.mode, &[M::Paper, M::Robust])?;
-    for r in robots {
-        use Platform as P;
-        let n_arms = r.n_arms as usize;
-        if n_arms == 0 || n_arms > COMANIP_MAX_ARMS {
-            return Err(S::COMANIP_BAD_ARM_COUNT);
-        }
-        let arm = |a: &comanip_arm<T>| ArmConfig {
-            mount: a.mount,
-            links: a.links,
-            q0: a.q0,
-            q_nominal: a.q_nominal,
-            reach: a.reach,
-        };
-        let robot = RobotConfig {
-            platform: kind(r.platform, &[P::Unicycle, P::CarLike, P::Omnidirectional])?,
-            height: r.height,
-            pose0: r.pose0,
-            wheelbase: r.wheelbase,
-            max_steer: r.max_steer,
-            n_arms,
-            arms: r.arms.each_ref().map(arm),
-        };
-        cfg.push_robot(robot).map_err(config_error)?;
-    }
-    cfg.formation.weighting = kind(
-        f.formation.weighting,
-        &[Weighting::Midpoint, Weighting::Centroid],
-    )?;
-    cfg.formation.theta = kind(f.formation.theta, &[ThetaMode::Fixed, ThetaMode::Tangent])?;
-    cfg.formation.shape = f.formation.shape;
-    let t = &f.trajectory;
-    let (center, velocity, radius, period) = (t.center, t.velocity, t.radius, t.period);
-    cfg.trajectory = match t.kind {
-        0 => Trajectory::Hold { center },
-        1 => Trajectory::Line { center, velocity },
-        2 => Trajectory::Circle {
-            center,
-            radius,
-            period,
-        },
-        3 => Trajectory::FigureEight {
-            center,
-            radius,
-            period,
-        },
-        4 => Trajectory::External,
-        _ => return Err(S::COMANIP_BAD_KIND),
-    };
-    let g = &f.gains;
-    cfg.gains.k1 = g.k1;
-    cfg.gains.k2 = g.k2;
-    cfg.gains.k3 = g.k3;
-    cfg.gains.k4 = g.k4;
-    let p = &f.robust;
-    cfg.robust = RobustParams {
-        platform_weight: p.platform_weight,
-        joint_weight: p.joint_weight,
-        damping_threshold: p.damping_threshold,
-        damping_max: p.damping_max,
-        posture_gain: p.posture_gain,
-        base_heading_gain: p.base_heading_gain,
-        base_reach_gain: p.base_reach_gain,
-        max_speed: p.max_speed,
-        max_yaw_rate: p.max_yaw_rate,
-        max_joint_rate: p.max_joint_rate,
-    };
+    let cfg = config::to_core(f)?;
     cfg.validate().map_err(config_error)?;
-    if !(f.max_measurement_age > T::ZERO) {
-        return Err(S::COMANIP_BAD_WATCHDOG);
-    }
     Ok(cfg)
 }
 
 /// The C description of a core configuration (used by `comanip_fleet_defaults` and tests).
-pub fn from_config<T: Real>(cfg: &FleetConfig<T>, max_measurement_age: T) -> comanip_fleet<T> {
-    let arm = |a: &ArmConfig<T>| comanip_arm {
-        mount: a.mount,
-        links: a.links,
-        q0: a.q0,
-        q_nominal: a.q_nominal,
-        reach: a.reach,
-    };
-    let robot = |r: &RobotConfig<T>| comanip_robot {
-        platform: r.platform as u32,
-        n_arms: r.n_arms as u32,
-        height: r.height,
-        pose0: r.pose0,
-        wheelbase: r.wheelbase,
-        max_steer: r.max_steer,
-        arms: r.arms.each_ref().map(arm),
-    };
-    let z3 = [T::ZERO; 3];
-    let (kind, center, velocity, radius, period) = match cfg.trajectory {
-        Trajectory::Hold { center } => (0, center, z3, T::ZERO, T::ONE),
-        Trajectory::Line { center, velocity } => (1, center, velocity, T::ZERO, T::ONE),
-        Trajectory::Circle {
-            center,
-            radius,
-            period,
-        } => (2, center, z3, radius, period),
-        Trajectory::FigureEight {
-            center,
-            radius,
-            period,
-        } => (3, center, z3, radius, period),
-        Trajectory::External => (4, z3, z3, T::ZERO, T::ONE),
-    };
-    let p = &cfg.robust;
-    comanip_fleet {
-        n_robots: cfg.n_robots as u32,
-        mode: cfg.mode as u32,
-        robots: cfg.robots.each_ref().map(robot),
-        formation: comanip_formation {
-            weighting: cfg.formation.weighting as u32,
-            theta: cfg.formation.theta as u32,
-            shape: cfg.formation.shape,
-        },
-        trajectory: comanip_trajectory {
-            kind,
-            center,
-            velocity,
-            radius,
-            period,
-        },
-        gains: comanip_gains {
-            k1: cfg.gains.k1,
-            k2: cfg.gains.k2,
-            k3: cfg.gains.k3,
-            k4: cfg.gains.k4,
-        },
-        robust: comanip_robust {
-            platform_weight: p.platform_weight,
-            joint_weight: p.joint_weight,
-            damping_threshold: p.damping_threshold,
-            damping_max: p.damping_max,
-            posture_gain: p.posture_gain,
-            base_heading_gain: p.base_heading_gain,
-            base_reach_gain: p.base_reach_gain,
-            max_speed: p.max_speed,
-            max_yaw_rate: p.max_yaw_rate,
-            max_joint_rate: p.max_joint_rate,
-        },
-        max_measurement_age,
-    }
+pub fn from_config<T: Real>(cfg: &FleetConfig<T>) -> comanip_fleet<T> {
+    config::from_core(cfg)
 }
 
 /// Runs `f`; in std builds a panic becomes `COMANIP_PANIC` after `on_panic` ran.
@@ -706,7 +359,7 @@ unsafe fn zero_commands<T: Real>(cmd: *mut comanip_command<T>, n_cmd: usize) {
 }
 
 pub(crate) fn fleet_defaults<T: Real>() -> comanip_fleet<T> {
-    from_config(&FleetConfig::<T>::empty(), T::of(0.1))
+    from_config(&FleetConfig::<T>::empty())
 }
 
 /// `comanip_fleet_defaults[_f]`: writes the defaults through a possibly NULL pointer.
@@ -738,8 +391,9 @@ pub(crate) unsafe fn arm_defaults_at<T: Real>(arm: *mut comanip_arm<T>) -> coman
 }
 
 pub(crate) fn arm_defaults<T: Real>(a: &mut comanip_arm<T>) {
-    a.q_nominal = a.q0;
-    a.reach = arm_reach(&a.links, &a.q_nominal);
+    let core = ArmConfig::new(a.mount, a.links, a.q0);
+    a.q_nominal = core.q_nominal;
+    a.reach = core.reach;
 }
 
 /// # Safety
@@ -773,7 +427,7 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
                 ptr::addr_of_mut!((*ctl).last_t).write(T::ZERO);
-                ptr::addr_of_mut!((*ctl).max_age).write(f.max_measurement_age);
+                ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age);
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
                 ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
@@ -882,7 +536,7 @@ unsafe fn step_checked<T: Flavour>(
             return S::COMANIP_STALE_MEASUREMENT;
         }
     }
-    let external = matches!(cfg.trajectory, Trajectory::External);
+    let external = cfg.trajectory.kind == TrajectoryKind::External;
     let rf_store;
     let rf = match (external, reference) {
         (false, None) => None,
@@ -1098,6 +752,7 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         29 => c"robust-mode parameter out of range",
         30 => c"max_measurement_age must be > 0 (INFINITY disables the watchdog)",
         31 => c"internal error (panic caught at the API boundary)",
+        32 => c"simulation step and duration (and time steps) must be finite and > 0",
         _ => c"unknown status code",
     }
 }
@@ -1134,7 +789,8 @@ mod tests {
 
     #[test]
     fn status_texts_are_distinct() {
-        for a in 0..=31 {
+        assert_eq!(status_text(COMANIP_N_STATUS), c"unknown status code");
+        for a in 0..COMANIP_N_STATUS {
             assert_ne!(status_text(a), c"unknown status code");
             for b in 0..a {
                 assert_ne!(status_text(a), status_text(b));

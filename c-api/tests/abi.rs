@@ -32,8 +32,8 @@ fn defaults_match_the_core() {
         comanip_status::COMANIP_OK
     );
     let f = unsafe { f.assume_init() };
-    assert_eq!(f, from_config(&FleetConfig::<f64>::empty(), 0.1));
-    assert_eq!(f.max_measurement_age, 0.1);
+    assert_eq!(f, from_config(&FleetConfig::<f64>::empty()));
+    assert_eq!(f.control.max_measurement_age, 0.1);
 }
 
 type Init<T> = dyn Fn(*mut u64, &comanip_fleet<T>) -> comanip_status;
@@ -53,8 +53,9 @@ fn same_loop<T: Real + std::fmt::Debug>(
     init: &Init<T>,
     step: &Step<T>,
 ) {
-    let cfg_t: FleetConfig<T> = cfg.cast();
-    let desc = from_config(&cfg_t, T::of(f64::INFINITY));
+    let mut cfg_t: FleetConfig<T> = cfg.cast();
+    cfg_t.control.max_measurement_age = T::of(f64::INFINITY);
+    let desc = from_config(&cfg_t);
     assert_eq!(to_config(&desc), Ok(cfg_t));
     let mut storage = vec![0u64; COMANIP_CONTROLLER_WORDS];
     let ctl = storage.as_mut_ptr();

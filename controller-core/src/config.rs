@@ -1,9 +1,17 @@
-//! The fleet's fixed-size configuration (SPEC §6): robots, arms, formation shape,
-//! trajectory, gains and control mode. Built by the std-side fleet-file loader, the
-//! C API or by hand; [`FleetConfig::validate`] checks it before a controller uses it.
+//! The fleet's fixed-size configuration and the parameter table it is declared from
+//! (DESIGN §6): one row per parameter — fleet-file key, shape, unit, default, valid
+//! range, description, tunable or fixed, FMU exposure. The `schema!` macro turns the
+//! rows into the section structs ([`Trajectory`], [`FormationConfig`], [`Gains`],
+//! [`ControlConfig`], [`SimulationConfig`], [`RobotConfig`], [`ArmConfig`]), the
+//! [`ParamId`] enum and the [`PARAMS`] table. Adding a parameter is one row here plus
+//! its use in a law; the loader, [`FleetConfig::validate`], the FMUs, the C API and the
+//! JSON export pick it up from the table.
 
-use crate::error::ConfigError;
+use crate::fields::{FieldMut, FieldRef};
+use crate::kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
 use crate::scalar::Real;
+use crate::schema::{schema, DefaultRule, Fmu, Range, Section, Shape, Unit, When};
+use core::fmt;
 
 /// Maximum number of robots in one fleet.
 pub const MAX_ROBOTS: usize = 16;
@@ -18,247 +26,220 @@ pub const MAX_ZETA: usize = 3 * MAX_EE;
 /// Maximum number of shape triples `M − 1`.
 pub const MAX_SHAPES: usize = MAX_EE - 1;
 
-/// Mobile platform kind (SPEC §2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Platform {
-    /// Differential drive: inputs `u` (m/s), `ω` (rad/s).
-    Unicycle = 0,
-    /// Ackermann steering (rear-axle reference): inputs `u` (m/s), `δ` (rad).
-    CarLike = 1,
-    /// Holonomic: inputs `u`, `u_lat` (m/s), `ω` (rad/s).
-    Omnidirectional = 2,
-}
+const PERIODIC: When = When::Trajectory(&[TrajectoryKind::Circle, TrajectoryKind::FigureEight]);
+const PLANNED: When = When::Trajectory(&[
+    TrajectoryKind::Hold,
+    TrajectoryKind::Line,
+    TrajectoryKind::Circle,
+    TrajectoryKind::FigureEight,
+]);
+const CAR: When = When::Platform(Platform::CarLike);
+const POS: &[Range] = &[Range::POSITIVE];
+const NON_NEG: &[Range] = &[Range::NON_NEGATIVE];
+const SHAPE_RANGES: &[Range] = &[Range::POSITIVE, Range::FINITE, Range::ELEVATION];
 
-impl Platform {
-    /// Number of platform velocity inputs the controller solves for:
-    /// 2 (`u, ω`) for unicycle and car-like, 3 (`u, u_lat, ω`) for omnidirectional.
-    pub fn inputs(self) -> usize {
-        match self {
-            Platform::Omnidirectional => 3,
-            Platform::Unicycle | Platform::CarLike => 2,
-        }
+schema! {
+    /// Trajectory of the point of interest (DESIGN §5).
+    section Trajectory (Trajectory) {
+        kind: TrajectoryKind => TrajectoryKind {
+            key: "kind", desc: "Trajectory kind of the point of interest",
+            shape: Shape::Choice(&TrajectoryKind::CHOICES), default: DefaultRule::Choice(0),
+        },
+        center: [T; 3] => Center {
+            key: "center", desc: "Center (hold, circle, figure-eight) or start point (line) of the point of interest, m; its z is the carrying height",
+            shape: Shape::Array(3), unit: Unit::One("m"), default: DefaultRule::Num(0.0),
+            tunable: true, when: PLANNED, fmu: Fmu::Controller,
+        },
+        velocity: [T; 3] => Velocity {
+            key: "velocity", desc: "Velocity of the point of interest on a line, m/s",
+            shape: Shape::Array(3), unit: Unit::One("m/s"), default: DefaultRule::Num(0.0),
+            tunable: true, when: When::Trajectory(&[TrajectoryKind::Line]), fmu: Fmu::Controller,
+        },
+        radius: T => Radius {
+            key: "radius", desc: "Radius R of the circle or figure-eight, m",
+            unit: Unit::One("m"), default: DefaultRule::Num(1.0), range: NON_NEG,
+            tunable: true, when: PERIODIC, fmu: Fmu::Controller,
+        },
+        period: T => Period {
+            key: "period", desc: "Time per lap of the circle or figure-eight, s",
+            unit: Unit::One("s"), default: DefaultRule::Num(60.0), range: POS,
+            tunable: true, when: PERIODIC, fmu: Fmu::Controller,
+        },
     }
-    /// The fleet-file spelling (`unicycle`, `car-like`, `omnidirectional`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Platform::Unicycle => "unicycle",
-            Platform::CarLike => "car-like",
-            Platform::Omnidirectional => "omnidirectional",
-        }
+    extra {}
+
+    /// The formation's desired shape and weighting (DESIGN §3, §5).
+    section FormationConfig (Formation) {
+        weighting: Weighting => Weighting {
+            key: "weighting", desc: "Weighting of the formation chain: midpoint (alpha = 1/2) or centroid (alpha_k = 1/(k+1))",
+            shape: Shape::Choice(&Weighting::CHOICES), default: DefaultRule::Choice(0),
+        },
+        theta: ThetaMode => Theta {
+            key: "theta", desc: "Desired theta_k: fixed (the shape's theta_k) or tangent (path heading + shape theta_k)",
+            shape: Shape::Choice(&ThetaMode::CHOICES), default: DefaultRule::Choice(1), tunable: true,
+        },
+        shape: [[T; 3]; MAX_SHAPES] => FormationShape {
+            key: "shape", desc: "Desired shape (d_k m, theta_k or theta offset rad, phi_k rad) for k = 1..M-1",
+            shape: Shape::Shapes, unit: Unit::Cycle(&["m", "rad", "rad"]), range: SHAPE_RANGES,
+            tunable: true, fmu: Fmu::Controller,
+        },
     }
-}
+    extra {}
 
-/// One 4-DOF arm (SPEC §1–2).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArmConfig<T> {
-    /// Mount point `(mx, my)` in the platform frame, m.
-    pub mount: [T; 2],
-    /// Link lengths `l1..l4`, m (`l1` vertical, `l2..l4` in the arm's vertical plane).
-    pub links: [T; 4],
-    /// Initial joints `q1..q4` of the plant, rad.
-    pub q0: [T; 4],
-    /// Nominal posture of the robust mode's null-space term, rad (default: `q0`).
-    pub q_nominal: [T; 4],
-    /// Nominal horizontal reach from the mount point for the robust mode's
-    /// base-follows-end-effector term, m (default: the reach at `q_nominal`).
-    pub reach: T,
-}
-
-/// One mobile manipulator.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobotConfig<T> {
-    /// Platform kind.
-    pub platform: Platform,
-    /// `h_alt`: height of the arm bases above the ground, m.
-    pub height: T,
-    /// Initial platform pose `(x, y, ψ)` of the plant, m, m, rad.
-    pub pose0: [T; 3],
-    /// Car-like wheelbase `L`, m (unused for other platforms).
-    pub wheelbase: T,
-    /// Car-like steering limit `δmax`, rad, in (0, π/2) (unused for other platforms).
-    pub max_steer: T,
-    /// Number of arms (1 or 2).
-    pub n_arms: usize,
-    /// Arms; entries past `n_arms` are ignored.
-    pub arms: [ArmConfig<T>; MAX_ARMS],
-}
-
-/// Weighting of the formation chain (SPEC §3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Weighting {
-    /// α_k = ½ (the paper's midpoint).
-    Midpoint = 0,
-    /// α_k = 1/(k+1): the point of interest is the centroid of all end-effectors.
-    Centroid = 1,
-}
-
-/// How the desired θ_k are produced (SPEC §5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum ThetaMode {
-    /// θ_k = shape θ_k.
-    Fixed = 0,
-    /// θ_k = path heading χ + shape θ_k.
-    Tangent = 1,
-}
-
-/// Trajectory of the point of interest (SPEC §5).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Trajectory<T> {
-    /// `P_d = center`.
-    Hold {
-        /// m.
-        center: [T; 3],
-    },
-    /// `P_d = center + velocity·t`.
-    Line {
-        /// m.
-        center: [T; 3],
-        /// m/s.
-        velocity: [T; 3],
-    },
-    /// `P_d = center + R [cos wt, sin wt, 0]`, `w = 2π/period`.
-    Circle {
-        /// m.
-        center: [T; 3],
-        /// R, m.
-        radius: T,
-        /// s per lap.
-        period: T,
-    },
-    /// Gerono lemniscate `P_d = center + [R sin wt, R sin wt cos wt, 0]`.
-    FigureEight {
-        /// m.
-        center: [T; 3],
-        /// R, m.
-        radius: T,
-        /// s per lap.
-        period: T,
-    },
-    /// ζ_d and ζ̇_d are supplied by the caller at every step.
-    External,
-}
-
-impl<T: Copy> Trajectory<T> {
-    /// `center`, m: every kind but `External`.
-    pub fn center_mut(&mut self) -> Option<&mut [T; 3]> {
-        match self {
-            Trajectory::Hold { center }
-            | Trajectory::Line { center, .. }
-            | Trajectory::Circle { center, .. }
-            | Trajectory::FigureEight { center, .. } => Some(center),
-            Trajectory::External => None,
-        }
+    /// Gains of eqs. 7–8 (DESIGN §4.2, §4.3); all entries ≥ 0.
+    section Gains (Gains) {
+        k1: [T; MAX_ZETA] => K1 {
+            key: "k1", desc: "K1 of the formation law: cap of the corrective formation velocity, per zeta component",
+            shape: Shape::PerZeta, unit: Unit::Zeta { length: "m/s", angle: "rad/s" },
+            default: DefaultRule::Num(0.5), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        k2: [T; MAX_ZETA] => K2 {
+            key: "k2", desc: "K2 of the formation law: slope of the formation correction, per zeta component",
+            shape: Shape::PerZeta, unit: Unit::Zeta { length: "1/m", angle: "1/rad" },
+            default: DefaultRule::Num(1.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        k3: [T; 3] => K3 {
+            key: "k3", desc: "k3 of the kinematic law: cap of the end-effector position correction, per axis x, y, z",
+            shape: Shape::PerAxis, unit: Unit::One("m/s"),
+            default: DefaultRule::Num(0.5), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        k4: [T; 3] => K4 {
+            key: "k4", desc: "k4 of the kinematic law: slope of the end-effector position correction, per axis x, y, z",
+            shape: Shape::PerAxis, unit: Unit::One("1/m"),
+            default: DefaultRule::Num(1.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
     }
-    /// `velocity`, m/s: `Line` only.
-    pub fn velocity_mut(&mut self) -> Option<&mut [T; 3]> {
-        match self {
-            Trajectory::Line { velocity, .. } => Some(velocity),
-            _ => None,
-        }
+    extra {}
+
+    /// Control mode and the parameters of the robust mode (DESIGN §4.5).
+    section ControlConfig (Control) {
+        mode: ControlMode => Mode {
+            key: "mode", desc: "Control mode: paper (the law as published) or robust",
+            shape: Shape::Choice(&ControlMode::CHOICES), default: DefaultRule::Choice(1),
+        },
+        platform_weight: T => PlatformWeight {
+            key: "platform_weight", desc: "Robust mode: weight of each platform input in W",
+            default: DefaultRule::Num(5.0), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        joint_weight: T => JointWeight {
+            key: "joint_weight", desc: "Robust mode: weight of each joint in W",
+            default: DefaultRule::Num(1.0), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        damping_threshold: T => DampingThreshold {
+            key: "damping_threshold", desc: "Robust mode: epsilon, damping starts when sigma_min(J W^-1/2) < epsilon",
+            default: DefaultRule::Num(0.05), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        damping_max: T => DampingMax {
+            key: "damping_max", desc: "Robust mode: lambda_max, the damping at sigma_min = 0",
+            default: DefaultRule::Num(0.05), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        posture_gain: T => PostureGain {
+            key: "posture_gain", desc: "Robust mode: gain of the joint-centring term nu_q = k (q_nominal - q), 1/s",
+            unit: Unit::One("1/s"), default: DefaultRule::Num(1.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        base_heading_gain: T => BaseHeadingGain {
+            key: "base_heading_gain", desc: "Robust mode: gain of the base-follows-end-effector heading term nu_omega = k a, 1/s",
+            unit: Unit::One("1/s"), default: DefaultRule::Num(2.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        base_reach_gain: T => BaseReachGain {
+            key: "base_reach_gain", desc: "Robust mode: gain of the base-follows-end-effector reach term, 1/s",
+            unit: Unit::One("1/s"), default: DefaultRule::Num(1.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        max_speed: T => MaxSpeed {
+            key: "max_speed", desc: "Robust mode: platform speed limit |u|, |u_lat|, m/s",
+            unit: Unit::One("m/s"), default: DefaultRule::Num(1.5), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        max_yaw_rate: T => MaxYawRate {
+            key: "max_yaw_rate", desc: "Robust mode: platform yaw-rate limit |omega|, rad/s",
+            unit: Unit::One("rad/s"), default: DefaultRule::Num(3.0), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        max_joint_rate: T => MaxJointRate {
+            key: "max_joint_rate", desc: "Robust mode: joint-rate limit |dq|, rad/s",
+            unit: Unit::One("rad/s"), default: DefaultRule::Num(3.0), range: POS, tunable: true, fmu: Fmu::Controller,
+        },
+        max_measurement_age: T => MaxMeasurementAge {
+            key: "max_measurement_age", desc: "C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off)",
+            unit: Unit::One("s"), default: DefaultRule::Num(0.1), range: &[Range::POSITIVE_OR_INF],
+        },
     }
-    /// `(radius, period)`, m and s: `Circle` and `FigureEight`.
-    pub fn radius_period_mut(&mut self) -> Option<(&mut T, &mut T)> {
-        match self {
-            Trajectory::Circle { radius, period, .. }
-            | Trajectory::FigureEight { radius, period, .. } => Some((radius, period)),
-            _ => None,
-        }
+    extra {}
+
+    /// Closed-loop simulation settings (DESIGN §4.7).
+    section SimulationConfig (Simulation) {
+        step: T => Step {
+            key: "step", desc: "Control period Delta t of the closed loop (the FMUs' default step), s",
+            unit: Unit::One("s"), default: DefaultRule::Num(0.01), range: POS,
+        },
+        duration: T => Duration {
+            key: "duration", desc: "Simulated duration of the closed loop (the FMUs' default stop time), s",
+            unit: Unit::One("s"), default: DefaultRule::Laps { laps: 3.0, min: 60.0 }, range: POS,
+        },
     }
-    /// `center`, m, if the kind has one.
-    pub fn center(&self) -> Option<[T; 3]> {
-        let mut t = *self;
-        t.center_mut().map(|c| *c)
+    extra {}
+
+    /// One mobile manipulator (DESIGN §1, §2).
+    section RobotConfig (Robot) {
+        platform: Platform => Platform {
+            key: "platform", desc: "Platform kind",
+            shape: Shape::Choice(&Platform::CHOICES), default: DefaultRule::Required,
+        },
+        height: T => Height {
+            key: "height", desc: "Height h_alt of the arm bases above the ground, m",
+            unit: Unit::One("m"), default: DefaultRule::Num(0.0), range: NON_NEG, fmu: Fmu::Plant,
+        },
+        pose0: [T; 3] => Pose0 {
+            key: "pose", desc: "Initial platform pose (x m, y m, psi rad) of the plant",
+            shape: Shape::Array(3), unit: Unit::Cycle(&["m", "m", "rad"]), default: DefaultRule::Num(0.0),
+            fmu: Fmu::Plant, fmu_key: Some("x0,y0,psi0"),
+        },
+        wheelbase: T => Wheelbase {
+            key: "wheelbase", desc: "Car-like wheelbase L (rear axle to front axle), m",
+            unit: Unit::One("m"), range: POS, when: CAR, fmu: Fmu::Plant,
+        },
+        max_steer: T => MaxSteer {
+            key: "max_steer", desc: "Car-like steering limit delta_max, rad, in (0, pi/2)",
+            unit: Unit::One("rad"), range: &[Range::STEER], when: CAR, fmu: Fmu::Plant,
+        },
     }
-    /// `velocity`, m/s, if the kind has one.
-    pub fn velocity(&self) -> Option<[T; 3]> {
-        let mut t = *self;
-        t.velocity_mut().map(|v| *v)
+    extra {
+        /// Number of arms (1 or 2).
+        n_arms: usize = 1,
+        /// Arms; entries past `n_arms` are ignored.
+        arms: [ArmConfig<T>; MAX_ARMS] = [ArmConfig::default(); MAX_ARMS],
     }
-    /// `(radius, period)`, m and s, if the kind has them.
-    pub fn radius_period(&self) -> Option<(T, T)> {
-        let mut t = *self;
-        t.radius_period_mut().map(|(r, p)| (*r, *p))
+
+    /// One 4-DOF arm (DESIGN §1, §2).
+    section ArmConfig (Arm) {
+        mount: [T; 2] => Mount {
+            key: "mount", desc: "Mount point (mx, my) of the arm in the platform frame (x forward, y left), m",
+            shape: Shape::Array(2), unit: Unit::One("m"), default: DefaultRule::Num(0.0), fmu: Fmu::Plant,
+        },
+        links: [T; 4] => Links {
+            key: "links", desc: "Link lengths l1 (vertical) .. l4, m",
+            shape: Shape::Array(4), unit: Unit::One("m"), range: NON_NEG, fmu: Fmu::Plant,
+        },
+        q0: [T; 4] => Q0 {
+            key: "q", desc: "Initial joints q1 (yaw) .. q4 of the plant, rad",
+            shape: Shape::Array(4), unit: Unit::One("rad"), default: DefaultRule::Num(0.0),
+            fmu: Fmu::Plant, fmu_key: Some("q0"),
+        },
+        q_nominal: [T; 4] => QNominal {
+            key: "q_nominal", desc: "Robust mode: nominal posture of the joint-centring term, rad",
+            shape: Shape::Array(4), unit: Unit::One("rad"), default: DefaultRule::Same("q"),
+        },
+        reach: T => Reach {
+            key: "reach", desc: "Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m",
+            unit: Unit::One("m"), default: DefaultRule::Reach, range: NON_NEG,
+        },
     }
+    extra {}
 }
 
-/// The formation's desired shape and weighting (SPEC §3, §5).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FormationConfig<T> {
-    /// Chain weighting.
-    pub weighting: Weighting,
-    /// Fixed or tangent θ.
-    pub theta: ThetaMode,
-    /// `(d_k, θ_k or θ-offset, φ_k)` for k = 1..M−1 (m, rad, rad); entries past M−1 unused.
-    pub shape: [[T; 3]; MAX_SHAPES],
-}
-
-/// Gains of eqs. 7–8 (SPEC §4); all entries ≥ 0.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Gains<T> {
-    /// K1 per ζ component (caps the corrective formation velocity; m/s or rad/s).
-    pub k1: [T; MAX_ZETA],
-    /// K2 per ζ component (1/m or 1/rad).
-    pub k2: [T; MAX_ZETA],
-    /// k3 per axis x, y, z of every end-effector (m/s).
-    pub k3: [T; 3],
-    /// k4 per axis x, y, z (1/m).
-    pub k4: [T; 3],
-}
-
-/// Control mode (SPEC §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u8)]
-pub enum ControlMode {
-    /// The law as the paper writes it: W = I, λ = 0, ν = 0, steering clamped after the solve.
-    Paper = 0,
-    /// Weights, variable damping, null-space terms, car-like clamp-and-resolve, limits.
-    Robust = 1,
-}
-
-/// Parameters of the `robust` mode (SPEC §4), fleet-file `[control]` keys in brackets.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobustParams<T> {
-    /// Weight of each platform input in W [`platform_weight`, default 5].
-    pub platform_weight: T,
-    /// Weight of each joint in W [`joint_weight`, default 1].
-    pub joint_weight: T,
-    /// ε: damping starts when σ_min(J W^-½) < ε [`damping_threshold`, default 0.05].
-    pub damping_threshold: T,
-    /// λ_max: damping at σ_min = 0 [`damping_max`, default 0.05].
-    pub damping_max: T,
-    /// Gain of the joint-centring term ν_q = k (q_nom − q), 1/s [`posture_gain`, default 1].
-    pub posture_gain: T,
-    /// Gain of the heading term ν_ω = k a, 1/s [`base_heading_gain`, default 2].
-    pub base_heading_gain: T,
-    /// Gain of the reach term ν_u = k (reach − nominal) cos a, 1/s [`base_reach_gain`, default 1].
-    pub base_reach_gain: T,
-    /// Platform speed limit |u|, |u_lat|, m/s [`max_speed`, default 1.5].
-    pub max_speed: T,
-    /// Platform yaw-rate limit |ω|, rad/s [`max_yaw_rate`, default 3].
-    pub max_yaw_rate: T,
-    /// Joint rate limit |q̇|, rad/s [`max_joint_rate`, default 3].
-    pub max_joint_rate: T,
-}
-
-impl<T: Real> Default for RobustParams<T> {
-    fn default() -> Self {
-        RobustParams {
-            platform_weight: T::of(5.0),
-            joint_weight: T::ONE,
-            damping_threshold: T::of(0.05),
-            damping_max: T::of(0.05),
-            posture_gain: T::ONE,
-            base_heading_gain: T::TWO,
-            base_reach_gain: T::ONE,
-            max_speed: T::of(1.5),
-            max_yaw_rate: T::of(3.0),
-            max_joint_rate: T::of(3.0),
-        }
-    }
-}
+/// String-valued keys of the fleet file (names; not part of the core's configuration).
+pub const NAME_KEYS: [(&str, &str); 2] = [
+    ("", "name: name of the fleet (default: the file stem)"),
+    ("robot", "name: name of the robot (default: r<i>)"),
+];
 
 /// Everything the controller and the plant need to know about a fleet.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -267,51 +248,186 @@ pub struct FleetConfig<T> {
     pub n_robots: usize,
     /// Robots; entries past `n_robots` are ignored.
     pub robots: [RobotConfig<T>; MAX_ROBOTS],
-    /// Desired formation.
-    pub formation: FormationConfig<T>,
     /// Desired trajectory of the point of interest.
     pub trajectory: Trajectory<T>,
+    /// Desired formation.
+    pub formation: FormationConfig<T>,
     /// Gains.
     pub gains: Gains<T>,
-    /// Control mode.
-    pub mode: ControlMode,
-    /// Robust-mode parameters (ignored in `paper` mode).
-    pub robust: RobustParams<T>,
+    /// Control mode and robust-mode parameters.
+    pub control: ControlConfig<T>,
+    /// Closed-loop simulation settings.
+    pub simulation: SimulationConfig<T>,
 }
 
-impl<T: Real> ArmConfig<T> {
-    /// An arm with `q_nominal = q0` and `reach` = the horizontal reach at `q0`.
-    pub fn new(mount: [T; 2], links: [T; 4], q0: [T; 4]) -> Self {
-        let mut arm = ArmConfig {
-            mount,
-            links,
-            q0,
-            q_nominal: q0,
-            reach: T::ZERO,
-        };
-        arm.reach = crate::robot::arm_reach(&arm.links, &arm.q_nominal);
-        arm
+/// A parameter component's place in a fleet: which row, robot, arm and component.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct At {
+    /// The row.
+    pub param: ParamId,
+    /// 0-based robot (robot and arm sections).
+    pub robot: Option<usize>,
+    /// 0-based arm (arm section).
+    pub arm: Option<usize>,
+    /// 0-based component (`None`: a scalar, or the whole list).
+    pub index: Option<usize>,
+}
+
+impl At {
+    /// A fleet-level parameter as a whole.
+    pub const fn fleet(param: ParamId) -> At {
+        At {
+            param,
+            robot: None,
+            arm: None,
+            index: None,
+        }
+    }
+    /// A parameter of robot `robot` (and arm `arm` for arm parameters), as a whole.
+    pub const fn of(param: ParamId, robot: usize, arm: usize) -> At {
+        At {
+            param,
+            robot: Some(robot),
+            arm: Some(arm),
+            index: None,
+        }
     }
 }
 
-impl<T: Real> Default for ArmConfig<T> {
-    fn default() -> Self {
-        ArmConfig::new([T::ZERO; 2], [T::ZERO; 4], [T::ZERO; 4])
+/// The fleet-file key of a place, 1-based: `robot[2].arm[1].links[3]`,
+/// `formation.shape[2] (phi)`, `control.max_speed`.
+impl fmt::Display for At {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let p = self.param.row();
+        match (p.section, self.robot, self.arm) {
+            (Section::Robot, Some(i), _) => write!(f, "robot[{}].{}", i + 1, p.key)?,
+            (Section::Arm, Some(i), Some(j)) => {
+                write!(f, "robot[{}].arm[{}].{}", i + 1, j + 1, p.key)?
+            }
+            (s, _, _) => write!(f, "{}.{}", s.name(), p.key)?,
+        }
+        match (p.shape, self.index) {
+            (Shape::Shapes, Some(c)) => {
+                let what = ["d", "theta", "phi"].get(c % 3).copied().unwrap_or("");
+                write!(f, "[{}] ({what})", c / 3 + 1)
+            }
+            (_, Some(c)) => write!(f, "[{}]", c + 1),
+            (_, None) => Ok(()),
+        }
+    }
+}
+
+/// A configuration the controller or plant refuses ([`FleetConfig::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConfigError {
+    /// The fleet has no robots.
+    NoRobots,
+    /// More robots than [`MAX_ROBOTS`].
+    TooManyRobots,
+    /// A robot has no arm or more than [`MAX_ARMS`].
+    ArmCount {
+        /// 0-based robot index.
+        robot: usize,
+    },
+    /// Fewer than two end-effectors in the fleet.
+    TooFewEndEffectors,
+    /// More end-effectors than [`MAX_EE`].
+    TooManyEndEffectors,
+    /// A value outside its row's range (NaN, or ±∞ where not allowed, included).
+    Value {
+        /// Where.
+        at: At,
+        /// The value refused.
+        value: f64,
+    },
+    /// An arm whose links l2 + l3 + l4 have no length: no horizontal reach at all.
+    NoReach {
+        /// 0-based robot index.
+        robot: usize,
+        /// 0-based arm index.
+        arm: usize,
+    },
+}
+
+impl ConfigError {
+    /// The fleet-file key the error is about (`robot[2].arm[1].links[3]`, `robot`).
+    pub fn key(&self) -> impl fmt::Display + '_ {
+        Key(self)
+    }
+    /// What is wrong, without the key (`must be >= 0, got -0.1`).
+    pub fn problem(&self) -> impl fmt::Display + '_ {
+        Problem(self)
+    }
+    /// True for a NaN or infinite value that its row does not allow.
+    pub fn is_non_finite(&self) -> bool {
+        match self {
+            ConfigError::Value { at, value } => {
+                value.is_nan() || (value.is_infinite() && !at.param.row().range_of(0).infinite)
+            }
+            _ => false,
+        }
+    }
+}
+
+struct Key<'a>(&'a ConfigError);
+struct Problem<'a>(&'a ConfigError);
+
+impl fmt::Display for Key<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use ConfigError as E;
+        match *self.0 {
+            E::ArmCount { robot } => write!(f, "robot[{}].arm", robot + 1),
+            E::Value { at, .. } => write!(f, "{at}"),
+            E::NoReach { robot, arm } => write!(f, "robot[{}].arm[{}].links", robot + 1, arm + 1),
+            E::NoRobots | E::TooManyRobots | E::TooFewEndEffectors | E::TooManyEndEffectors => {
+                write!(f, "robot")
+            }
+        }
+    }
+}
+
+impl fmt::Display for Problem<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use ConfigError as E;
+        match *self.0 {
+            E::NoRobots => write!(f, "the fleet has no robot"),
+            E::TooManyRobots => write!(f, "more than {MAX_ROBOTS} robots"),
+            E::ArmCount { .. } => write!(f, "a robot carries 1 or 2 arms"),
+            E::TooFewEndEffectors => write!(f, "the fleet needs at least 2 end-effectors (arms)"),
+            E::TooManyEndEffectors => write!(f, "more than {MAX_EE} end-effectors"),
+            E::Value { at, value } => {
+                let p = at.param.row();
+                let range = p.range_of(at.index.unwrap_or(0));
+                if self.0.is_non_finite() {
+                    write!(f, "must be finite, got {value}")
+                } else {
+                    write!(f, "{}, got {value}", range.text)
+                }
+            }
+            E::NoReach { .. } => write!(f, "l2 + l3 + l4 must be > 0"),
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.key(), self.problem())
     }
 }
 
 impl<T: Real> RobotConfig<T> {
-    /// A robot with one arm and no car-like parameters.
+    /// A robot with one arm; car-like parameters zero (set them for car-like robots).
     pub fn new(platform: Platform, height: T, pose0: [T; 3], arm: ArmConfig<T>) -> Self {
-        RobotConfig {
+        let mut r = RobotConfig {
             platform,
             height,
             pose0,
-            wheelbase: T::ZERO,
-            max_steer: T::ZERO,
-            n_arms: 1,
-            arms: [arm, ArmConfig::default()],
+            ..Default::default()
+        };
+        if let Some(a) = r.arms.first_mut() {
+            *a = arm;
         }
+        r
     }
     /// The robot's active arms.
     pub fn arms(&self) -> &[ArmConfig<T>] {
@@ -323,14 +439,48 @@ impl<T: Real> RobotConfig<T> {
     }
 }
 
-impl<T: Real> Default for RobotConfig<T> {
-    fn default() -> Self {
-        RobotConfig::new(
-            Platform::Unicycle,
-            T::ZERO,
+impl<T: Real> Trajectory<T> {
+    /// Hold the point of interest at `center`, m.
+    pub fn hold(center: [T; 3]) -> Self {
+        Self::of(TrajectoryKind::Hold, center, [T::ZERO; 3], T::ZERO, T::ONE)
+    }
+    /// A straight line from `center` (m) at `velocity` (m/s).
+    pub fn line(center: [T; 3], velocity: [T; 3]) -> Self {
+        Self::of(TrajectoryKind::Line, center, velocity, T::ZERO, T::ONE)
+    }
+    /// A circle of `radius` (m) around `center` (m), `period` s per lap.
+    pub fn circle(center: [T; 3], radius: T, period: T) -> Self {
+        Self::of(TrajectoryKind::Circle, center, [T::ZERO; 3], radius, period)
+    }
+    /// A figure-eight (Gerono lemniscate) of `radius` (m) around `center` (m),
+    /// `period` s per lap.
+    pub fn figure_eight(center: [T; 3], radius: T, period: T) -> Self {
+        Self::of(
+            TrajectoryKind::FigureEight,
+            center,
             [T::ZERO; 3],
-            ArmConfig::default(),
+            radius,
+            period,
         )
+    }
+    /// ζ_d and ζ̇_d supplied by the caller at every step.
+    pub fn external() -> Self {
+        Self::of(
+            TrajectoryKind::External,
+            [T::ZERO; 3],
+            [T::ZERO; 3],
+            T::ZERO,
+            T::ONE,
+        )
+    }
+    fn of(kind: TrajectoryKind, center: [T; 3], velocity: [T; 3], radius: T, period: T) -> Self {
+        Trajectory {
+            kind,
+            center,
+            velocity,
+            radius,
+            period,
+        }
     }
 }
 
@@ -347,24 +497,18 @@ impl<T: Real> Gains<T> {
 }
 
 impl<T: Real> FleetConfig<T> {
-    /// An empty (invalid until robots are added) configuration with the SPEC's
-    /// default gains (k1 = 0.5, k2 = 1, k3 = 0.5, k4 = 1), robust mode, midpoint
-    /// weighting, tangent θ and a `hold` trajectory at the origin.
+    /// A configuration with no robots yet (invalid until robots are added) and every
+    /// other parameter at its schema default: gains k1 = 0.5, k2 = 1, k3 = 0.5,
+    /// k4 = 1, robust mode, midpoint weighting, tangent θ, a `hold` at the origin.
     pub fn empty() -> Self {
         FleetConfig {
             n_robots: 0,
             robots: [RobotConfig::default(); MAX_ROBOTS],
-            formation: FormationConfig {
-                weighting: Weighting::Midpoint,
-                theta: ThetaMode::Tangent,
-                shape: [[T::ZERO; 3]; MAX_SHAPES],
-            },
-            trajectory: Trajectory::Hold {
-                center: [T::ZERO; 3],
-            },
-            gains: Gains::uniform(T::HALF, T::ONE, T::HALF, T::ONE),
-            mode: ControlMode::Robust,
-            robust: RobustParams::default(),
+            trajectory: Trajectory::default(),
+            formation: FormationConfig::default(),
+            gains: Gains::default(),
+            control: ControlConfig::default(),
+            simulation: SimulationConfig::default(),
         }
     }
 
@@ -394,240 +538,265 @@ impl<T: Real> FleetConfig<T> {
         3 * self.n_ee()
     }
 
-    /// Chain weight α_k for k = 1..M−1 (SPEC §3).
-    pub fn alpha(&self, k: usize) -> T {
-        match self.formation.weighting {
-            Weighting::Midpoint => T::HALF,
-            Weighting::Centroid => T::ONE / T::of_usize(k + 1),
+    /// Number of active components of parameter `id` in this fleet (3M for k1, …).
+    pub fn len(&self, id: ParamId) -> usize {
+        id.row().shape.len(self.n_ee())
+    }
+
+    /// The slot of a parameter at a place (robot and arm are needed for robot and
+    /// arm parameters; the component index is ignored).
+    pub fn field(&self, at: At) -> Option<FieldRef<'_, T>> {
+        let id = at.param;
+        match id.row().section {
+            Section::Trajectory => self.trajectory.field(id),
+            Section::Formation => self.formation.field(id),
+            Section::Gains => self.gains.field(id),
+            Section::Control => self.control.field(id),
+            Section::Simulation => self.simulation.field(id),
+            Section::Robot => self.robots.get(at.robot?)?.field(id),
+            Section::Arm => self.robots.get(at.robot?)?.arms.get(at.arm?)?.field(id),
         }
+    }
+
+    /// Mutable slot of a parameter at a place (see [`FleetConfig::field`]).
+    pub fn field_mut(&mut self, at: At) -> Option<FieldMut<'_, T>> {
+        let id = at.param;
+        match id.row().section {
+            Section::Trajectory => self.trajectory.field_mut(id),
+            Section::Formation => self.formation.field_mut(id),
+            Section::Gains => self.gains.field_mut(id),
+            Section::Control => self.control.field_mut(id),
+            Section::Simulation => self.simulation.field_mut(id),
+            Section::Robot => self.robots.get_mut(at.robot?)?.field_mut(id),
+            Section::Arm => self
+                .robots
+                .get_mut(at.robot?)?
+                .arms
+                .get_mut(at.arm?)?
+                .field_mut(id),
+        }
+    }
+
+    /// The numbers of a parameter at a place, its active components only.
+    pub fn values(&self, at: At) -> Option<&[T]> {
+        let n = self.len(at.param);
+        match self.field(at)? {
+            FieldRef::Reals(v) => v.get(..n),
+            FieldRef::Choice(_) => None,
+        }
+    }
+
+    /// Calls `visit` for every place of parameter `id` in this fleet: once for a
+    /// fleet-level row, per active robot, or per active arm of every robot.
+    pub fn for_each_place<E>(
+        &self,
+        id: ParamId,
+        visit: impl FnMut(At) -> Result<(), E>,
+    ) -> Result<(), E> {
+        places(self.n_robots, &self.robots.map(|r| r.n_arms), id, visit)
+    }
+
+    /// True when parameter `at.param` is used at `at` (its row's `when`).
+    pub fn uses(&self, at: At) -> bool {
+        let platform = at
+            .robot
+            .and_then(|i| self.robots().get(i))
+            .map(|r| r.platform);
+        at.param.row().when.holds(platform, self.trajectory.kind)
     }
 
     /// Converts every value to another scalar type (e.g. an `f64` file to `f32`).
     pub fn cast<U: Real>(&self) -> FleetConfig<U> {
-        let c = |x: T| U::of(x.to_f64());
-        let c3 = |a: [T; 3]| a.map(c);
-        let arm = |a: &ArmConfig<T>| ArmConfig {
-            mount: a.mount.map(c),
-            links: a.links.map(c),
-            q0: a.q0.map(c),
-            q_nominal: a.q_nominal.map(c),
-            reach: c(a.reach),
-        };
-        let robot = |r: &RobotConfig<T>| RobotConfig {
-            platform: r.platform,
-            height: c(r.height),
-            pose0: c3(r.pose0),
-            wheelbase: c(r.wheelbase),
-            max_steer: c(r.max_steer),
-            n_arms: r.n_arms,
-            arms: [arm(&r.arms[0]), arm(&r.arms[1])],
-        };
-        let traj = match self.trajectory {
-            Trajectory::Hold { center } => Trajectory::Hold { center: c3(center) },
-            Trajectory::Line { center, velocity } => Trajectory::Line {
-                center: c3(center),
-                velocity: c3(velocity),
-            },
-            Trajectory::Circle {
-                center,
-                radius,
-                period,
-            } => Trajectory::Circle {
-                center: c3(center),
-                radius: c(radius),
-                period: c(period),
-            },
-            Trajectory::FigureEight {
-                center,
-                radius,
-                period,
-            } => Trajectory::FigureEight {
-                center: c3(center),
-                radius: c(radius),
-                period: c(period),
-            },
-            Trajectory::External => Trajectory::External,
-        };
-        let p = &self.robust;
-        FleetConfig {
-            n_robots: self.n_robots,
-            robots: self.robots.each_ref().map(robot),
-            formation: FormationConfig {
-                weighting: self.formation.weighting,
-                theta: self.formation.theta,
-                shape: self.formation.shape.map(c3),
-            },
-            trajectory: traj,
-            gains: Gains {
-                k1: self.gains.k1.map(c),
-                k2: self.gains.k2.map(c),
-                k3: c3(self.gains.k3),
-                k4: c3(self.gains.k4),
-            },
-            mode: self.mode,
-            robust: RobustParams {
-                platform_weight: c(p.platform_weight),
-                joint_weight: c(p.joint_weight),
-                damping_threshold: c(p.damping_threshold),
-                damping_max: c(p.damping_max),
-                posture_gain: c(p.posture_gain),
-                base_heading_gain: c(p.base_heading_gain),
-                base_reach_gain: c(p.base_reach_gain),
-                max_speed: c(p.max_speed),
-                max_yaw_rate: c(p.max_yaw_rate),
-                max_joint_rate: c(p.max_joint_rate),
-            },
+        let mut out = FleetConfig::<U>::empty();
+        out.n_robots = self.n_robots;
+        for (o, r) in out.robots.iter_mut().zip(self.robots.iter()) {
+            o.n_arms = r.n_arms;
+        }
+        for &id in ParamId::ALL {
+            let row = id.row();
+            let robots = if matches!(row.section, Section::Robot | Section::Arm) {
+                MAX_ROBOTS
+            } else {
+                1
+            };
+            for i in 0..robots {
+                for j in 0..if row.section == Section::Arm {
+                    MAX_ARMS
+                } else {
+                    1
+                } {
+                    let at = At::of(id, i, j);
+                    if let (Some(src), Some(dst)) = (self.field(at), out.field_mut(at)) {
+                        copy_field(src, dst, |x: T| U::of(x.to_f64()));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Copies every tunable parameter (gains, trajectory parameters, formation
+    /// shape and θ mode, robust-mode parameters…) from `other`; geometry, mode and
+    /// trajectory kind stay.
+    pub fn copy_tunable(&mut self, other: &FleetConfig<T>) {
+        let arms = self.robots.map(|r| r.n_arms);
+        for &id in ParamId::ALL.iter().filter(|id| id.row().tunable) {
+            let _ = places(self.n_robots, &arms, id, |at| {
+                if let (Some(src), Some(dst)) = (other.field(at), self.field_mut(at)) {
+                    copy_field(src, dst, |x: T| x);
+                }
+                Ok::<(), ()>(())
+            });
         }
     }
 
-    /// Checks every value: counts within capacity, M ≥ 2, finite numbers, positive
-    /// lengths, car-like wheelbase and steering limit, feasible shapes (d_k > 0,
-    /// |φ_k| < π/2), non-negative gains, positive periods and robust parameters.
+    /// Checks the configuration against the schema (DESIGN §6): robot, arm and
+    /// end-effector counts, then every used component of every parameter against its
+    /// row's range (finite numbers, positive lengths, steering limit in (0, π/2),
+    /// feasible shapes, non-negative gains…), then that every arm can reach
+    /// horizontally. The fleet-file loader reports these errors by key.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        use ConfigError as E;
-        if self.n_robots == 0 {
-            return Err(E::NoRobots);
+        self.check_counts()?;
+        for &id in ParamId::ALL {
+            self.for_each_place(id, |at| self.check_values(at))?;
         }
-        if self.n_robots > MAX_ROBOTS {
-            return Err(E::TooManyRobots);
-        }
-        let fin = |x: T, what: E| {
-            if Real::is_finite(x) {
-                Ok(())
-            } else {
-                Err(what)
-            }
-        };
         for (i, r) in self.robots().iter().enumerate() {
-            if r.n_arms == 0 || r.n_arms > MAX_ARMS {
-                return Err(E::ArmCount { robot: i });
-            }
-            fin(r.height, E::NonFinite { robot: Some(i) })?;
-            if r.height < T::ZERO {
-                return Err(E::NegativeHeight { robot: i });
-            }
-            for &x in &r.pose0 {
-                fin(x, E::NonFinite { robot: Some(i) })?;
-            }
-            if r.platform == Platform::CarLike {
-                if !(r.wheelbase > T::ZERO) || !Real::is_finite(r.wheelbase) {
-                    return Err(E::Wheelbase { robot: i });
-                }
-                let half_pi = T::HALF * T::PI;
-                if !(r.max_steer > T::ZERO && r.max_steer < half_pi) {
-                    return Err(E::MaxSteer { robot: i });
-                }
-            }
             for (j, a) in r.arms().iter().enumerate() {
-                for &x in a
-                    .mount
-                    .iter()
-                    .chain(a.q0.iter())
-                    .chain(a.q_nominal.iter())
-                    .chain(core::iter::once(&a.reach))
-                {
-                    fin(x, E::NonFinite { robot: Some(i) })?;
-                }
-                for &l in &a.links {
-                    if !(l >= T::ZERO) || !Real::is_finite(l) {
-                        return Err(E::LinkLength { robot: i, arm: j });
-                    }
-                }
                 let [_, l2, l3, l4] = a.links;
                 if !(l2 + l3 + l4 > T::ZERO) {
-                    return Err(E::LinkLength { robot: i, arm: j });
+                    return Err(ConfigError::NoReach { robot: i, arm: j });
                 }
-                if a.reach < T::ZERO {
-                    return Err(E::NegativeReach { robot: i, arm: j });
-                }
-            }
-        }
-        let m = self.n_ee();
-        if m < 2 {
-            return Err(E::TooFewEndEffectors);
-        }
-        if m > MAX_EE {
-            return Err(E::TooManyEndEffectors);
-        }
-        let half_pi = T::HALF * T::PI;
-        for (k, s) in self.formation.shape.iter().take(m - 1).enumerate() {
-            for &x in s {
-                fin(x, E::Shape { k })?;
-            }
-            if !(s[0] > T::ZERO) {
-                return Err(E::Shape { k });
-            }
-            if !(s[2].abs() < half_pi) {
-                return Err(E::Shape { k });
-            }
-        }
-        let g = &self.gains;
-        for &x in
-            g.k1.iter()
-                .chain(g.k2.iter())
-                .chain(g.k3.iter())
-                .chain(g.k4.iter())
-        {
-            if !(x >= T::ZERO) || !Real::is_finite(x) {
-                return Err(E::Gain);
-            }
-        }
-        match self.trajectory {
-            Trajectory::Hold { center } => {
-                for x in center {
-                    fin(x, E::Trajectory)?;
-                }
-            }
-            Trajectory::Line { center, velocity } => {
-                for x in center.into_iter().chain(velocity) {
-                    fin(x, E::Trajectory)?;
-                }
-            }
-            Trajectory::Circle {
-                center,
-                radius,
-                period,
-            }
-            | Trajectory::FigureEight {
-                center,
-                radius,
-                period,
-            } => {
-                for x in center {
-                    fin(x, E::Trajectory)?;
-                }
-                if !(radius >= T::ZERO) || !Real::is_finite(radius) {
-                    return Err(E::Trajectory);
-                }
-                if !(period > T::ZERO) || !Real::is_finite(period) {
-                    return Err(E::Trajectory);
-                }
-            }
-            Trajectory::External => {}
-        }
-        let p = &self.robust;
-        for x in [
-            p.platform_weight,
-            p.joint_weight,
-            p.damping_threshold,
-            p.max_speed,
-            p.max_yaw_rate,
-            p.max_joint_rate,
-        ] {
-            if !(x > T::ZERO) || !Real::is_finite(x) {
-                return Err(E::Robust);
-            }
-        }
-        for x in [
-            p.damping_max,
-            p.posture_gain,
-            p.base_heading_gain,
-            p.base_reach_gain,
-        ] {
-            if !(x >= T::ZERO) || !Real::is_finite(x) {
-                return Err(E::Robust);
             }
         }
         Ok(())
+    }
+
+    fn check_counts(&self) -> Result<(), ConfigError> {
+        if self.n_robots == 0 {
+            return Err(ConfigError::NoRobots);
+        }
+        if self.n_robots > MAX_ROBOTS {
+            return Err(ConfigError::TooManyRobots);
+        }
+        if let Some(i) = self
+            .robots()
+            .iter()
+            .position(|r| r.n_arms == 0 || r.n_arms > MAX_ARMS)
+        {
+            return Err(ConfigError::ArmCount { robot: i });
+        }
+        match self.n_ee() {
+            m if m < 2 => Err(ConfigError::TooFewEndEffectors),
+            m if m > MAX_EE => Err(ConfigError::TooManyEndEffectors),
+            _ => Ok(()),
+        }
+    }
+
+    fn check_values(&self, at: At) -> Result<(), ConfigError> {
+        let row = at.param.row();
+        if !self.uses(at) {
+            return Ok(());
+        }
+        let Some(values) = self.values(at) else {
+            return Ok(());
+        };
+        for (c, x) in values.iter().enumerate() {
+            let value = x.to_f64();
+            if !row.range_of(c).contains(value) {
+                let index = (row.shape != Shape::Scalar).then_some(c);
+                return Err(ConfigError::Value {
+                    at: At { index, ..at },
+                    value,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Calls `visit` for every place of parameter `id` in a fleet of `n_robots` robots
+/// with `arms[i]` arms each.
+fn places<E>(
+    n_robots: usize,
+    arms: &[usize; MAX_ROBOTS],
+    id: ParamId,
+    mut visit: impl FnMut(At) -> Result<(), E>,
+) -> Result<(), E> {
+    match id.row().section {
+        Section::Robot => (0..n_robots).try_for_each(|i| visit(At::of(id, i, 0))),
+        Section::Arm => arms
+            .iter()
+            .take(n_robots)
+            .enumerate()
+            .try_for_each(|(i, &n)| (0..n).try_for_each(|j| visit(At::of(id, i, j)))),
+        _ => visit(At::fleet(id)),
+    }
+}
+
+/// Copies a slot into another of the same row, converting numbers with `conv`.
+fn copy_field<T: Copy, U>(src: FieldRef<'_, T>, dst: FieldMut<'_, U>, conv: impl Fn(T) -> U) {
+    match (src, dst) {
+        (FieldRef::Reals(s), FieldMut::Reals(d)) => {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = conv(*s);
+            }
+        }
+        (FieldRef::Choice(i), FieldMut::Choice(c)) => {
+            c.set_index(i);
+        }
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_has_a_slot_of_its_shape() {
+        let cfg = FleetConfig::<f64>::empty();
+        for &id in ParamId::ALL {
+            let row = id.row();
+            assert!(!row.key.is_empty() && !row.desc.is_empty(), "{id:?}");
+            match (cfg.field(At::of(id, 0, 0)), row.shape) {
+                (Some(FieldRef::Choice(i)), Shape::Choice(c)) => assert!(i < c.names.len()),
+                (Some(FieldRef::Reals(v)), s) => assert!(v.len() >= s.len(MAX_EE), "{id:?}"),
+                (other, s) => panic!("{id:?}: slot {other:?} for shape {s:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn defaults_come_from_the_rows() {
+        let c = FleetConfig::<f64>::empty();
+        assert_eq!(c.gains.k1, [0.5; MAX_ZETA]);
+        assert_eq!(c.gains.k4, [1.0; 3]);
+        assert_eq!(c.control.mode, ControlMode::Robust);
+        assert_eq!(c.control.platform_weight, 5.0);
+        assert_eq!(c.control.max_joint_rate, 3.0);
+        assert_eq!(c.formation.theta, ThetaMode::Tangent);
+        assert_eq!(c.trajectory.kind, TrajectoryKind::Hold);
+        assert_eq!(c.trajectory.period, 60.0);
+        assert_eq!(c.simulation.step, 0.01);
+    }
+
+    #[test]
+    fn keys_are_fleet_file_paths() {
+        use std::string::ToString;
+        let links = At {
+            index: Some(2),
+            ..At::of(ParamId::Links, 1, 0)
+        };
+        assert_eq!(links.to_string(), "robot[2].arm[1].links[3]");
+        assert_eq!(
+            At::fleet(ParamId::MaxSpeed).to_string(),
+            "control.max_speed"
+        );
+        let phi = At {
+            index: Some(5),
+            ..At::fleet(ParamId::FormationShape)
+        };
+        assert_eq!(phi.to_string(), "formation.shape[2] (phi)");
+        assert_eq!(At::of(ParamId::Height, 0, 0).to_string(), "robot[1].height");
     }
 }

@@ -1,12 +1,14 @@
-//! Formation layer: the virtual structure of SPEC §3 (paper §2.2, §3).
+//! Formation control layer: the virtual structure of DESIGN §3 (paper §2.2, §3) and
+//! the formation law, paper eq. 7 (DESIGN §4.2).
 //!
 //! ζ = [P_{M−1}; S_1; …; S_{M−1}] ∈ R^{3M} with S_k = (d_k, θ_k, φ_k), built by the
 //! chain C_1 = h_1, (C_k, h_{k+1}) → (P_k, S_k), C_{k+1} = P_k. Everything here is
 //! O(M): the inverse Jacobian J_F⁻¹ is applied by running the inverse chain's
 //! derivative backwards, never formed or inverted numerically.
 
-use crate::config::{Weighting, MAX_EE, MAX_ZETA};
+use crate::config::{Gains, MAX_EE, MAX_ZETA};
 use crate::error::Error;
+use crate::kinds::Weighting;
 use crate::scalar::Real;
 
 /// A point or vector in the inertial frame, m.
@@ -31,7 +33,7 @@ fn scale<T: Real>(s: T, a: Vec3<T>) -> Vec3<T> {
     [s * a[0], s * a[1], s * a[2]]
 }
 
-/// Pair transform of points A, B with weight α (SPEC §3): returns `(P, S)` with
+/// Pair transform of points A, B with weight α (DESIGN §3): returns `(P, S)` with
 /// `P = (1−α)A + αB` and `S = (d, θ, φ)` of `Δ = B − A`.
 /// Errors when `hypot(Δx, Δy)` vanishes (φ and θ undefined).
 pub fn pair_forward<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>)> {
@@ -58,7 +60,7 @@ pub fn shape_delta<T: Real>(s: Vec3<T>) -> (Vec3<T>, [Vec3<T>; 3]) {
     (scale(d, unit), [unit, dtheta, dphi])
 }
 
-/// Inverse pair transform (SPEC §3): `A = P − αΔ`, `B = P + (1−α)Δ`.
+/// Inverse pair transform (DESIGN §3): `A = P − αΔ`, `B = P + (1−α)Δ`.
 pub fn pair_inverse<T: Real>(p: Vec3<T>, s: Vec3<T>, alpha: T) -> (Vec3<T>, Vec3<T>) {
     let (dl, _) = shape_delta(s);
     (sub(p, scale(alpha, dl)), add(p, scale(T::ONE - alpha, dl)))
@@ -135,7 +137,7 @@ impl Formation {
         }
     }
 
-    /// `ẋ = J_F⁻¹(ζ) ζ̇` in closed form (SPEC §3): identity on the P columns and
+    /// `ẋ = J_F⁻¹(ζ) ζ̇` in closed form (DESIGN §3): identity on the P columns and
     /// ∓α-weighted `D_k` on the S_k columns, applied in O(M).
     pub fn inverse_jacobian_apply<T: Real>(
         &self,
@@ -195,7 +197,7 @@ impl Formation {
     }
 }
 
-/// Wraps the θ and φ components of a formation error to (−π, π] (SPEC §4).
+/// Wraps the θ and φ components of a formation error to (−π, π] (DESIGN §4).
 pub fn wrap_error<T: Real>(m: usize, err: &mut [T]) {
     for k in 1..m {
         for i in [3 * k + 1, 3 * k + 2] {
@@ -204,4 +206,69 @@ pub fn wrap_error<T: Real>(m: usize, err: &mut [T]) {
             }
         }
     }
+}
+
+/// Where the formation law writes its results (fields of the controller's output).
+pub struct LawOutput<'a, T> {
+    /// Measured formation ζ = f(h).
+    pub zeta: &'a mut Zeta<T>,
+    /// Formation error ζ̃ = ζ_d − ζ, angles wrapped to (−π, π].
+    pub error: &'a mut Zeta<T>,
+    /// V = ½ ζ̃ᵀζ̃ (paper eq. 6).
+    pub lyapunov: &'a mut T,
+    /// Desired end-effector positions h_d = f⁻¹(ζ_d), m.
+    pub ee_d: &'a mut Points<T>,
+    /// End-effector reference velocities ẋ_ref, m/s.
+    pub xdot_ref: &'a mut Points<T>,
+}
+
+/// The formation law, paper eq. 7 (DESIGN §4.2), at measured end-effector positions
+/// `h[..M]` and desired ζ_d, ζ̇_d: `ẋ_ref = J_F⁻¹(ζ) (ζ̇_d + K1 tanh(K2 ζ̃))`, with
+/// ζ̃ = ζ_d − ζ (angles wrapped), V = ½ ζ̃ᵀζ̃ and h_d = f⁻¹(ζ_d).
+///
+/// Errors where the forward map is undefined, and with [`Error::NonFinite`] where
+/// finite but absurd inputs overflow ζ̃, V, h_d or ẋ_ref (f32 first) rather than
+/// report a non-finite output.
+pub fn formation_law<T: Real>(
+    f: &Formation,
+    gains: &Gains<T>,
+    h: &[Vec3<T>],
+    zeta_d: &Zeta<T>,
+    zeta_d_dot: &Zeta<T>,
+    out: LawOutput<'_, T>,
+) -> Result<Conditioning, Error> {
+    let m = f.m;
+    let cond = f.forward(h, out.zeta)?;
+    let n = 3 * m;
+    for ((e, zd), z) in out
+        .error
+        .iter_mut()
+        .zip(zeta_d)
+        .zip(out.zeta.iter())
+        .take(n)
+    {
+        *e = *zd - *z;
+    }
+    wrap_error(m, out.error);
+    let mut v = T::ZERO;
+    let mut xi = [T::ZERO; MAX_ZETA];
+    for ((((x, e), zdd), k1), k2) in xi
+        .iter_mut()
+        .zip(out.error.iter())
+        .zip(zeta_d_dot)
+        .zip(gains.k1.iter())
+        .zip(gains.k2.iter())
+        .take(n)
+    {
+        v += T::HALF * *e * *e;
+        *x = *zdd + *k1 * Real::tanh(*k2 * *e);
+    }
+    *out.lyapunov = v;
+    f.inverse(zeta_d, out.ee_d);
+    f.inverse_jacobian_apply(out.zeta, &xi, out.xdot_ref);
+    let finite = |p: &Points<T>| p.iter().take(m).flatten().all(|x| Real::is_finite(*x));
+    if !Real::is_finite(v) || !finite(out.xdot_ref) || !finite(out.ee_d) {
+        return Err(Error::NonFinite);
+    }
+    Ok(cond)
 }

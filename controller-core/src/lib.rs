@@ -1,41 +1,66 @@
 //! # comanip-core
 //!
 //! Coordinated, cooperative control of n ≥ 2 heterogeneous mobile manipulators
-//! carrying one object (Molina & Ortiz), as corrected by the project's SPEC.
+//! carrying one object (Molina & Ortiz), as corrected in `docs/DESIGN.md`.
 //! `no_std`, no allocation, fixed capacity ([`MAX_ROBOTS`], [`MAX_EE`]), generic over
 //! the scalar ([`Real`]: `f32` for MCUs, `f64` for simulation), and panic-free:
 //! every bad input is an [`Error`] or [`ConfigError`].
 //!
-//! The modules mirror the paper's layers:
+//! The modules mirror the paper's layers, one place per equation:
 //!
 //! | layer | module | equations |
 //! |---|---|---|
-//! | task planning | [`planning`] | SPEC §5 |
-//! | formation control | [`formation`], [`control::Controller::formation_law`] | paper eqs. 3, 4, 7; SPEC §3–4 |
-//! | kinematic control | [`control`] | paper eq. 8; SPEC §4 |
-//! | robot | [`robot`], [`plant`] | paper eqs. 1–2; SPEC §2 |
+//! | task planning | [`planning`] | DESIGN §5 |
+//! | formation control | [`formation`] | f, f⁻¹, J_F⁻¹ (paper eqs. 3–4), the formation law eq. 7; DESIGN §3, §4.2 |
+//! | kinematic control | [`kinematic`] | eq. 8 in both modes, robust parts as submodules; DESIGN §4.3–4.5 |
+//! | robot | [`robot`], [`plant`] | eqs. 1–2, fleet forward kinematics, platform motion, RK4; DESIGN §2 |
+//! | the step | [`control`] | the layers composed; DESIGN §4 |
+//!
+//! The configuration is declared once, as the parameter table of [`config`] (see
+//! [`schema`]); the signals (FMU variables, CSV columns) are the table of [`signals`].
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![cfg_attr(
+    test,
+    allow(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+#[cfg(test)]
+extern crate std;
 
 pub mod config;
 pub mod control;
+pub mod defaults;
 pub mod error;
 pub mod fastmath;
+pub mod fields;
 pub mod formation;
+pub mod kinds;
+pub mod kinematic;
 pub mod linalg;
 pub mod planning;
 pub mod plant;
 pub mod robot;
 pub mod scalar;
+pub mod schema;
+pub mod signals;
+pub mod status;
 
 pub use config::{
-    ArmConfig, ControlMode, FleetConfig, FormationConfig, Gains, Platform, RobotConfig,
-    RobustParams, ThetaMode, Trajectory, Weighting, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS,
-    MAX_SHAPES, MAX_ZETA,
+    ArmConfig, At, ConfigError, ControlConfig, FleetConfig, FormationConfig, Gains, ParamId,
+    RobotConfig, SimulationConfig, Trajectory, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_SHAPES,
+    MAX_ZETA, PARAMS,
 };
-pub use control::{Controller, Output, Reference, Status};
-pub use error::{ConfigError, Error};
+pub use control::{Controller, Output, Reference};
+pub use error::Error;
+pub use kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
 pub use plant::Plant;
 pub use robot::{RobotCommand, RobotState, MAX_INPUTS};
 pub use scalar::Real;
+pub use status::Status;

@@ -1,8 +1,9 @@
-//! Task-planning layer (SPEC §5): the desired formation ζ_d(t) and its analytic
+//! Task-planning layer (DESIGN §5): the desired formation ζ_d(t) and its analytic
 //! derivative ζ̇_d(t) for hold, line, circle and figure-eight paths, with fixed or
 //! tangent θ.
 
-use crate::config::{FormationConfig, ThetaMode, Trajectory};
+use crate::config::{FormationConfig, Trajectory};
+use crate::kinds::{ThetaMode, TrajectoryKind};
 use crate::scalar::Real;
 
 /// Position, velocity and acceleration of the point of interest at one instant.
@@ -19,13 +20,14 @@ pub struct PathPoint<T> {
 /// The point of interest of a trajectory at time `t` (s). `External` gives zeros.
 pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
     let z = T::ZERO;
-    match *traj {
-        Trajectory::Hold { center } => PathPoint {
+    let (center, velocity, radius, period) = (traj.center, traj.velocity, traj.radius, traj.period);
+    match traj.kind {
+        TrajectoryKind::Hold => PathPoint {
             p: center,
             v: [z; 3],
             a: [z; 3],
         },
-        Trajectory::Line { center, velocity } => PathPoint {
+        TrajectoryKind::Line => PathPoint {
             p: [
                 center[0] + velocity[0] * t,
                 center[1] + velocity[1] * t,
@@ -34,11 +36,7 @@ pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
             v: velocity,
             a: [z; 3],
         },
-        Trajectory::Circle {
-            center,
-            radius,
-            period,
-        } => {
+        TrajectoryKind::Circle => {
             let w = T::TWO * T::PI / period;
             let (s, c) = Real::sin_cos(w * t);
             PathPoint {
@@ -47,11 +45,7 @@ pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
                 a: [-radius * w * w * c, -radius * w * w * s, z],
             }
         }
-        Trajectory::FigureEight {
-            center,
-            radius,
-            period,
-        } => {
+        TrajectoryKind::FigureEight => {
             // P = c + [R sin wt, R sin wt cos wt] = c + [R sin wt, (R/2) sin 2wt].
             let w = T::TWO * T::PI / period;
             let (s, c) = Real::sin_cos(w * t);
@@ -66,7 +60,7 @@ pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
                 a: [-radius * w * w * s, -T::TWO * radius * w * w * s2, z],
             }
         }
-        Trajectory::External => PathPoint {
+        TrajectoryKind::External => PathPoint {
             p: [z; 3],
             v: [z; 3],
             a: [z; 3],
@@ -74,7 +68,7 @@ pub fn path<T: Real>(traj: &Trajectory<T>, t: T) -> PathPoint<T> {
     }
 }
 
-/// Path heading χ = atan2(Ṗy, Ṗx) and its rate χ̇ (SPEC §5); both 0 where the
+/// Path heading χ = atan2(Ṗy, Ṗx) and its rate χ̇ (DESIGN §5); both 0 where the
 /// planar speed is 0.
 pub fn heading<T: Real>(pp: &PathPoint<T>) -> (T, T) {
     let [vx, vy, _] = pp.v;
@@ -87,7 +81,7 @@ pub fn heading<T: Real>(pp: &PathPoint<T>) -> (T, T) {
 }
 
 /// Writes ζ_d(t) and ζ̇_d(t) for `m` end-effectors into the first 3m entries of
-/// `zeta_d` and `zeta_d_dot` (SPEC §5); desired angles are wrapped to (−π, π].
+/// `zeta_d` and `zeta_d_dot` (DESIGN §5); desired angles are wrapped to (−π, π].
 pub fn desired<T: Real>(
     traj: &Trajectory<T>,
     formation: &FormationConfig<T>,

@@ -1,12 +1,11 @@
 //! Robot layer as a simulated plant: RK4 integration of every platform's true
-//! motion (SPEC §2 motion table; car-like integrates `u`, `δ`) and of the joints,
-//! with the commands held constant over the step (zero-order hold, SPEC §4).
+//! motion (DESIGN §2 motion table; car-like integrates `u`, `δ`) and of the joints,
+//! with the commands held constant over the step (zero-order hold, DESIGN §4.7).
 
-use crate::config::{FleetConfig, MAX_EE, MAX_ROBOTS};
-use crate::control::fleet_kinematics;
-use crate::error::{ConfigError, Error};
+use crate::config::{ConfigError, FleetConfig, RobotConfig, MAX_EE, MAX_ROBOTS};
+use crate::error::Error;
 use crate::formation::Points;
-use crate::robot::{state_derivative, RobotCommand, RobotState};
+use crate::robot::{fleet_kinematics, state_derivative, RobotCommand, RobotState};
 use crate::scalar::Real;
 
 /// The fleet's kinematic plant.
@@ -50,7 +49,12 @@ impl<T: Real> Plant<T> {
 
     /// Overwrites the state of robot `i`; errors on non-finite values or a bad index.
     pub fn set_state(&mut self, i: usize, s: RobotState<T>) -> Result<(), Error> {
-        let n_arms = self.cfg.robots().get(i).ok_or(Error::NonFinite)?.n_arms;
+        let n_arms = self
+            .cfg
+            .robots()
+            .get(i)
+            .ok_or(Error::NoSuchRobot { robot: i })?
+            .n_arms;
         if !s.is_finite(n_arms) {
             return Err(Error::NonFinite);
         }
@@ -80,7 +84,13 @@ impl<T: Real> Plant<T> {
             return Err(Error::StepSize);
         }
         let n = self.cfg.n_robots;
-        if commands.len() < n || !commands.iter().take(n).all(|c| c.is_finite()) {
+        if commands.len() < n {
+            return Err(Error::Count {
+                expected: n,
+                given: commands.len(),
+            });
+        }
+        if !commands.iter().take(n).all(|c| c.is_finite()) {
             return Err(Error::NonFinite);
         }
         let h = dt / T::of_usize(self.substeps);
@@ -115,7 +125,7 @@ fn axpy<T: Real>(s: &RobotState<T>, k: T, d: &RobotState<T>) -> RobotState<T> {
 
 /// One classical Runge–Kutta step of length `h` for one robot.
 fn rk4<T: Real>(
-    cfg: &crate::config::RobotConfig<T>,
+    cfg: &RobotConfig<T>,
     s: &RobotState<T>,
     c: &RobotCommand<T>,
     h: T,

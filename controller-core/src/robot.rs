@@ -1,7 +1,9 @@
-//! Robot layer (SPEC §2, paper eqs. 1–2): platform motion, 4-DOF arm forward
-//! kinematics with any mount point, and the analytic end-effector Jacobian.
+//! Robot layer (DESIGN §2, paper eqs. 1–2): platform motion, 4-DOF arm forward
+//! kinematics with any mount point, the fleet's forward kinematics, and the analytic
+//! end-effector Jacobian.
 
-use crate::config::{ArmConfig, Platform, RobotConfig, JOINTS, MAX_ARMS};
+use crate::config::{ArmConfig, FleetConfig, RobotConfig, JOINTS, MAX_ARMS, MAX_EE};
+use crate::kinds::Platform;
 use crate::scalar::Real;
 
 /// Maximum number of velocity inputs of one robot: 3 platform inputs + 2 × 4 joints.
@@ -16,7 +18,7 @@ pub struct RobotState<T> {
     pub q: [[T; JOINTS]; MAX_ARMS],
 }
 
-/// Velocity command of one robot (SPEC §2, §7).
+/// Velocity command of one robot (DESIGN §2, §7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotCommand<T> {
     /// Forward speed `u`, m/s.
@@ -80,7 +82,7 @@ impl<T: Real> RobotCommand<T> {
     }
 }
 
-/// Horizontal reach `r` of an arm (SPEC §2), m.
+/// Horizontal reach `r` of an arm (DESIGN §2), m.
 pub fn arm_reach<T: Real>(links: &[T; 4], q: &[T; 4]) -> T {
     let [_, l2, l3, l4] = *links;
     let [_, q2, q3, q4] = *q;
@@ -106,7 +108,27 @@ pub struct ArmKinematics<T> {
     pub s_psiq: [T; 2],
 }
 
-/// Forward kinematics of one arm on a platform at `pose` (paper eq. 1, SPEC §2).
+/// Evaluates the forward kinematics of every end-effector of the fleet, robot by
+/// robot and arm by arm (DESIGN §1 numbering). Returns the number written (M, or fewer
+/// when `states` has fewer robots).
+pub fn fleet_kinematics<T: Real>(
+    cfg: &FleetConfig<T>,
+    states: &[RobotState<T>],
+    kin: &mut [Option<ArmKinematics<T>>; MAX_EE],
+) -> usize {
+    let mut e = 0;
+    for (r, s) in cfg.robots().iter().zip(states) {
+        for (arm, q) in r.arms().iter().zip(s.q.iter()) {
+            if let Some(slot) = kin.get_mut(e) {
+                *slot = Some(arm_kinematics(r.height, arm, &s.pose, q));
+            }
+            e += 1;
+        }
+    }
+    e
+}
+
+/// Forward kinematics of one arm on a platform at `pose` (paper eq. 1, DESIGN §2).
 pub fn arm_kinematics<T: Real>(
     height: T,
     arm: &ArmConfig<T>,
@@ -147,7 +169,7 @@ pub fn arm_kinematics<T: Real>(
 
 impl<T: Real> ArmKinematics<T> {
     /// The 3 × [`MAX_INPUTS`] Jacobian columns `∂h/∂v` of this end-effector for a robot
-    /// of kind `platform` when this arm is arm `arm_index` (SPEC §2 column list).
+    /// of kind `platform` when this arm is arm `arm_index` (DESIGN §2 column list).
     /// Columns: platform inputs first (`u, ω` or `u, u_lat, ω`), then 4 joints per arm;
     /// the other arm's joint columns are zero.
     pub fn jacobian(
@@ -195,7 +217,7 @@ impl<T: Real> ArmKinematics<T> {
     }
 }
 
-/// Time derivative of a robot's state under a command (SPEC §2 motion table):
+/// Time derivative of a robot's state under a command (DESIGN §2 motion table):
 /// unicycle `(u, ω)`, omnidirectional `(u, u_lat, ω)`, car-like `(u, δ)` with
 /// `ψ̇ = u tan δ / L` (δ limited to ±δmax, the steering stop); joints `q̇`.
 pub fn state_derivative<T: Real>(

@@ -64,8 +64,6 @@ pub fn two_robot_fleet() -> FleetConfig<f64> {
     cfg.push_robot(a).unwrap();
     cfg.push_robot(b).unwrap();
     cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
-    cfg.trajectory = Trajectory::Hold {
-        center: [0.0, 0.8, 0.55],
-    };
+    cfg.trajectory = Trajectory::hold([0.0, 0.8, 0.55]);
     cfg
 }

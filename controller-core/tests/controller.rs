@@ -54,12 +54,8 @@ fn paper_mode_realises_eq8_exactly_including_dual_arm() {
     cfg.push_robot(b).unwrap();
     cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
     cfg.formation.shape[1] = [0.7, 0.3, 0.05];
-    cfg.trajectory = Trajectory::Circle {
-        center: [0.0, 0.0, 0.55],
-        radius: 1.5,
-        period: 40.0,
-    };
-    cfg.mode = ControlMode::Paper;
+    cfg.trajectory = Trajectory::circle([0.0, 0.0, 0.55], 1.5, 40.0);
+    cfg.control.mode = ControlMode::Paper;
     let ctl = Controller::new(cfg).unwrap();
     let states = states_of(&cfg);
     let mut out = Output::zero();
@@ -101,9 +97,7 @@ fn lyapunov_never_increases_on_hold_with_exact_velocity_tracking() {
     }
     cfg.formation.shape[0] = [1.0, 0.4, 0.1];
     cfg.formation.shape[1] = [0.8, -1.0, -0.1];
-    cfg.trajectory = Trajectory::Hold {
-        center: [0.5, 1.0, 0.6],
-    };
+    cfg.trajectory = Trajectory::hold([0.5, 1.0, 0.6]);
     cfg.gains = Gains::uniform(0.5, 1.0, 0.0, 1.0);
     let ctl = Controller::new(cfg).unwrap();
     let m = cfg.n_ee();
@@ -153,7 +147,7 @@ fn stretched_arm_singularity_fails_in_paper_mode_and_is_damped_in_robust_mode() 
     let mut cfg = two_robot_fleet();
     // Arm 1 straight up: r = 0 and every z column vanishes, J Jᵀ loses rank.
     cfg.robots[0].arms[0].q0 = [0.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0];
-    cfg.mode = ControlMode::Paper;
+    cfg.control.mode = ControlMode::Paper;
     let states = states_of(&cfg);
     let mut out = Output::zero();
     out.commands[0].u = 9.0; // must be zeroed on error
@@ -163,14 +157,14 @@ fn stretched_arm_singularity_fails_in_paper_mode_and_is_damped_in_robust_mode() 
     assert_eq!(r, Err(Error::Singular { robot: 0 }));
     assert!(out.commands.iter().all(|c| *c == RobotCommand::zero()));
 
-    cfg.mode = ControlMode::Robust;
+    cfg.control.mode = ControlMode::Robust;
     let status = Controller::new(cfg)
         .unwrap()
         .step(0.0, &states, None, &mut out)
         .unwrap();
     assert!(status.has(Status::DAMPED));
     assert!(out.commands.iter().all(|c| c.is_finite()));
-    let p = cfg.robust;
+    let p = cfg.control;
     for c in &out.commands[..2] {
         assert!(c.u.abs() <= p.max_speed + 1e-12 && c.omega.abs() <= p.max_yaw_rate + 1e-12);
         assert!(c
@@ -204,14 +198,12 @@ fn car_like_at_standstill_asked_to_turn_is_clamped_and_bounded() {
     cfg.formation.shape[0] = [1.2, std::f64::consts::FRAC_PI_2, 0.0];
     cfg.formation.theta = ThetaMode::Fixed;
     // Desired: rotate the pair by 90° in place, a pure turn for the car.
-    cfg.trajectory = Trajectory::Hold {
-        center: [0.4, 0.6, 0.5],
-    };
+    cfg.trajectory = Trajectory::hold([0.4, 0.6, 0.5]);
     cfg.formation.shape[0] = [1.2, 3.0, 0.0];
     // A cheap platform (low weight) makes the robust solve ask for a sharp turn too.
-    cfg.robust.platform_weight = 0.05;
+    cfg.control.platform_weight = 0.05;
     for mode in [ControlMode::Paper, ControlMode::Robust] {
-        cfg.mode = mode;
+        cfg.control.mode = mode;
         let ctl = Controller::new(cfg).unwrap();
         let mut out = Output::zero();
         let st = ctl.step(0.0, &states_of(&cfg), None, &mut out).unwrap();
@@ -253,7 +245,10 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
     // Too few states.
     check(
         ctl.step(0.0, &good[..1], None, &mut out),
-        Error::NonFinite,
+        Error::Count {
+            expected: 2,
+            given: 1,
+        },
         &out,
     );
     // Two end-effectors stacked vertically: the forward map is undefined.
@@ -268,7 +263,7 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
     );
     // External reference: missing, non-finite.
     let mut ext = cfg;
-    ext.trajectory = Trajectory::External;
+    ext.trajectory = Trajectory::external();
     let c3 = Controller::new(ext).unwrap();
     check(c3.step(0.0, &good, None, &mut out), Error::Reference, &out);
     let mut r = Reference::zero();
@@ -286,14 +281,10 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
 #[test]
 fn external_reference_equals_planner_reference() {
     let mut cfg = two_robot_fleet();
-    cfg.trajectory = Trajectory::Circle {
-        center: [0.0, 0.0, 0.55],
-        radius: 2.0,
-        period: 60.0,
-    };
+    cfg.trajectory = Trajectory::circle([0.0, 0.0, 0.55], 2.0, 60.0);
     let planned = Controller::new(cfg).unwrap();
     let mut ext = cfg;
-    ext.trajectory = Trajectory::External;
+    ext.trajectory = Trajectory::external();
     let external = Controller::new(ext).unwrap();
     let t = 7.3;
     let mut r = Reference::zero();
@@ -334,42 +325,39 @@ fn configuration_errors() {
     assert_eq!(c.validate(), Err(E::TooFewEndEffectors));
     let mut c = good;
     c.robots[1].arms[0].links[2] = -0.1;
-    assert_eq!(c.validate(), Err(E::LinkLength { robot: 1, arm: 0 }));
+    assert_eq!(bad_at(&c), (ParamId::Links, Some(1), Some(0), Some(2)));
     let mut c = good;
     c.formation.shape[0][0] = 0.0;
-    assert_eq!(c.validate(), Err(E::Shape { k: 0 }));
+    assert_eq!(bad_at(&c), (ParamId::FormationShape, None, None, Some(0)));
     let mut c = good;
     c.formation.shape[0][2] = 1.6;
-    assert_eq!(c.validate(), Err(E::Shape { k: 0 }));
+    assert_eq!(bad_at(&c), (ParamId::FormationShape, None, None, Some(2)));
     let mut c = good;
     c.robots[0].platform = Platform::CarLike;
     c.robots[0].wheelbase = 0.0;
-    assert_eq!(c.validate(), Err(E::Wheelbase { robot: 0 }));
+    assert_eq!(bad_at(&c), (ParamId::Wheelbase, Some(0), Some(0), None));
     c.robots[0].wheelbase = 0.5;
     c.robots[0].max_steer = 1.6;
-    assert_eq!(c.validate(), Err(E::MaxSteer { robot: 0 }));
+    assert_eq!(bad_at(&c), (ParamId::MaxSteer, Some(0), Some(0), None));
     let mut c = good;
     c.gains.k1[3] = -1.0;
-    assert_eq!(c.validate(), Err(E::Gain));
+    assert_eq!(bad_at(&c), (ParamId::K1, None, None, Some(3)));
     let mut c = good;
-    c.trajectory = Trajectory::Circle {
-        center: [0.0; 3],
-        radius: 1.0,
-        period: 0.0,
-    };
-    assert_eq!(c.validate(), Err(E::Trajectory));
+    c.trajectory = Trajectory::circle([0.0; 3], 1.0, 0.0);
+    assert_eq!(bad_at(&c), (ParamId::Period, None, None, None));
     let mut c = good;
-    c.robust.damping_threshold = 0.0;
-    assert_eq!(c.validate(), Err(E::Robust));
+    c.control.damping_threshold = 0.0;
+    assert_eq!(bad_at(&c), (ParamId::DampingThreshold, None, None, None));
     let mut c = good;
     c.robots[0].pose0[1] = f64::NAN;
-    assert_eq!(c.validate(), Err(E::NonFinite { robot: Some(0) }));
+    assert_eq!(bad_at(&c), (ParamId::Pose0, Some(0), Some(0), Some(1)));
+    assert!(c.validate().unwrap_err().is_non_finite());
     assert!(Controller::new(c).is_err());
     // A controller refuses a retune that would be invalid and stays unchanged.
     let mut ctl = Controller::new(good).unwrap();
     let mut bad = good;
     bad.gains.k2[0] = f64::NAN;
-    assert_eq!(ctl.retune(&bad), Err(E::Gain));
+    assert!(matches!(ctl.retune(&bad), Err(E::Value { at, .. }) if at.param == ParamId::K2));
     assert_eq!(ctl.config(), &good);
 }
 
@@ -385,7 +373,17 @@ fn plant_rejects_bad_steps_and_keeps_its_state() {
     let mut bad = cmds;
     bad[1].dq[0][1] = f64::INFINITY;
     assert_eq!(plant.step(&bad, 0.01), Err(Error::NonFinite));
-    assert_eq!(plant.step(&cmds[..1], 0.01), Err(Error::NonFinite));
+    assert_eq!(
+        plant.step(&cmds[..1], 0.01),
+        Err(Error::Count {
+            expected: 2,
+            given: 1
+        })
+    );
+    assert_eq!(
+        plant.set_state(2, before[0]),
+        Err(Error::NoSuchRobot { robot: 2 })
+    );
     assert_eq!(plant.states(), &before[..]);
 }
 
@@ -438,4 +436,12 @@ fn car_like_plant_integrates_u_and_delta() {
     }
     let w = 0.4 * 0.3f64.tan() / 0.5;
     assert!((plant.states()[0].pose[2] - w * 5.0).abs() < 1e-12);
+}
+
+/// Where `validate` says a value is out of range: (row, robot, arm, component).
+fn bad_at(c: &FleetConfig<f64>) -> (ParamId, Option<usize>, Option<usize>, Option<usize>) {
+    match c.validate() {
+        Err(ConfigError::Value { at, .. }) => (at.param, at.robot, at.arm, at.index),
+        other => panic!("expected a value error, got {other:?}"),
+    }
 }

@@ -14,7 +14,7 @@ fn overflowing_measurements_are_refused() {
         let cfg: FleetConfig<T> = two_robot_fleet().cast();
         for mode in [ControlMode::Robust, ControlMode::Paper] {
             let mut c = cfg;
-            c.mode = mode;
+            c.control.mode = mode;
             let ctl = Controller::new(c).unwrap();
             let mut st: Vec<RobotState<T>> = c.robots().iter().map(RobotState::initial).collect();
             st[0].pose[1] = T::of(big);

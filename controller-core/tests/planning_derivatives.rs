@@ -14,21 +14,10 @@ use comanip_core::*;
 fn analytic_derivatives_match_finite_differences() {
     let c = [0.3, -0.2, 0.55];
     let trajectories = [
-        Trajectory::Hold { center: c },
-        Trajectory::Line {
-            center: c,
-            velocity: [0.1, -0.05, 0.01],
-        },
-        Trajectory::Circle {
-            center: c,
-            radius: 2.0,
-            period: 60.0,
-        },
-        Trajectory::FigureEight {
-            center: c,
-            radius: 1.5,
-            period: 40.0,
-        },
+        Trajectory::hold(c),
+        Trajectory::line(c, [0.1, -0.05, 0.01]),
+        Trajectory::circle(c, 2.0, 60.0),
+        Trajectory::figure_eight(c, 1.5, 40.0),
     ];
     let m = 4;
     for traj in trajectories {
@@ -76,9 +65,7 @@ fn hold_has_zero_heading_and_circle_heading_is_tangent() {
     };
     let (mut z, mut zd) = ([0.0; MAX_ZETA], [0.0; MAX_ZETA]);
     desired(
-        &Trajectory::Hold {
-            center: [1.0, 2.0, 0.5],
-        },
+        &Trajectory::hold([1.0, 2.0, 0.5]),
         &f,
         2,
         3.0,
@@ -87,11 +74,7 @@ fn hold_has_zero_heading_and_circle_heading_is_tangent() {
     );
     assert_eq!(&z[..6], &[1.0, 2.0, 0.5, 1.0, 0.5, 0.0]);
     assert!(zd[..6].iter().all(|x| *x == 0.0));
-    let circle = Trajectory::Circle {
-        center: [0.0; 3],
-        radius: 2.0,
-        period: 60.0,
-    };
+    let circle = Trajectory::circle([0.0; 3], 2.0, 60.0);
     desired(&circle, &f, 2, 0.0, &mut z, &mut zd);
     // At t = 0 the circle moves along +y: χ = π/2, θ = χ + 0.5.
     assert!((z[4] - (std::f64::consts::FRAC_PI_2 + 0.5)).abs() < 1e-12);

@@ -96,24 +96,15 @@ fn robot() -> impl Strategy<Value = RobotConfig<f64>> {
 fn trajectory() -> impl Strategy<Value = Trajectory<f64>> {
     let c = prop::array::uniform3(-2.0..2.0f64);
     prop_oneof![
-        c.clone().prop_map(|center| Trajectory::Hold { center }),
+        c.clone().prop_map(Trajectory::hold),
         (c.clone(), prop::array::uniform3(-0.5..0.5f64))
-            .prop_map(|(center, velocity)| Trajectory::Line { center, velocity }),
-        (c.clone(), 0.0..3.0f64, 5.0..120.0f64).prop_map(|(center, radius, period)| {
-            Trajectory::Circle {
-                center,
-                radius,
-                period,
-            }
-        }),
+            .prop_map(|(center, velocity)| Trajectory::line(center, velocity)),
+        (c.clone(), 0.0..3.0f64, 5.0..120.0f64)
+            .prop_map(|(center, radius, period)| { Trajectory::circle(center, radius, period) }),
         (c, 0.0..3.0f64, 5.0..120.0f64).prop_map(|(center, radius, period)| {
-            Trajectory::FigureEight {
-                center,
-                radius,
-                period,
-            }
+            Trajectory::figure_eight(center, radius, period)
         }),
-        Just(Trajectory::External),
+        Just(Trajectory::external()),
     ]
 }
 
@@ -149,7 +140,7 @@ fn fleet() -> impl Strategy<Value = FleetConfig<f64>> {
                     *s = [d, th, ph];
                 }
                 cfg.gains = Gains::uniform(k1, k2, k3, k4);
-                cfg.mode = if paper {
+                cfg.control.mode = if paper {
                     ControlMode::Paper
                 } else {
                     ControlMode::Robust
@@ -165,7 +156,7 @@ fn fleet() -> impl Strategy<Value = FleetConfig<f64>> {
                     ThetaMode::Tangent
                 };
                 cfg.trajectory = traj;
-                let p = &mut cfg.robust;
+                let p = &mut cfg.control;
                 (
                     p.platform_weight,
                     p.joint_weight,
@@ -236,8 +227,8 @@ fn check_command<T: Real>(
     if c.dq.iter().skip(r.n_arms).flatten().any(|x| *x != T::ZERO) {
         return Err(format!("rates for a missing arm {c:?}"));
     }
-    if cfg.mode == ControlMode::Robust {
-        let p = &cfg.robust;
+    if cfg.control.mode == ControlMode::Robust {
+        let p = &cfg.control;
         if !(within(c.u, p.max_speed)
             && within(c.u_lat, p.max_speed)
             && within(c.omega, p.max_yaw_rate)
@@ -304,7 +295,7 @@ fn check_step<T: Real>(
             );
             if let Error::Singular { .. } = e {
                 prop_assert_eq!(
-                    cfg.mode,
+                    cfg.control.mode,
                     ControlMode::Paper,
                     "robust mode must not be singular"
                 );

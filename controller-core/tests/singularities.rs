@@ -10,8 +10,8 @@
 //!   and bounded. Exactly stacked end-effectors (`hypot(Δx, Δy) = 0`) make the
 //!   forward map undefined: [`Error::FormationUndefined`] with zero commands.
 //! - **Arms (robust mode).** Variable damping engages when the smallest singular
-//!   value of `J W^-½` falls below `ε = robust.damping_threshold` (default 0.05):
-//!   `λ² = (1 − (σ_min/ε)²) λ_max²`, `λ_max = robust.damping_max` (default 0.05);
+//!   value of `J W^-½` falls below `ε = control.damping_threshold` (default 0.05):
+//!   `λ² = (1 − (σ_min/ε)²) λ_max²`, `λ_max = control.damping_max` (default 0.05);
 //!   the step reports [`Status::DAMPED`], and the per-robot limits (one common
 //!   scale factor, [`Status::LIMITED`]) bound every command. In `paper` mode an
 //!   exactly singular robot Jacobian is [`Error::Singular`] with zero commands.
@@ -25,7 +25,7 @@
     clippy::needless_range_loop
 )] // test code
 mod common;
-use comanip_core::control::fleet_kinematics;
+use comanip_core::robot::fleet_kinematics;
 use comanip_core::robot::ArmKinematics;
 use comanip_core::*;
 use common::*;
@@ -48,7 +48,7 @@ fn pair_at(delta: [f64; 3], mode: ControlMode) -> (FleetConfig<f64>, Vec<RobotSt
     cfg.robots[1] = robot(Platform::Omnidirectional, 1);
     cfg.robots[1].pose0 = [0.0, 0.6, -FRAC_PI_2];
     cfg.robots[1].height += delta[2];
-    cfg.mode = mode;
+    cfg.control.mode = mode;
     let h = ee(&cfg, &states_of(&cfg));
     cfg.robots[1].pose0[0] += h[0][0] + delta[0] - h[1][0];
     cfg.robots[1].pose0[1] += h[0][1] + delta[1] - h[1][1];
@@ -81,13 +81,13 @@ fn step<T: Real>(cfg: &FleetConfig<f64>, st: &[RobotState<f64>]) -> Result<Statu
         Err(_) => assert!(out.commands.iter().all(|c| *c == RobotCommand::zero())),
         Ok(_) => {
             let tol = 1.0 + 1e-4;
-            let p = c.robust;
+            let p = c.control;
             for (rc, cmd) in c.robots().iter().zip(&out.commands) {
                 assert!(cmd.is_finite(), "{cmd:?}");
                 if rc.platform == Platform::CarLike {
                     assert!(cmd.delta.abs().to_f64() <= rc.max_steer.to_f64() * tol);
                 }
-                if c.mode == ControlMode::Robust {
+                if c.control.mode == ControlMode::Robust {
                     assert!(cmd.u.abs() <= p.max_speed * T::of(tol));
                     assert!(cmd.u_lat.abs() <= p.max_speed * T::of(tol));
                     assert!(cmd.omega.abs() <= p.max_yaw_rate * T::of(tol));
@@ -207,7 +207,7 @@ fn arms_stretched_or_folded_engage_damping_and_stay_bounded() {
                 // the end-effector only tangentially, like q1 and (sideways) u
                 cfg.robots[0].arms[0].mount = [0.0, 0.0];
             }
-            cfg.mode = ControlMode::Robust;
+            cfg.control.mode = ControlMode::Robust;
             let st = states_of(&cfg);
             for (i, r) in both(&cfg, &st).into_iter().enumerate() {
                 let s = r.unwrap_or_else(|e| panic!("{platform:?} {name} ({i}): {e:?}"));
@@ -222,7 +222,7 @@ fn arms_stretched_or_folded_engage_damping_and_stay_bounded() {
                 }
             }
             // Paper mode: an exact rank loss is a typed error, never a crash.
-            cfg.mode = ControlMode::Paper;
+            cfg.control.mode = ControlMode::Paper;
             for r in both(&cfg, &st) {
                 assert!(
                     matches!(r, Ok(_) | Err(Error::Singular { robot: 0 })),
@@ -272,15 +272,15 @@ fn damping_threshold_is_the_documented_parameter() {
             let mut cfg = two_robot_fleet();
             cfg.robots[0].arms[0].q0 = [FRAC_PI_2, 0.3, -elbow, 0.0];
             cfg.robots[0].arms[0].mount = [0.0, 0.0];
-            cfg.robust.damping_threshold = eps;
+            cfg.control.damping_threshold = eps;
             step::<f64>(&cfg, &states_of(&cfg))
                 .unwrap()
                 .has(Status::DAMPED)
         })
         .collect()
     };
-    assert_eq!(RobustParams::<f64>::default().damping_threshold, 0.05);
-    assert_eq!(RobustParams::<f64>::default().damping_max, 0.05);
+    assert_eq!(ControlConfig::<f64>::default().damping_threshold, 0.05);
+    assert_eq!(ControlConfig::<f64>::default().damping_max, 0.05);
     let big = damped(0.05);
     let small = damped(0.01);
     assert!(
@@ -310,11 +310,9 @@ fn car_like_at_zero_speed_asked_to_turn() {
             cfg.push_robot(other).unwrap();
             cfg.formation.theta = ThetaMode::Fixed;
             cfg.formation.shape[0] = [1.2, theta, 0.0];
-            cfg.trajectory = Trajectory::Hold {
-                center: [0.4, 0.6, 0.5],
-            };
-            cfg.robust.platform_weight = 0.05;
-            cfg.mode = mode;
+            cfg.trajectory = Trajectory::hold([0.4, 0.6, 0.5]);
+            cfg.control.platform_weight = 0.05;
+            cfg.control.mode = mode;
             let st = states_of(&cfg);
             for (i, r) in both(&cfg, &st).into_iter().enumerate() {
                 let s = r.unwrap_or_else(|e| panic!("{mode:?} θ {theta} ({i}): {e:?}"));
@@ -345,7 +343,7 @@ fn robust_mode_is_never_singular_even_with_tiny_damping() {
             let mut cfg = two_robot_fleet();
             cfg.robots[0].arms[0].q0 = q;
             cfg.robots[0].arms[0].mount = [0.0, 0.0];
-            cfg.robust.damping_max = lmax;
+            cfg.control.damping_max = lmax;
             let st = states_of(&cfg);
             for (i, r) in both(&cfg, &st).into_iter().enumerate() {
                 assert!(r.is_ok(), "λ_max {lmax} {name} ({i}): {r:?}");

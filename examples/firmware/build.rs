@@ -63,7 +63,7 @@ fn main() {
     writeln!(
         src,
         "/// Control period, s.\npub const STEP: f64 = {:?};",
-        fleet.step
+        fleet.step()
     )
     .unwrap();
     writeln!(

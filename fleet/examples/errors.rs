@@ -15,9 +15,9 @@ fn main() {
             eprintln!("{arg}: warning: {w}");
         }
         let m = fleet.config.n_ee();
-        match comanip_fleet::simulate(&fleet, fleet.step, fleet.duration) {
+        match comanip_fleet::simulate(&fleet, fleet.step(), fleet.duration()) {
             Ok(samples) => {
-                println!("{} (M = {m}, {} s)", fleet.name, fleet.duration);
+                println!("{} (M = {m}, {} s)", fleet.name, fleet.duration());
                 let mut worst_pos = 0.0f64;
                 let mut worst_ang = 0.0f64;
                 for s in &samples {

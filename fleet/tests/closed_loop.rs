@@ -12,7 +12,7 @@ fn fleet(name: &str) -> Fleet {
 /// Worst |error| after `from` seconds: (positions and distances in m, angles in rad).
 fn worst_errors(f: &Fleet, from: f64) -> (f64, f64) {
     let m = f.config.n_ee();
-    let samples = simulate(f, f.step, f.duration).unwrap();
+    let samples = simulate(f, f.step(), f.duration()).unwrap();
     let mut worst = (0.0f64, 0.0f64);
     for s in samples.iter().filter(|s| s.t >= from) {
         for (i, e) in s.output.error.iter().take(3 * m).enumerate() {
@@ -28,15 +28,17 @@ fn worst_errors(f: &Fleet, from: f64) -> (f64, f64) {
 
 #[test]
 fn reference_fleets_converge_and_hold_the_formation_for_three_laps() {
-    for name in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
+    for name in comanip_fleet::REFERENCE_FLEETS {
         let f = fleet(name);
-        let period = match f.config.trajectory {
-            comanip_core::Trajectory::Circle { period, .. }
-            | comanip_core::Trajectory::FigureEight { period, .. } => period,
-            _ => panic!("reference fleets follow closed paths"),
-        };
+        use comanip_core::TrajectoryKind as K;
+        let t = f.config.trajectory;
         assert!(
-            f.duration >= 3.0 * period,
+            matches!(t.kind, K::Circle | K::FigureEight),
+            "{name}: reference fleets follow closed paths"
+        );
+        let period = t.period;
+        assert!(
+            f.duration() >= 3.0 * period,
             "{name}: run at least three laps"
         );
         let car = f
@@ -46,7 +48,7 @@ fn reference_fleets_converge_and_hold_the_formation_for_three_laps() {
             .any(|r| r.platform == Platform::CarLike);
         let bar = if car { 0.03 } else { 0.01 };
         // It starts off the formation …
-        let first = simulate(&f, f.step, 0.0).unwrap();
+        let first = simulate(&f, f.step(), 0.0).unwrap();
         let e0 = first[0]
             .output
             .error
@@ -64,7 +66,7 @@ fn reference_fleets_converge_and_hold_the_formation_for_three_laps() {
 
 /// Worst arm stretch (reach / max reach) and joint deviation from nominal after 30 s.
 fn arm_drift(f: &Fleet) -> (f64, f64) {
-    let samples = simulate(f, f.step, f.duration).unwrap();
+    let samples = simulate(f, f.step(), f.duration()).unwrap();
     let mut worst = (0.0f64, 0.0f64);
     for s in samples.iter().filter(|s| s.t >= 30.0) {
         for (i, r) in f.config.robots().iter().enumerate() {
@@ -85,9 +87,9 @@ fn arm_drift(f: &Fleet) -> (f64, f64) {
 fn robust_mode_keeps_arms_near_their_posture_where_paper_mode_drifts() {
     for name in ["paper-3", "dual-arm"] {
         let mut f = fleet(name);
-        f.duration = 600.0; // ten laps
+        f.config.simulation.duration = 600.0; // ten laps
         let (stretch_r, dev_r) = arm_drift(&f);
-        f.config.mode = ControlMode::Paper;
+        f.config.control.mode = ControlMode::Paper;
         let (stretch_p, dev_p) = arm_drift(&f);
         println!("{name}: robust stretch {stretch_r:.3} dev {dev_r:.3}; paper stretch {stretch_p:.3} dev {dev_p:.3}");
         assert!(
@@ -106,8 +108,8 @@ fn robust_mode_keeps_arms_near_their_posture_where_paper_mode_drifts() {
 fn f32_and_f64_runs_agree_within_a_millimetre() {
     for name in ["paper-4", "dual-arm"] {
         let f = fleet(name);
-        let a = simulate_config::<f64>(&f.config, f.step, f.duration).unwrap();
-        let b = simulate_config::<f32>(&f.config, f.step, f.duration).unwrap();
+        let a = simulate_config::<f64>(&f.config, f.step(), f.duration()).unwrap();
+        let b = simulate_config::<f32>(&f.config, f.step(), f.duration()).unwrap();
         let m = f.config.n_ee();
         let mut worst = 0.0f64;
         for (x, y) in a.iter().zip(&b) {

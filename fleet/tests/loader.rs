@@ -54,14 +54,14 @@ fn good_file_loads_with_documented_defaults() {
     let c = &f.config;
     assert_eq!(c.n_robots, 2);
     assert_eq!(c.n_ee(), 2);
-    assert_eq!(c.mode, comanip_core::ControlMode::Robust);
+    assert_eq!(c.control.mode, comanip_core::ControlMode::Robust);
     assert_eq!(c.formation.weighting, comanip_core::Weighting::Midpoint);
     assert_eq!(c.formation.theta, comanip_core::ThetaMode::Tangent);
     assert_eq!(c.gains.k1[5], 0.5);
     assert_eq!(c.gains.k4, [1.0; 3]);
     assert_eq!(c.robots[1].wheelbase, 0.5);
-    assert_eq!(f.step, 0.01);
-    assert_eq!(f.duration, 180.0);
+    assert_eq!(f.step(), 0.01);
+    assert_eq!(f.duration(), 180.0);
     assert!(f.warnings.is_empty(), "{:?}", f.warnings);
 }
 
@@ -121,7 +121,7 @@ fn bad_files_name_the_key() {
     );
     expect_err(
         &GOOD.replace("[[1.2, 1.5708, 0.0]]", "[[1.2, 1.5708, 1.6]]"),
-        "formation.shape[1]",
+        "formation.shape[1] (phi)",
         "|phi|",
     );
     expect_err(
@@ -162,7 +162,7 @@ fn bad_files_name_the_key() {
     expect_err(
         &format!("{GOOD}\n[control]\nmode = \"fast\"\n"),
         "control.mode",
-        "unknown value \"fast\"",
+        "unknown mode \"fast\"",
     );
     expect_err(
         &GOOD.replace(
@@ -233,6 +233,7 @@ fn lists_of_gains_are_kept_per_component() {
     .unwrap();
     assert_eq!(&f.config.gains.k1[..6], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
     assert_eq!(f.config.gains.k4, [1.0, 2.0, 3.0]);
-    assert_eq!(f.gains_are_lists, [true, false]);
-    assert_eq!(f.ee_gains_are_lists, [false, true]);
+    use comanip_core::ParamId;
+    assert!(!f.is_broadcast(ParamId::K1) && f.is_broadcast(ParamId::K2));
+    assert!(f.is_broadcast(ParamId::K3) && !f.is_broadcast(ParamId::K4));
 }

@@ -28,9 +28,9 @@ fn bound(scenario: &str) -> (f64, f64) {
 
 fn check(name: &str, scenarios: &[&str]) {
     let f = fleet(name);
-    let duration = f.duration;
+    let duration = f.duration();
     for s in scenarios {
-        let r = sim::run(&f.config, f.step, duration, &sim::Perturbation::of(s), 7);
+        let r = sim::run(&f.config, f.step(), duration, &sim::Perturbation::of(s), 7);
         let (bl, ba) = bound(s);
         eprintln!("{name} {s}: {r:?}");
         assert_eq!(r.failed_steps, 0, "{name} {s}: controller errors");
@@ -67,7 +67,7 @@ fn dual_arm_is_robust() {
 fn the_study_is_deterministic() {
     let f = fleet("paper-2");
     let p = sim::Perturbation::of("all");
-    let a = sim::run(&f.config, f.step, 5.0, &p, 3);
-    let b = sim::run(&f.config, f.step, 5.0, &p, 3);
+    let a = sim::run(&f.config, f.step(), 5.0, &p, 3);
+    let b = sim::run(&f.config, f.step(), 5.0, &p, 3);
     assert_eq!(a.steady_len.to_bits(), b.steady_len.to_bits());
 }

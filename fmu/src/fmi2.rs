@@ -746,7 +746,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
                 Ok(i) => i,
                 Err(s) => return s,
             };
-            match inst.model.get_integer(idx) {
+            let t = inst.time;
+            match inst.model.get_integer(idx, t) {
                 Ok(v) => *out = v,
                 Err(e) => return inst.fail(F, &e),
             }

@@ -18,6 +18,7 @@ pub mod fmi2;
 pub mod model;
 pub mod plant;
 pub mod resources;
+pub mod table;
 
 use comanip_fleet::Fleet;
 use model::{Header, Model};

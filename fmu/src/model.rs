@@ -33,6 +33,8 @@ pub enum Variability {
     Tunable,
     /// Continuous in time.
     Continuous,
+    /// Changes only at communication points (integers).
+    Discrete,
 }
 
 /// One scalar variable. Its value reference is its position in the table, so
@@ -95,6 +97,7 @@ impl Var {
 
 /// Units used by the models (every `Var::unit` must be listed here).
 pub const UNITS: &[(&str, &str)] = &[
+    ("1", ""),
     ("m", r#"<BaseUnit m="1"/>"#),
     ("rad", r#"<BaseUnit rad="1"/>"#),
     ("s", r#"<BaseUnit s="1"/>"#),
@@ -144,8 +147,8 @@ pub trait Model: Send {
         }
         first
     }
-    /// Reads an integer.
-    fn get_integer(&mut self, vr: usize) -> Result<i32, String>;
+    /// Reads an integer at communication time `t` (outputs may be computed lazily).
+    fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, String>;
     /// Writes an integer parameter.
     fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String>;
     /// Leaves initialisation mode at time `t` (start time).
@@ -237,7 +240,11 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
     let _ = writeln!(x, "  <UnitDefinitions>");
     for (u, b) in UNITS {
         if table.iter().any(|v| v.unit == Some(*u)) {
-            let _ = writeln!(x, r#"    <Unit name="{}">{}</Unit>"#, esc(u), b);
+            if b.is_empty() {
+                let _ = writeln!(x, r#"    <Unit name="{}"/>"#, esc(u));
+            } else {
+                let _ = writeln!(x, r#"    <Unit name="{}">{}</Unit>"#, esc(u), b);
+            }
         }
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
@@ -264,6 +271,7 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
                 Ty::Real => "continuous",
                 Ty::Integer => "discrete",
             },
+            Variability::Discrete => "discrete",
         };
         let init = match v.initial() {
             "" => String::new(),

@@ -1,45 +1,27 @@
-//! The plant model (SPEC §7): commands in, states and end-effector positions out
-//! (functions of the state only), initial pose and joints as fixed parameters,
-//! the core's RK4 plant over each communication step (`substeps` sub-steps).
+//! The plant model (DESIGN §7): commands in, states and end-effector positions out
+//! (functions of the state only), the robots' geometry and initial state as fixed
+//! parameters (from the schema), the core's RK4 plant over each communication step
+//! (`substeps` sub-steps). End-effector positions are computed once per state.
 
-use crate::model::{pack, unpack, Causality as C, Model, Ty, Var, Variability as V};
-use comanip_core::{FleetConfig, Plant, Platform, RobotCommand, RobotState, JOINTS, MAX_EE};
+use crate::model::{pack, unpack, Model, Var};
+use crate::table::{self, param_value, Bind, Table};
+use crate::Kind;
+use comanip_core::formation::Points;
+use comanip_core::signals::{SignalAt, SignalId as S};
+use comanip_core::{FleetConfig, Plant, RobotCommand, RobotState, JOINTS, MAX_ARMS, MAX_EE};
 use comanip_fleet::Fleet;
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum B {
-    Pose0(usize, usize),
-    Q0(usize, usize, usize),
-    Substeps,
-    U(usize),
-    Omega(usize),
-    ULat(usize),
-    Delta(usize),
-    Dq(usize, usize, usize),
-    Pose(usize, usize),
-    Q(usize, usize, usize),
-    Ee(usize, usize),
-}
-
-const XYZ: [&str; 3] = ["x", "y", "z"];
-const POSE: [(&str, &str); 3] = [("x", "m"), ("y", "m"), ("psi", "rad")];
 
 /// The plant FMU's model.
 pub struct PlantModel {
-    table: Vec<Var>,
-    binds: Vec<B>,
+    table: Table,
     initial_cfg: FleetConfig<f64>,
-    /// Configuration with the current initial-pose/joint parameters.
+    /// Configuration with the current parameter values.
     cfg: FleetConfig<f64>,
     substeps: i32,
     plant: Plant<f64>,
     commands: Vec<RobotCommand<f64>>,
-}
-
-fn push(table: &mut Vec<Var>, binds: &mut Vec<B>, v: Var, b: B) -> usize {
-    table.push(v);
-    binds.push(b);
-    table.len() - 1
+    /// End-effector positions of the current state.
+    ee: Points<f64>,
 }
 
 impl PlantModel {
@@ -47,181 +29,77 @@ impl PlantModel {
     pub fn new(fleet: &Fleet) -> Result<Self, String> {
         let cfg = fleet.config;
         let plant = Plant::new(cfg, 1).map_err(|e| format!("invalid fleet: {e}"))?;
-        let (mut t, mut b) = (Vec::new(), Vec::new());
-        // Parameters: initial pose and joints, substeps.
-        let mut pose_par: Vec<[usize; 3]> = Vec::new();
-        let mut q_par: Vec<Vec<[usize; JOINTS]>> = Vec::new();
-        for (i, r) in cfg.robots().iter().enumerate() {
-            let n = i + 1;
-            let mut pp = [0; 3];
-            for (c, (nm, unit)) in POSE.iter().enumerate() {
-                let v = Var::real(
-                    format!("robot[{n}].{nm}0"),
-                    C::Parameter,
-                    V::Fixed,
-                    Some(r.pose0[c]),
-                    Some(unit),
-                    format!("initial platform {nm} of robot {n}"),
-                );
-                pp[c] = push(&mut t, &mut b, v, B::Pose0(i, c));
-            }
-            pose_par.push(pp);
-            let mut qa = Vec::new();
-            for (j, a) in r.arms().iter().enumerate() {
-                let mut qp = [0; JOINTS];
-                for (k, slot) in qp.iter_mut().enumerate() {
-                    let v = Var::real(
-                        format!("robot[{n}].arm[{}].q0[{}]", j + 1, k + 1),
-                        C::Parameter,
-                        V::Fixed,
-                        Some(a.q0[k]),
-                        Some("rad"),
-                        format!("initial joint q{} of arm {} of robot {n}", k + 1, j + 1),
-                    );
-                    *slot = push(&mut t, &mut b, v, B::Q0(i, j, k));
-                }
-                qa.push(qp);
-            }
-            q_par.push(qa);
-        }
-        let mut sv = Var::real(
-            "substeps".into(),
-            C::Parameter,
-            V::Fixed,
-            Some(1.0),
-            None,
-            "RK4 sub-steps per communication step (>= 1)".into(),
-        );
-        sv.ty = Ty::Integer;
-        push(&mut t, &mut b, sv, B::Substeps);
-        // Inputs: commands.
-        for (i, r) in cfg.robots().iter().enumerate() {
-            let n = i + 1;
-            let inp = |name: String, unit: &'static str, d: String| {
-                Var::real(name, C::Input, V::Continuous, Some(0.0), Some(unit), d)
-            };
-            push(
-                &mut t,
-                &mut b,
-                inp(
-                    format!("robot[{n}].u"),
-                    "m/s",
-                    format!("forward speed of robot {n}"),
-                ),
-                B::U(i),
-            );
-            let om = if r.platform == Platform::CarLike {
-                format!("yaw rate of robot {n} (ignored: car-like, steered by delta)")
-            } else {
-                format!("yaw rate of robot {n}")
-            };
-            push(
-                &mut t,
-                &mut b,
-                inp(format!("robot[{n}].omega"), "rad/s", om),
-                B::Omega(i),
-            );
-            if r.platform == Platform::Omnidirectional {
-                push(
-                    &mut t,
-                    &mut b,
-                    inp(
-                        format!("robot[{n}].u_lat"),
-                        "m/s",
-                        format!("lateral speed of robot {n}"),
-                    ),
-                    B::ULat(i),
-                );
-            }
-            if r.platform == Platform::CarLike {
-                push(
-                    &mut t,
-                    &mut b,
-                    inp(
-                        format!("robot[{n}].delta"),
-                        "rad",
-                        format!("steering angle of robot {n}"),
-                    ),
-                    B::Delta(i),
-                );
-            }
-            for j in 0..r.n_arms {
-                for k in 0..JOINTS {
-                    push(
-                        &mut t,
-                        &mut b,
-                        inp(
-                            format!("robot[{n}].arm[{}].dq[{}]", j + 1, k + 1),
-                            "rad/s",
-                            format!("joint rate q{}' of arm {} of robot {n}", k + 1, j + 1),
-                        ),
-                        B::Dq(i, j, k),
-                    );
-                }
-            }
-        }
-        // Outputs: states and end-effectors, functions of the state only.
-        let out = |name: String, unit: &'static str, d: String, init: Vec<usize>| {
-            let mut v = Var::real(name, C::Output, V::Continuous, None, Some(unit), d);
-            v.init_deps = init;
-            v
-        };
-        let mut e = 0;
-        for (i, r) in cfg.robots().iter().enumerate() {
-            let n = i + 1;
-            for (c, (nm, unit)) in POSE.iter().enumerate() {
-                let v = out(
-                    format!("robot[{n}].{nm}"),
-                    unit,
-                    format!("platform {nm} of robot {n}"),
-                    vec![pose_par[i][c]],
-                );
-                push(&mut t, &mut b, v, B::Pose(i, c));
-            }
-            for j in 0..r.n_arms {
-                for k in 0..JOINTS {
-                    let v = out(
-                        format!("robot[{n}].arm[{}].q[{}]", j + 1, k + 1),
-                        "rad",
-                        format!("joint q{} of arm {} of robot {n}", k + 1, j + 1),
-                        vec![q_par[i][j][k]],
-                    );
-                    push(&mut t, &mut b, v, B::Q(i, j, k));
-                }
-            }
-        }
-        for (i, r) in cfg.robots().iter().enumerate() {
-            for j in 0..r.n_arms {
-                let mut deps = pose_par[i].to_vec();
-                deps.extend_from_slice(&q_par[i][j]);
-                for (c, ax) in XYZ.iter().enumerate() {
-                    let v = out(
-                        format!("ee[{}].{ax}", e + 1),
-                        "m",
-                        format!("end-effector {} position {ax}", e + 1),
-                        deps.clone(),
-                    );
-                    push(&mut t, &mut b, v, B::Ee(e, c));
-                }
-                e += 1;
-            }
-        }
-        let commands = vec![RobotCommand::zero(); cfg.n_robots];
-        Ok(PlantModel {
-            table: t,
-            binds: b,
+        let mut m = PlantModel {
+            table: table::build(Kind::Plant, fleet),
             initial_cfg: cfg,
             cfg,
             substeps: 1,
             plant,
-            commands,
-        })
+            commands: vec![RobotCommand::zero(); cfg.n_robots],
+            ee: [[0.0; 3]; MAX_EE],
+        };
+        m.refresh_ee();
+        Ok(m)
+    }
+
+    fn refresh_ee(&mut self) {
+        self.plant.ee_positions(&mut self.ee);
     }
 
     fn rebuild(&mut self) -> Result<(), String> {
         self.plant = Plant::new(self.cfg, self.substeps.max(1) as usize)
-            .map_err(|e| format!("invalid initial state: {e}"))?;
+            .map_err(|e| format!("invalid plant parameters: {e}"))?;
+        self.refresh_ee();
         Ok(())
+    }
+
+    fn command_mut(&mut self, s: &SignalAt) -> Option<&mut f64> {
+        let c = self.commands.get_mut(s.robot)?;
+        match s.signal.id {
+            S::U => Some(&mut c.u),
+            S::Omega => Some(&mut c.omega),
+            S::ULat => Some(&mut c.u_lat),
+            S::Delta => Some(&mut c.delta),
+            S::Dq => c.dq.get_mut(s.arm)?.get_mut(s.index),
+            _ => None,
+        }
+    }
+
+    /// Value of a parameter or input (no computation); `None` for outputs.
+    fn stored(&self, b: Bind) -> Option<f64> {
+        match b {
+            Bind::Param(at) => Some(param_value(&self.cfg, at)),
+            Bind::Substeps => Some(f64::from(self.substeps)),
+            Bind::Signal(s) => {
+                let c = self.commands.get(s.robot)?;
+                match s.signal.id {
+                    S::U => Some(c.u),
+                    S::Omega => Some(c.omega),
+                    S::ULat => Some(c.u_lat),
+                    S::Delta => Some(c.delta),
+                    S::Dq => c.dq.get(s.arm)?.get(s.index).copied(),
+                    _ => None,
+                }
+            }
+        }
+    }
+
+    fn output(&self, s: &SignalAt) -> f64 {
+        let st = self.plant.states().get(s.robot);
+        let x = match s.signal.id {
+            S::X => st.map(|x| x.pose[0]),
+            S::Y => st.map(|x| x.pose[1]),
+            S::Psi => st.map(|x| x.pose[2]),
+            S::Q => st.and_then(|x| x.q.get(s.arm)?.get(s.index).copied()),
+            S::EeX | S::EeY | S::EeZ => {
+                let k = [S::EeX, S::EeY, S::EeZ]
+                    .iter()
+                    .position(|x| *x == s.signal.id);
+                self.ee.get(s.ee).and_then(|h| h.get(k?).copied())
+            }
+            _ => None,
+        };
+        x.unwrap_or(0.0)
     }
 
     fn state_values(&self) -> Vec<f64> {
@@ -236,92 +114,65 @@ impl PlantModel {
     }
 
     fn n_state_values(&self) -> usize {
-        self.cfg.n_robots * (3 + 2 * JOINTS)
+        self.cfg.n_robots * (3 + MAX_ARMS * JOINTS)
     }
 
-    fn stored(&self, b: B) -> Option<f64> {
-        let r = &self.cfg.robots;
-        let c = &self.commands;
-        Some(match b {
-            B::Pose0(i, k) => r[i].pose0[k],
-            B::Q0(i, j, k) => r[i].arms[j].q0[k],
-            B::Substeps => f64::from(self.substeps),
-            B::U(i) => c[i].u,
-            B::Omega(i) => c[i].omega,
-            B::ULat(i) => c[i].u_lat,
-            B::Delta(i) => c[i].delta,
-            B::Dq(i, j, k) => c[i].dq[j][k],
-            _ => return None,
-        })
+    fn stored_vrs(&self) -> Vec<usize> {
+        (0..self.table.vars.len())
+            .filter(|&vr| self.stored(self.table.binds[vr]).is_some())
+            .collect()
     }
 }
 
 impl Model for PlantModel {
     fn table(&self) -> &[Var] {
-        &self.table
+        &self.table.vars
     }
 
     fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, String> {
-        let b = self.binds[vr];
+        let b = self.table.binds[vr];
         if let Some(v) = self.stored(b) {
             return Ok(v);
         }
-        let s = self.plant.states();
-        Ok(match b {
-            B::Pose(i, k) => s[i].pose[k],
-            B::Q(i, j, k) => s[i].q[j][k],
-            B::Ee(e, k) => {
-                let mut pts = [[0.0; 3]; MAX_EE];
-                self.plant.ee_positions(&mut pts);
-                pts[e][k]
-            }
-            _ => 0.0,
-        })
+        match b {
+            Bind::Signal(s) => Ok(self.output(&s)),
+            _ => Ok(0.0),
+        }
     }
 
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
-        let c = &mut self.commands;
-        match self.binds[vr] {
-            B::Pose0(i, k) => {
-                let old = self.cfg.robots[i].pose0[k];
-                self.cfg.robots[i].pose0[k] = v;
+        match self.table.binds[vr] {
+            Bind::Param(at) => {
+                let old = self.cfg;
+                table::write_param(&mut self.cfg, at, v);
                 if let Err(e) = self.rebuild() {
-                    self.cfg.robots[i].pose0[k] = old;
+                    self.cfg = old;
                     return Err(e);
                 }
+                Ok(())
             }
-            B::Q0(i, j, k) => {
-                let old = self.cfg.robots[i].arms[j].q0[k];
-                self.cfg.robots[i].arms[j].q0[k] = v;
-                if let Err(e) = self.rebuild() {
-                    self.cfg.robots[i].arms[j].q0[k] = old;
-                    return Err(e);
-                }
+            Bind::Signal(s) => {
+                *self.command_mut(&s).ok_or("not settable")? = v;
+                Ok(())
             }
-            B::U(i) => c[i].u = v,
-            B::Omega(i) => c[i].omega = v,
-            B::ULat(i) => c[i].u_lat = v,
-            B::Delta(i) => c[i].delta = v,
-            B::Dq(i, j, k) => c[i].dq[j][k] = v,
-            _ => return Err("not settable".into()),
+            Bind::Substeps => Err("not a real variable".into()),
         }
-        Ok(())
     }
 
-    fn get_integer(&mut self, vr: usize) -> Result<i32, String> {
-        match self.binds[vr] {
-            B::Substeps => Ok(self.substeps),
+    fn get_integer(&mut self, vr: usize, _t: f64) -> Result<i32, String> {
+        match self.table.binds[vr] {
+            Bind::Substeps => Ok(self.substeps),
             _ => Err("not an integer".into()),
         }
     }
 
     fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String> {
-        match self.binds[vr] {
-            B::Substeps if v >= 1 => {
+        match self.table.binds[vr] {
+            Bind::Substeps if v >= 1 => {
                 self.substeps = v;
                 self.rebuild()
             }
-            B::Substeps => Err(format!("substeps must be >= 1, got {v}")),
+            Bind::Substeps => Err(format!("substeps must be >= 1, got {v}")),
             _ => Err("not an integer".into()),
         }
     }
@@ -333,7 +184,9 @@ impl Model for PlantModel {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.plant
             .step(&self.commands, h)
-            .map_err(|e| format!("plant step at t = {t}: {e}"))
+            .map_err(|e| format!("plant step at t = {t}: {e}"))?;
+        self.refresh_ee();
+        Ok(())
     }
 
     fn reset(&mut self) {
@@ -344,61 +197,51 @@ impl Model for PlantModel {
     }
 
     fn save(&self) -> Vec<u8> {
-        let mut v: Vec<f64> = (0..self.table.len())
-            .filter_map(|vr| self.stored(self.binds[vr]))
+        let mut v: Vec<f64> = self
+            .stored_vrs()
+            .into_iter()
+            .filter_map(|vr| self.stored(self.table.binds[vr]))
             .collect();
         v.extend(self.state_values());
         pack(&v)
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let vrs: Vec<usize> = (0..self.table.len())
-            .filter(|&vr| self.stored(self.binds[vr]).is_some())
-            .collect();
+        let vrs = self.stored_vrs();
         let vals = unpack(bytes, vrs.len() + self.n_state_values())
             .ok_or("FMU state of the wrong size")?;
-        let mut next = PlantModel {
-            table: Vec::new(),
-            binds: Vec::new(),
-            initial_cfg: self.initial_cfg,
-            cfg: self.cfg,
-            substeps: self.substeps,
-            plant: self.plant,
-            commands: self.commands.clone(),
-        };
-        for (n, &vr) in vrs.iter().enumerate() {
-            let v = vals[n];
-            match self.binds[vr] {
-                B::Substeps => next.substeps = v as i32,
-                B::Pose0(i, k) => next.cfg.robots[i].pose0[k] = v,
-                B::Q0(i, j, k) => next.cfg.robots[i].arms[j].q0[k] = v,
-                b => {
-                    next.binds = self.binds.clone();
-                    next.set_real(vr, v)?;
-                    let _ = b;
+        let (cfg, substeps, commands) = (self.cfg, self.substeps, self.commands.clone());
+        for (&vr, &v) in vrs.iter().zip(&vals) {
+            match self.table.binds[vr] {
+                Bind::Substeps => self.substeps = v as i32,
+                Bind::Param(at) => table::write_param(&mut self.cfg, at, v),
+                Bind::Signal(s) => {
+                    if let Some(x) = self.command_mut(&s) {
+                        *x = v;
+                    }
                 }
             }
         }
-        next.rebuild()?;
-        let mut it = vals[vrs.len()..].iter().copied();
-        for i in 0..next.cfg.n_robots {
+        let mut result = self.rebuild();
+        let mut it = vals.get(vrs.len()..).unwrap_or(&[]).iter().copied();
+        for i in 0..self.cfg.n_robots {
+            if result.is_err() {
+                break;
+            }
             let mut s = RobotState::zero();
-            for p in s.pose.iter_mut() {
-                *p = it.next().unwrap_or(0.0);
+            for x in s.pose.iter_mut().chain(s.q.iter_mut().flatten()) {
+                *x = it.next().unwrap_or(0.0);
             }
-            for arm in s.q.iter_mut() {
-                for q in arm.iter_mut() {
-                    *q = it.next().unwrap_or(0.0);
-                }
-            }
-            next.plant
+            result = self
+                .plant
                 .set_state(i, s)
-                .map_err(|e| format!("FMU state: {e}"))?;
+                .map_err(|e| format!("FMU state: {e}"));
         }
-        self.cfg = next.cfg;
-        self.substeps = next.substeps;
-        self.plant = next.plant;
-        self.commands = next.commands;
-        Ok(())
+        if result.is_err() {
+            (self.cfg, self.substeps, self.commands) = (cfg, substeps, commands);
+            let _ = self.rebuild();
+        }
+        self.refresh_ee();
+        result
     }
 }

@@ -13,14 +13,14 @@ fuzz_target!(|data: &[u8]| {
         let cfg = fleet.config;
         assert_eq!(cfg.validate(), Ok(()), "parse accepted an invalid config");
         assert!(
-            fleet.step > 0.0 && fleet.step.is_finite(),
+            fleet.step() > 0.0 && fleet.step().is_finite(),
             "step {}",
-            fleet.step
+            fleet.step()
         );
         assert!(
-            fleet.duration >= 0.0 && fleet.duration.is_finite(),
+            fleet.duration() >= 0.0 && fleet.duration().is_finite(),
             "duration {}",
-            fleet.duration
+            fleet.duration()
         );
         let states: Vec<_> = cfg
             .robots()

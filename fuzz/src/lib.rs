@@ -138,29 +138,18 @@ pub fn fleet_config(b: &mut Bytes) -> FleetConfig<f64> {
         cfg.gains.k3 = b.arr(0.0, 2.0);
         cfg.gains.k4 = b.arr(0.0, 5.0);
     }
-    cfg.mode = if b.pick(2) == 0 {
+    cfg.control.mode = if b.pick(2) == 0 {
         ControlMode::Paper
     } else {
         ControlMode::Robust
     };
     let center = b.arr(-3.0, 3.0);
     cfg.trajectory = match b.pick(5) {
-        0 => Trajectory::Hold { center },
-        1 => Trajectory::Line {
-            center,
-            velocity: b.arr(-1.0, 1.0),
-        },
-        2 => Trajectory::Circle {
-            center,
-            radius: b.num(0.0, 5.0),
-            period: b.num(0.0, 120.0),
-        },
-        3 => Trajectory::FigureEight {
-            center,
-            radius: b.num(0.0, 5.0),
-            period: b.num(0.0, 120.0),
-        },
-        _ => Trajectory::External,
+        0 => Trajectory::hold(center),
+        1 => Trajectory::line(center, b.arr(-1.0, 1.0)),
+        2 => Trajectory::circle(center, b.num(0.0, 5.0), b.num(0.0, 120.0)),
+        3 => Trajectory::figure_eight(center, b.num(0.0, 5.0), b.num(0.0, 120.0)),
+        _ => Trajectory::external(),
     };
     if b.pick(3) == 0 {
         let p = &mut cfg.robust;
@@ -343,7 +332,7 @@ pub fn check_command<T: Real>(
             return Err(format!("joint rates for a missing arm: {c:?}"));
         }
     }
-    if cfg.mode == ControlMode::Robust {
+    if cfg.control.mode == ControlMode::Robust {
         let p = &cfg.robust;
         let ok = within(c.u, p.max_speed)
             && within(c.u_lat, p.max_speed)
@@ -396,7 +385,7 @@ pub fn check_step<T: Real>(
             let cfg = ctl.config();
             for (i, (r, c)) in cfg.robots().iter().zip(out.commands.iter()).enumerate() {
                 if let Err(msg) = check_command(cfg, r, c) {
-                    panic!("robot {i} ({:?}, {:?}): {msg}", r.platform, cfg.mode);
+                    panic!("robot {i} ({:?}, {:?}): {msg}", r.platform, cfg.control.mode);
                 }
             }
             for c in out.commands.iter().skip(cfg.n_robots) {
@@ -574,8 +563,9 @@ pub mod capi {
     fn run<T: Flavour>(data: &[u8]) {
         let mut b = Bytes::new(data);
         let cfg64 = fleet_config(&mut b);
-        let cfg: FleetConfig<T> = cfg64.cast();
-        let mut fleet = from_config(&cfg, T::of(b.num(0.0, 1.0)));
+        let mut cfg: FleetConfig<T> = cfg64.cast();
+        cfg.control.max_measurement_age = T::of(b.num(0.0, 1.0));
+        let mut fleet = from_config(&cfg);
         let mutation = b.pick(16);
         match mutation {
             0 => fleet.robots[0].platform = u32::from(b.u8()),

@@ -35,7 +35,7 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
     for (n, name) in fleets.iter().enumerate() {
         let path = root.join("examples/fleets").join(format!("{name}.toml"));
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let secs = duration.unwrap_or(fleet.duration);
+        let secs = duration.unwrap_or(fleet.duration());
         let dir = out_root.join(name);
         eprintln!(
             "xtask: demo [{}/{}] {name}: {} robots, M = {}, {secs} s at {} s steps \
@@ -44,7 +44,7 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
             fleets.len(),
             fleet.config.n_robots,
             fleet.config.n_ee(),
-            fleet.step,
+            fleet.step(),
             dir.display()
         );
         crate::fmu::package(&path, &dir)?;

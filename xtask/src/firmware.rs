@@ -378,7 +378,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     let rep = b.run(root, &elf, "test-paper-4")?;
 
     let fleet = comanip_fleet::load(&fleet_path).map_err(|e| e.to_string())?;
-    let (hash, ee) = host_f32(&fleet.config, fleet.step, TEST_STEPS)?;
+    let (hash, ee) = host_f32(&fleet.config, fleet.step(), TEST_STEPS)?;
     let fw_hash = rep.hash()?;
     if fw_hash != hash || rep.ee != ee {
         return Err(format!(
@@ -391,7 +391,7 @@ pub fn test(root: &Path) -> Result<(), String> {
         "xtask: firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
         TEST_STEPS + 1
     );
-    let worst = f32_vs_f64(&fleet.config, fleet.step, TEST_STEPS)?;
+    let worst = f32_vs_f64(&fleet.config, fleet.step(), TEST_STEPS)?;
     if worst.is_nan() || worst >= 1e-3 {
         return Err(format!(
             "f32 (firmware = host) vs f64 end-effectors: {worst:e} m > 1 mm"

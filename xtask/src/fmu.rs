@@ -176,7 +176,7 @@ fn zip_stored(entries: &[(String, &[u8])]) -> Vec<u8> {
 /// Native closed loop of a fleet as CSV with the FMU variable names.
 fn native_csv(fleet_path: &Path, out: &Path) -> Result<(), String> {
     let fleet = comanip_fleet::load(fleet_path).map_err(|e| e.to_string())?;
-    let samples = comanip_fleet::simulate(&fleet, fleet.step, NATIVE_DURATION)
+    let samples = comanip_fleet::simulate(&fleet, fleet.step(), NATIVE_DURATION)
         .map_err(|e| format!("{}: {e}", fleet_path.display()))?;
     let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
     comanip_fleet::write_csv(&fleet.config, &samples, std::io::BufWriter::new(file))

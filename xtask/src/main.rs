@@ -6,6 +6,7 @@
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 mod bench;
 mod capi;
+mod capi_gen;
 mod demo;
 mod firmware;
 mod fmu;

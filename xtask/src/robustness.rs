@@ -31,7 +31,7 @@ pub fn robustness(root: &Path) -> Result<(), String> {
             let seeds: &[u64] = if randomised(s) { &SEEDS } else { &SEEDS[..1] };
             let mut worst: Option<sim::RunResult> = None;
             for &seed in seeds {
-                let r = sim::run(&fleet.config, fleet.step, fleet.duration, &p, seed);
+                let r = sim::run(&fleet.config, fleet.step(), fleet.duration(), &p, seed);
                 worst = Some(match worst {
                     None => r,
                     Some(w) => sim::RunResult {
@@ -47,7 +47,7 @@ pub fn robustness(root: &Path) -> Result<(), String> {
                 "xtask: robustness {name:<9} {s:<12} steady {:.4} m {:.4} rad (max after 10 s {:.4} m, {} failed steps)",
                 w.steady_len, w.steady_ang, w.max_len, w.failed_steps
             );
-            rows.push((name, s, fleet.duration, w));
+            rows.push((name, s, fleet.duration(), w));
         }
     }
     let mut md = String::new();

@@ -298,7 +298,7 @@ fn run(ctl: &Controller<f32>, plant: &mut Plant<f32>) -> bool {
 #[cfg(feature = "profile")]
 mod profile {
     use super::{elapsed, now};
-    use comanip_core::control::fleet_kinematics;
+    use comanip_core::robot::fleet_kinematics;
     use comanip_core::{Controller, Output, RobotState, MAX_EE};
 
     pub fn layers(ctl: &Controller<f32>, t: f32, st: &[RobotState<f32>], acc: &mut [u64; 4]) {

@@ -1,0 +1,183 @@
+//! Kinematic control layer, paper eq. 8 (DESIGN §4.3), robot by robot: the
+//! end-effector task of each arm, its solve in `paper` mode (W = I, λ = 0, ν = 0,
+//! steering clamped after the solve) or `robust` mode (DESIGN §4.5), and the robot's
+//! command. A dual-arm robot solves its two end-effectors together (6 rows).
+//!
+//! The robust mode's parts are submodules: [`weights`] (W), [`solve`] (the weighted
+//! damped least-squares solve with its null-space projection), [`damping`] (KDL-style
+//! variable damping), [`null_space`] (the objective ν), [`steering`] (car-like
+//! steering and the yaw clamp with re-solve), [`limits`] (direction-keeping velocity
+//! limits).
+
+pub mod damping;
+pub mod limits;
+pub mod null_space;
+pub mod solve;
+pub mod steering;
+pub mod weights;
+
+use crate::config::{ControlConfig, Gains, RobotConfig, JOINTS, MAX_ARMS};
+use crate::error::Error;
+use crate::formation::Vec3;
+use crate::kinds::{ControlMode, Platform};
+use crate::robot::{ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
+use crate::scalar::Real;
+use crate::status::Status;
+use nalgebra::{SMatrix, SVector};
+
+/// The kinematic law's inputs for one robot: its measured state, the forward
+/// kinematics of its arms and each arm's end-effector task velocity.
+pub struct RobotTask<'a, T> {
+    /// The robot's configuration.
+    pub config: &'a RobotConfig<T>,
+    /// Its measured state.
+    pub state: &'a RobotState<T>,
+    /// Forward kinematics of each arm (entries past `n_arms` are `None`).
+    pub kins: [Option<ArmKinematics<T>>; MAX_ARMS],
+    /// Task velocity of each arm's end-effector, `ḣ_ref + k3 tanh(k4 (h_d − h))`, m/s.
+    pub target: [Vec3<T>; MAX_ARMS],
+}
+
+/// The task velocity of one end-effector (eq. 8's bracket): `ḣ_ref + k3 tanh(k4 h̃)`
+/// with `h̃ = h_d − h`, per axis.
+pub fn task_velocity<T: Real>(
+    gains: &Gains<T>,
+    h: &Vec3<T>,
+    h_d: &Vec3<T>,
+    xdot_ref: &Vec3<T>,
+) -> Vec3<T> {
+    let mut t = [T::ZERO; 3];
+    for (ax, t_ax) in t.iter_mut().enumerate() {
+        let g = |v: &[T]| v.get(ax).copied().unwrap_or(T::ZERO);
+        let h_err = g(h_d) - g(h);
+        *t_ax = g(xdot_ref) + g(&gains.k3) * Real::tanh(g(&gains.k4) * h_err);
+    }
+    t
+}
+
+/// Eq. 8 for robot `i`: its velocity command, flags set in `status`.
+/// Errors with [`Error::Singular`] when the paper-mode (undamped) system is singular.
+pub fn robot_command<T: Real>(
+    control: &ControlConfig<T>,
+    i: usize,
+    task: &RobotTask<'_, T>,
+    status: &mut Status,
+) -> Result<RobotCommand<T>, Error> {
+    let rc = task.config;
+    let v = match (rc.platform.inputs(), rc.n_arms) {
+        (2, 1) => solve_robot::<T, 3, 6>(control, task, status),
+        (3, 1) => solve_robot::<T, 3, 7>(control, task, status),
+        (2, 2) => solve_robot::<T, 6, 10>(control, task, status),
+        (3, 2) => solve_robot::<T, 6, 11>(control, task, status),
+        _ => None,
+    }
+    .ok_or(Error::Singular { robot: i })?;
+    Ok(command_of(rc, &v, status))
+}
+
+/// The robot's command from its velocity vector `v = [v_p; q̇_arm1; q̇_arm2]`; a
+/// car-like platform's `(u, ω)` becomes `(u, δ)` (DESIGN §2).
+fn command_of<T: Real>(
+    rc: &RobotConfig<T>,
+    v: &[T; MAX_INPUTS],
+    status: &mut Status,
+) -> RobotCommand<T> {
+    let x = |k: usize| v.get(k).copied().unwrap_or(T::ZERO);
+    let mut cmd = RobotCommand::zero();
+    cmd.u = x(0);
+    match rc.platform {
+        Platform::Unicycle => cmd.omega = x(1),
+        Platform::Omnidirectional => {
+            cmd.u_lat = x(1);
+            cmd.omega = x(2);
+        }
+        Platform::CarLike => {
+            (cmd.delta, cmd.omega) = steering::steer(rc, cmd.u, x(1), status);
+        }
+    }
+    let p = rc.platform.inputs();
+    for (a, dq) in cmd.dq.iter_mut().enumerate().take(rc.n_arms) {
+        for (k, q) in dq.iter_mut().enumerate() {
+            *q = x(p + JOINTS * a + k);
+        }
+    }
+    cmd
+}
+
+/// The robot's Jacobian `J` (`R` = 3 rows per arm, `C` inputs) and task vector.
+fn task_system<T: Real, const R: usize, const C: usize>(
+    task: &RobotTask<'_, T>,
+) -> (SMatrix<T, R, C>, SVector<T, R>) {
+    let rc = task.config;
+    let mut cols = [[[T::ZERO; 3]; MAX_INPUTS]; MAX_ARMS];
+    for (a, (c, k)) in cols.iter_mut().zip(task.kins.iter()).enumerate() {
+        if let (Some(k), Some(arm)) = (k, rc.arms().get(a)) {
+            *c = k.jacobian(rc.platform, arm, a);
+        }
+    }
+    let j = SMatrix::<T, R, C>::from_fn(|r, c| {
+        cols.get(r / 3)
+            .and_then(|cs| cs.get(c))
+            .and_then(|col| col.get(r % 3))
+            .copied()
+            .unwrap_or(T::ZERO)
+    });
+    let rhs = SVector::<T, R>::from_fn(|r, _| {
+        task.target
+            .get(r / 3)
+            .and_then(|t| t.get(r % 3))
+            .copied()
+            .unwrap_or(T::ZERO)
+    });
+    (j, rhs)
+}
+
+/// Solves eq. 8 for one robot. Returns the robot's velocity vector (first `C`
+/// entries) or `None` when the undamped system is singular or the result not finite.
+fn solve_robot<T: Real, const R: usize, const C: usize>(
+    control: &ControlConfig<T>,
+    task: &RobotTask<'_, T>,
+    status: &mut Status,
+) -> Option<[T; MAX_INPUTS]> {
+    let (j, rhs) = task_system::<T, R, C>(task);
+    let v = match control.mode {
+        ControlMode::Paper => {
+            let w_inv = SVector::<T, C>::repeat(T::ONE);
+            solve::weighted_solve(&j, &w_inv, &rhs, &SVector::zeros(), None)?.0
+        }
+        ControlMode::Robust => robust_solve(control, task, &j, &rhs, status)?,
+    };
+    let mut out = [T::ZERO; MAX_INPUTS];
+    for (o, x) in out.iter_mut().zip(v.iter()) {
+        *o = *x;
+    }
+    out.iter().all(|x| Real::is_finite(*x)).then_some(out)
+}
+
+/// The robust mode's solve (DESIGN §4.5): weights, damping and null-space objective,
+/// the car-like yaw clamp with re-solve, then the velocity limits.
+fn robust_solve<T: Real, const R: usize, const C: usize>(
+    control: &ControlConfig<T>,
+    task: &RobotTask<'_, T>,
+    j: &SMatrix<T, R, C>,
+    rhs: &SVector<T, R>,
+    status: &mut Status,
+) -> Option<SVector<T, C>> {
+    let rc = task.config;
+    let problem = solve::Problem {
+        j: *j,
+        rhs: *rhs,
+        w_inv: weights::w_inv::<T, C>(rc.platform.inputs(), control),
+        nu: null_space::objective::<T, C>(control, rc, task.state, &task.kins),
+        damping: Some((control.damping_threshold, control.damping_max)),
+    };
+    let (mut v, damped) = problem.solve()?;
+    if damped {
+        status.set(Status::DAMPED);
+    }
+    if rc.platform == Platform::CarLike {
+        v = steering::clamp_yaw(rc, &problem, v, status)?;
+    }
+    limits::scale_to_limits(control, rc.platform.inputs(), &mut v, status);
+    Some(v)
+}

@@ -1,0 +1,96 @@
+//! The robust mode's null-space objective ν (DESIGN §4.5): joint centring, and a
+//! platform that follows its end-effector(s). The solve projects ν into the null
+//! space of the task, so it never disturbs the end-effector velocities.
+
+use crate::config::{ControlConfig, RobotConfig, JOINTS, MAX_ARMS};
+use crate::kinds::Platform;
+use crate::linalg::{add_at, put};
+use crate::robot::{ArmKinematics, RobotState};
+use crate::scalar::Real;
+use nalgebra::SVector;
+
+/// The robust mode's null-space objective ν (DESIGN §4.5).
+///
+/// - Joint centring of q2..q4: `ν_q = k_p (q_nom − q)`.
+/// - Base follows its end-effector (replacing q1 centring). The robot's arms are
+///   seen as one virtual arm from the mean mount point p̄ to the mean
+///   end-effector h̄ (one arm: the arm itself); its nominal bearing b_n and reach
+///   ρ_n come from each arm's `q_nominal` and `reach`. With the bearing error
+///   `a = wrap(atan2(h̄ − p̄) − ψ − b_n)` and the reach error
+///   `e_ρ = |h̄ − p̄| − ρ_n`: unicycle and car-like platforms turn towards the arm,
+///   `ν_ω = k_h a`, and drive `ν_u = k_r e_ρ cos(a + b_n)` (DESIGN §4.5's set-up for
+///   `b_n = 0`); omnidirectional platforms also turn by `ν_ω = k_h a` and
+///   translate by `k_r` times the offset of h̄ from its nominal place in the
+///   platform frame. A dual-arm robot adds `k_h β` to `ν_ω`, β the bearing of
+///   h2 − h1 relative to that of its mounts, so that it keeps its end-effector
+///   pair parallel to its mount pair.
+pub fn objective<T: Real, const C: usize>(
+    rp: &ControlConfig<T>,
+    rc: &RobotConfig<T>,
+    st: &RobotState<T>,
+    kins: &[Option<ArmKinematics<T>>; MAX_ARMS],
+) -> SVector<T, C> {
+    let p = rc.platform.inputs();
+    let omega_idx = p - 1;
+    let mut nu = SVector::<T, C>::zeros();
+    let inv_n = T::ONE / T::of_usize(rc.n_arms);
+    let (sp, cp) = Real::sin_cos(st.pose[2]);
+    // Means over the arms: end-effector and mount (world), nominal end-effector
+    // and mount (platform frame).
+    let (mut hx, mut hy, mut px, mut py) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
+    let (mut nx, mut ny, mut mx, mut my) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
+    for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
+        for k in 1..JOINTS {
+            let qn = arm.q_nominal.get(k).copied().unwrap_or(T::ZERO);
+            let qk = q.get(k).copied().unwrap_or(T::ZERO);
+            put(
+                &mut nu,
+                p + JOINTS * a + k,
+                0,
+                rp.posture_gain * Real::wrap_angle(qn - qk),
+            );
+        }
+        if let Some(Some(kin)) = kins.get(a) {
+            hx += kin.h[0] * inv_n;
+            hy += kin.h[1] * inv_n;
+            px += kin.mount[0] * inv_n;
+            py += kin.mount[1] * inv_n;
+        }
+        let (sb, cb) = Real::sin_cos(arm.q_nominal[0]);
+        nx += (arm.mount[0] + arm.reach * cb) * inv_n;
+        ny += (arm.mount[1] + arm.reach * sb) * inv_n;
+        mx += arm.mount[0] * inv_n;
+        my += arm.mount[1] * inv_n;
+    }
+    let (dx, dy) = (hx - px, hy - py);
+    let bn = Real::atan2(ny - my, nx - mx);
+    let rho_n = Real::hypot(nx - mx, ny - my);
+    let a = Real::wrap_angle(Real::atan2(dy, dx) - st.pose[2] - bn);
+    add_at(&mut nu, omega_idx, 0, rp.base_heading_gain * a);
+    if rc.platform == Platform::Omnidirectional {
+        // Offset of h̄ from its nominal place, in the platform frame.
+        let ex = hx - (st.pose[0] + cp * nx - sp * ny);
+        let ey = hy - (st.pose[1] + sp * nx + cp * ny);
+        add_at(&mut nu, 0, 0, rp.base_reach_gain * (cp * ex + sp * ey));
+        add_at(&mut nu, 1, 0, rp.base_reach_gain * (-sp * ex + cp * ey));
+    } else {
+        let e_rho = Real::hypot(dx, dy) - rho_n;
+        add_at(
+            &mut nu,
+            0,
+            0,
+            rp.base_reach_gain * e_rho * Real::cos(a + bn),
+        );
+    }
+    if let (2, Some(Some(k1)), Some(Some(k2))) = (rc.n_arms, kins.first(), kins.get(1)) {
+        let hb = Real::atan2(k2.h[1] - k1.h[1], k2.h[0] - k1.h[0]);
+        let pb = Real::atan2(k2.mount[1] - k1.mount[1], k2.mount[0] - k1.mount[0]);
+        add_at(
+            &mut nu,
+            omega_idx,
+            0,
+            rp.base_heading_gain * Real::wrap_angle(hb - pb),
+        );
+    }
+    nu
+}

@@ -1,0 +1,153 @@
+//! The weighted damped least-squares solve of eq. 8 (DESIGN §4.3, §4.5):
+//! `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`.
+
+use super::damping;
+use crate::linalg::{add_at, at, cholesky, cholesky_solve, mul_abt, mul_atv, mul_av};
+use crate::scalar::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// One robot's weighted least-squares problem of eq. 8: `R` task rows (3 per arm),
+/// `C` velocity inputs.
+#[derive(Clone, Copy, Debug)]
+pub struct Problem<T, const R: usize, const C: usize> {
+    /// The robot's Jacobian J.
+    pub j: SMatrix<T, R, C>,
+    /// The task velocity (right-hand side), m/s.
+    pub rhs: SVector<T, R>,
+    /// Diagonal of W⁻¹.
+    pub w_inv: SVector<T, C>,
+    /// Null-space objective ν.
+    pub nu: SVector<T, C>,
+    /// `Some((ε, λ_max))`: variable damping.
+    pub damping: Option<(T, T)>,
+}
+
+impl<T: Real, const R: usize, const C: usize> Problem<T, R, C> {
+    /// [`weighted_solve`] of this problem.
+    pub fn solve(&self) -> Option<(SVector<T, C>, bool)> {
+        weighted_solve(&self.j, &self.w_inv, &self.rhs, &self.nu, self.damping)
+    }
+}
+
+/// `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`.
+/// `damping = Some((ε, λ_max))` enables variable damping ([`damping::lambda2`]).
+/// Returns the velocity and whether damping engaged; `None` if the system is
+/// singular (only possible without damping: with it, λ² is raised just above the
+/// Cholesky pivot tolerance instead, so the robust mode never fails).
+pub fn weighted_solve<T: Real, const R: usize, const C: usize>(
+    j: &SMatrix<T, R, C>,
+    w_inv: &SVector<T, C>,
+    rhs: &SVector<T, R>,
+    nu: &SVector<T, C>,
+    damping: Option<(T, T)>,
+) -> Option<(SVector<T, C>, bool)> {
+    let jw = SMatrix::<T, R, C>::from_fn(|r, c| at(j, r, c) * at(w_inv, c, 0));
+    let mut a: SMatrix<T, R, R> = mul_abt(&jw, j);
+    let mut damped = false;
+    if let Some(lam2) = damping.and_then(|(eps, lmax)| damping::lambda2(&a, eps, lmax)) {
+        damped = true;
+        for r in 0..R {
+            add_at(&mut a, r, r, lam2);
+        }
+    }
+    let l = match cholesky(&a) {
+        Some(l) => l,
+        None if damping.is_some() => {
+            // λ_max too small for the scalar's precision (f32 with damping_max ≲ 1e-3,
+            // or damping_max = 0) at a singular J: raise λ² just above Cholesky's pivot
+            // tolerance instead of failing (found by the property tests).
+            let mut scale = T::ZERO;
+            for r in 0..R {
+                scale = scale.max_of(at(&a, r, r).abs());
+            }
+            let floor = T::of(1024.0) * T::EPSILON * scale.max_of(T::EPSILON);
+            for r in 0..R {
+                add_at(&mut a, r, r, floor);
+            }
+            damped = true;
+            cholesky(&a)?
+        }
+        None => return None,
+    };
+    let y = cholesky_solve(&l, rhs);
+    let mut v: SVector<T, C> = mul_atv(&jw, &y);
+    if nu.iter().any(|x| *x != T::ZERO) {
+        let jn: SVector<T, R> = mul_av(j, nu);
+        let yn = cholesky_solve(&l, &jn);
+        let proj: SVector<T, C> = mul_atv(&jw, &yn);
+        v += nu - proj;
+    }
+    Some((v, damped))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix2x3, Vector2, Vector3};
+
+    fn j() -> Matrix2x3<f64> {
+        Matrix2x3::new(1.0, 0.5, -0.2, 0.0, 1.0, 0.3)
+    }
+
+    #[test]
+    fn undamped_solve_realises_the_task_and_projects_nu() {
+        let (w, rhs, nu) = (
+            Vector3::new(0.2, 1.0, 0.5),
+            Vector2::new(0.3, -0.1),
+            Vector3::new(1.0, -2.0, 0.5),
+        );
+        let (v, damped) = weighted_solve(&j(), &w, &rhs, &nu, None).unwrap();
+        assert!(!damped);
+        // J v = rhs exactly: the null-space term adds nothing to the task.
+        assert!((j() * v - rhs).norm() < 1e-14);
+        // v − ν lies in the range of W⁻¹Jᵀ (the projection removed ν's task part):
+        // the weighted-minimum-norm condition, checked via the 3×3 normal equations.
+        let d = v - nu;
+        let wjt = Matrix2x3::from_fn(|r, c| j()[(r, c)] * w[c]).transpose();
+        let coef = (wjt.transpose() * wjt).try_inverse().unwrap() * wjt.transpose() * d;
+        assert!((wjt * coef - d).norm() < 1e-13);
+    }
+
+    #[test]
+    fn damping_trades_accuracy_for_a_smaller_step() {
+        let (w, rhs, zero) = (
+            Vector3::new(1.0, 1.0, 1.0),
+            Vector2::new(0.3, -0.1),
+            Vector3::zeros(),
+        );
+        // Scaled J: σ_min tiny, so damping (ε = 1, λ_max = 0.5) engages.
+        let js = j() * 1e-3;
+        let (v, damped) = weighted_solve(&js, &w, &rhs, &zero, Some((1.0, 0.5))).unwrap();
+        assert!(damped);
+        // Independent: v = Jᵀ(J Jᵀ + λ² I)⁻¹ rhs with λ² from the KDL formula.
+        let a = js * js.transpose();
+        let smin2 = a.symmetric_eigenvalues().min();
+        let lam2 = (1.0 - smin2) * 0.25;
+        let expect = js.transpose()
+            * (a + nalgebra::Matrix2::identity() * lam2)
+                .try_inverse()
+                .unwrap()
+            * rhs;
+        assert!(
+            (v - expect).norm() < 1e-12 * expect.norm().max(1.0),
+            "{v} vs {expect}"
+        );
+    }
+
+    #[test]
+    fn singular_without_damping_is_none() {
+        let js = Matrix2x3::new(1.0, 0.0, 0.0, 2.0, 0.0, 0.0);
+        let w = Vector3::new(1.0, 1.0, 1.0);
+        assert!(
+            weighted_solve(&js, &w, &Vector2::new(1.0, 1.0), &Vector3::zeros(), None).is_none()
+        );
+        assert!(weighted_solve(
+            &js,
+            &w,
+            &Vector2::new(1.0, 1.0),
+            &Vector3::zeros(),
+            Some((0.05, 0.0))
+        )
+        .is_some());
+    }
+}

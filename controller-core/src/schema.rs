@@ -1,0 +1,438 @@
+//! The schema's vocabulary: what one row of the parameter table says about a
+//! parameter (section, key, shape, unit, default, range, tunability, when it is used,
+//! FMU exposure, description), and the `schema!` macro that turns the rows into the
+//! configuration structs (DESIGN §6).
+//!
+//! The rows themselves are in [`crate::config`] — the single source of truth that
+//! the fleet-file loader, [`FleetConfig::validate`](crate::FleetConfig::validate), the
+//! FMU variable tables, the CSV columns, the C API's structs and the JSON export all
+//! derive from. The signals (states, commands, outputs) are in [`crate::signals`].
+
+use crate::fields::{Choices, FieldMut};
+use crate::kinds::{Platform, TrajectoryKind};
+use crate::scalar::Real;
+
+/// Where a parameter lives: its fleet-file section and configuration struct.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Section {
+    /// `[trajectory]` → [`crate::Trajectory`].
+    Trajectory,
+    /// `[formation]` → [`crate::FormationConfig`].
+    Formation,
+    /// `[gains]` → [`crate::Gains`].
+    Gains,
+    /// `[control]` → [`crate::ControlConfig`].
+    Control,
+    /// `[simulation]` → [`crate::SimulationConfig`].
+    Simulation,
+    /// `[[robot]]` → [`crate::RobotConfig`], one per robot.
+    Robot,
+    /// `[[robot.arm]]` → [`crate::ArmConfig`], one per arm.
+    Arm,
+}
+
+impl Section {
+    /// Every section, in fleet-file order.
+    pub const ALL: [Section; 7] = [
+        Section::Trajectory,
+        Section::Formation,
+        Section::Gains,
+        Section::Control,
+        Section::Simulation,
+        Section::Robot,
+        Section::Arm,
+    ];
+    /// The fleet-file table name: `trajectory`, …, `robot`, `robot.arm`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Section::Trajectory => "trajectory",
+            Section::Formation => "formation",
+            Section::Gains => "gains",
+            Section::Control => "control",
+            Section::Simulation => "simulation",
+            Section::Robot => "robot",
+            Section::Arm => "robot.arm",
+        }
+    }
+}
+
+/// How many numbers a parameter holds, and how a fleet file may write them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// One number.
+    Scalar,
+    /// Exactly `n` numbers.
+    Array(usize),
+    /// One number per ζ component (3M), or one number for all of them.
+    PerZeta,
+    /// One number per axis x, y, z, or one number for all three.
+    PerAxis,
+    /// M − 1 triples `(d, θ, φ)`.
+    Shapes,
+    /// One of the named values (stored as an enum).
+    Choice(&'static Choices),
+}
+
+impl Shape {
+    /// Number of active components in a fleet with `m` end-effectors.
+    pub const fn len(self, m: usize) -> usize {
+        match self {
+            Shape::Scalar | Shape::Choice(_) => 1,
+            Shape::Array(n) => n,
+            Shape::PerZeta => 3 * m,
+            Shape::PerAxis => 3,
+            Shape::Shapes => 3 * m.saturating_sub(1),
+        }
+    }
+    /// True for the shapes a fleet file may also give as one number for every component.
+    pub const fn broadcasts(self) -> bool {
+        matches!(self, Shape::PerZeta | Shape::PerAxis)
+    }
+}
+
+/// The SI unit of a parameter's or signal's components.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unit {
+    /// The same unit for every component (`"1"`: dimensionless).
+    One(&'static str),
+    /// ζ-ordered components: `length` for P and d_k, `angle` for θ_k and φ_k.
+    Zeta {
+        /// Unit of the length components.
+        length: &'static str,
+        /// Unit of the angle components.
+        angle: &'static str,
+    },
+    /// Component `c` has unit `units[c % units.len()]`.
+    Cycle(&'static [&'static str]),
+}
+
+/// True when ζ component `c` (0-based) is a length (P or d_k), false for θ_k, φ_k.
+pub const fn zeta_is_length(c: usize) -> bool {
+    c < 3 || (c - 3) % 3 == 0
+}
+
+impl Unit {
+    /// Unit of component `c` (0-based).
+    pub fn of(self, c: usize) -> &'static str {
+        match self {
+            Unit::One(u) => u,
+            Unit::Zeta { length, angle } => {
+                if zeta_is_length(c) {
+                    length
+                } else {
+                    angle
+                }
+            }
+            Unit::Cycle(us) => us.get(c % us.len().max(1)).copied().unwrap_or("1"),
+        }
+    }
+}
+
+/// Where a default comes from when the fleet file omits a key.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DefaultRule {
+    /// No default: the key is required.
+    Required,
+    /// This number for every component.
+    Num(f64),
+    /// The choice with this index in the shape's names.
+    Choice(usize),
+    /// The value of the parameter with this key in the same section (same robot or arm).
+    Same(&'static str),
+    /// The arm's horizontal reach at its `q_nominal` (DESIGN §4.5).
+    Reach,
+    /// `laps` laps of a circle or figure-eight, at least `min` s; `min` s otherwise.
+    Laps {
+        /// Laps.
+        laps: f64,
+        /// Floor, s.
+        min: f64,
+    },
+}
+
+/// One bound of a [`Range`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// No bound.
+    None,
+    /// The value may equal the bound.
+    Closed(f64),
+    /// The value must differ from the bound.
+    Open(f64),
+}
+
+/// The values a component may take.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// Lower bound.
+    pub min: Bound,
+    /// Upper bound.
+    pub max: Bound,
+    /// Whether ±∞ is allowed (NaN never is).
+    pub infinite: bool,
+    /// How an error message states the range (e.g. `must be > 0`).
+    pub text: &'static str,
+}
+
+impl Range {
+    /// Any finite number.
+    pub const FINITE: Range = Range {
+        min: Bound::None,
+        max: Bound::None,
+        infinite: false,
+        text: "must be finite",
+    };
+    /// `≥ 0`, finite.
+    pub const NON_NEGATIVE: Range = Range {
+        min: Bound::Closed(0.0),
+        max: Bound::None,
+        infinite: false,
+        text: "must be >= 0",
+    };
+    /// `> 0`, finite.
+    pub const POSITIVE: Range = Range {
+        min: Bound::Open(0.0),
+        max: Bound::None,
+        infinite: false,
+        text: "must be > 0",
+    };
+    /// `> 0`; `+∞` allowed (a limit that is off, a watchdog that is disabled).
+    pub const POSITIVE_OR_INF: Range = Range {
+        min: Bound::Open(0.0),
+        max: Bound::None,
+        infinite: true,
+        text: "must be > 0 (inf: off)",
+    };
+    /// A steering limit in (0, π/2).
+    pub const STEER: Range = Range {
+        min: Bound::Open(0.0),
+        max: Bound::Open(core::f64::consts::FRAC_PI_2),
+        infinite: false,
+        text: "must be in (0, pi/2) rad",
+    };
+    /// An elevation in (−π/2, π/2).
+    pub const ELEVATION: Range = Range {
+        min: Bound::Open(-core::f64::consts::FRAC_PI_2),
+        max: Bound::Open(core::f64::consts::FRAC_PI_2),
+        infinite: false,
+        text: "|phi| must be < pi/2",
+    };
+
+    /// True when `x` lies in the range.
+    pub fn contains(&self, x: f64) -> bool {
+        if x.is_nan() || (!self.infinite && x.is_infinite()) {
+            return false;
+        }
+        let lo = match self.min {
+            Bound::None => true,
+            Bound::Closed(b) => x >= b,
+            Bound::Open(b) => x > b,
+        };
+        let hi = match self.max {
+            Bound::None => true,
+            Bound::Closed(b) => x <= b,
+            Bound::Open(b) => x < b,
+        };
+        lo && hi
+    }
+}
+
+/// When a parameter is used (and therefore read, checked and exposed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum When {
+    /// Always.
+    Always,
+    /// Only for robots of this platform.
+    Platform(Platform),
+    /// Only for these trajectory kinds.
+    Trajectory(&'static [TrajectoryKind]),
+}
+
+impl When {
+    /// True for a robot of kind `platform` (`None` outside robot scope) on a
+    /// trajectory of kind `trajectory`.
+    pub fn holds(self, platform: Option<Platform>, trajectory: TrajectoryKind) -> bool {
+        match self {
+            When::Always => true,
+            When::Platform(p) => platform == Some(p),
+            When::Trajectory(kinds) => kinds.contains(&trajectory),
+        }
+    }
+}
+
+/// Which FMUs expose a parameter as an FMI parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fmu {
+    /// Neither (fixed when the FMUs are built, or not an FMU concept).
+    None,
+    /// The controller (tunable rows are `tunable` there).
+    Controller,
+    /// The plant, as a `fixed` parameter (set before initialisation).
+    Plant,
+}
+
+/// One configuration parameter: one row of the schema.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Param {
+    /// Section (fleet-file table and configuration struct).
+    pub section: Section,
+    /// Key within the section (`max_speed`).
+    pub key: &'static str,
+    /// Name of the field in the section's struct (and in the C API's struct).
+    pub field: &'static str,
+    /// What it is, with its unit and frame.
+    pub desc: &'static str,
+    /// Shape.
+    pub shape: Shape,
+    /// SI unit of the components.
+    pub unit: Unit,
+    /// Default when the fleet file omits it.
+    pub default: DefaultRule,
+    /// Valid values per component (component `c` uses `range[c % len]`).
+    pub range: &'static [Range],
+    /// Tunable while the controller runs (else fixed when built).
+    pub tunable: bool,
+    /// When the parameter is used.
+    pub when: When,
+    /// FMU exposure.
+    pub fmu: Fmu,
+    /// FMU name of the last path segment when it differs from `key` (`q0`), or
+    /// comma-separated names of the components (`x0,y0,psi0`).
+    pub fmu_key: Option<&'static str>,
+}
+
+impl Param {
+    /// What the schema rows omit.
+    pub const BASE: Param = Param {
+        section: Section::Trajectory,
+        key: "",
+        field: "",
+        desc: "",
+        shape: Shape::Scalar,
+        unit: Unit::One("1"),
+        default: DefaultRule::Required,
+        range: &[Range::FINITE],
+        tunable: false,
+        when: When::Always,
+        fmu: Fmu::None,
+        fmu_key: None,
+    };
+
+    /// The range of component `c`.
+    pub fn range_of(&self, c: usize) -> &'static Range {
+        self.range
+            .get(c % self.range.len().max(1))
+            .unwrap_or(&Range::FINITE)
+    }
+
+    /// Names of a choice's values (empty for numbers).
+    pub fn choices(&self) -> &'static [&'static str] {
+        match self.shape {
+            Shape::Choice(c) => c.names,
+            _ => &[],
+        }
+    }
+}
+
+/// Declares the configuration structs from the schema rows (see [`crate::config`]):
+/// per section a struct whose fields are the rows (doc = description + fleet key),
+/// plus hand-declared `extra` fields; the `ParamId` enum and the `PARAMS` table;
+/// `Default` from the rows' defaults; `field`/`field_mut` access by id.
+macro_rules! schema {
+    (
+        $(
+            $(#[doc = $sdoc:literal])*
+            section $S:ident ($sec:ident) {
+                $( $field:ident : $fty:ty => $Id:ident { key: $key:literal, desc: $desc:literal $(, $prop:ident : $val:expr)* $(,)? } ),* $(,)?
+            }
+            extra { $( $(#[doc = $edoc:literal])* $efield:ident : $efty:ty = $edefault:expr ),* $(,)? }
+        )*
+    ) => {
+        /// Every configuration parameter (one row of [`PARAMS`] each, same order).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum ParamId { $($( #[doc = $desc] $Id, )*)* }
+
+        impl ParamId {
+            /// Every id, in row order.
+            pub const ALL: &'static [ParamId] = &[$($( ParamId::$Id, )*)*];
+            /// The row of this parameter.
+            pub fn row(self) -> &'static $crate::schema::Param {
+                match PARAMS.get(self as usize) {
+                    Some(p) => p,
+                    None => &$crate::schema::Param::BASE,
+                }
+            }
+        }
+
+        /// The parameter rows, indexed by [`ParamId`].
+        pub const PARAMS: &[$crate::schema::Param] = &[
+            $($( $crate::schema::Param {
+                section: $crate::schema::Section::$sec,
+                key: $key,
+                field: stringify!($field),
+                desc: $desc,
+                $($prop: $val,)*
+                ..$crate::schema::Param::BASE
+            }, )*)*
+        ];
+
+        $(
+            $(#[doc = $sdoc])*
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct $S<T> {
+                $( #[doc = $desc] #[doc = ""] #[doc = concat!("Fleet-file key `", $key, "`.")] pub $field: $fty, )*
+                $( $(#[doc = $edoc])* pub $efield: $efty, )*
+            }
+
+            impl<T: Real> $S<T> {
+                /// The slot of parameter `id` if it belongs to this section.
+                pub fn field(&self, id: ParamId) -> Option<$crate::fields::FieldRef<'_, T>> {
+                    match id {
+                        $( ParamId::$Id => Some($crate::fields::Field::<T>::get(&self.$field)), )*
+                        #[allow(unreachable_patterns)]
+                        _ => None,
+                    }
+                }
+                /// Mutable slot of parameter `id` if it belongs to this section.
+                pub fn field_mut(&mut self, id: ParamId) -> Option<$crate::fields::FieldMut<'_, T>> {
+                    match id {
+                        $( ParamId::$Id => Some($crate::fields::Field::<T>::get_mut(&mut self.$field)), )*
+                        #[allow(unreachable_patterns)]
+                        _ => None,
+                    }
+                }
+            }
+
+            impl<T: Real> ::core::default::Default for $S<T> {
+                /// Every row's numeric or choice default (derived defaults are left at 0).
+                fn default() -> Self {
+                    let mut s = $S {
+                        $( $field: $crate::fields::Field::<T>::zero(), )*
+                        $( $efield: $edefault, )*
+                    };
+                    for &id in ParamId::ALL {
+                        if let Some(slot) = s.field_mut(id) {
+                            $crate::schema::apply_default(id.row(), slot);
+                        }
+                    }
+                    s
+                }
+            }
+        )*
+    };
+}
+pub(crate) use schema;
+
+/// Writes a row's constant default (a number or a choice; for [`DefaultRule::Laps`]
+/// its floor, the value for paths that are not periodic) into its slot.
+pub fn apply_default<T: Real>(p: &Param, slot: FieldMut<'_, T>) {
+    match (p.default, slot) {
+        (DefaultRule::Num(x) | DefaultRule::Laps { min: x, .. }, FieldMut::Reals(v)) => {
+            v.fill(T::of(x))
+        }
+        (DefaultRule::Choice(i), FieldMut::Choice(c)) => {
+            c.set_index(i);
+        }
+        _ => {}
+    }
+}

@@ -1,0 +1,346 @@
+//! The signal table (DESIGN §7): every measured state, command and output, with its
+//! FMU name pattern, its role in the controller and plant FMUs, unit, dependencies
+//! and description. [`expand_signals`] turns the rows into the concrete variables of
+//! a fleet (`robot[2].arm[1].q[3]`) in the order the FMUs and CSV files list them.
+
+use crate::config::{FleetConfig, ParamId, JOINTS};
+use crate::kinds::{Platform, TrajectoryKind};
+use crate::scalar::Real;
+use crate::schema::{Unit, When};
+use core::fmt;
+
+/// How many instances a signal has and how its name is indexed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// One instance.
+    Fleet,
+    /// One per robot: `{i}`.
+    Robot,
+    /// One per joint of every arm: `{i}`, `{j}`, `{k}`.
+    Joint,
+    /// One per end-effector: `{e}`.
+    Ee,
+    /// One per ζ component: `{m}`.
+    Zeta,
+}
+
+/// A signal's role in one model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Not part of the model.
+    None,
+    /// An input.
+    Input,
+    /// An output.
+    Output,
+}
+
+/// What an output depends on (FMI ModelStructure).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Deps {
+    /// Not an output of the controller.
+    None,
+    /// Every input of the controller (direct feedthrough).
+    Inputs,
+    /// The measured states only (not the external reference, not the parameters).
+    States,
+    /// The pose of its robot and the joints of its arm.
+    Arm,
+    /// The external reference inputs only (none for a planned trajectory).
+    Reference,
+}
+
+/// Base type of a signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number.
+    Real,
+    /// An integer (bit flags).
+    Integer,
+}
+
+/// Every signal, one row of [`SIGNALS`] each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SignalId {
+    /// Platform x.
+    X,
+    /// Platform y.
+    Y,
+    /// Platform heading ψ.
+    Psi,
+    /// Joint angle.
+    Q,
+    /// External desired formation.
+    RefZetaD,
+    /// External desired formation rate.
+    RefZetaDDot,
+    /// Forward speed command.
+    U,
+    /// Yaw-rate command.
+    Omega,
+    /// Lateral speed command (omnidirectional).
+    ULat,
+    /// Steering angle command (car-like).
+    Delta,
+    /// Joint-rate command.
+    Dq,
+    /// End-effector x.
+    EeX,
+    /// End-effector y.
+    EeY,
+    /// End-effector z.
+    EeZ,
+    /// Measured formation ζ.
+    Zeta,
+    /// Desired formation ζ_d.
+    ZetaD,
+    /// Formation error ζ̃.
+    Error,
+    /// Lyapunov function V.
+    V,
+    /// Status flags of the step.
+    Status,
+}
+
+/// One signal: one row of the signal table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Signal {
+    /// Its id.
+    pub id: SignalId,
+    /// Name pattern with `{i}`, `{j}`, `{k}`, `{e}`, `{m}` (1-based indices).
+    pub name: &'static str,
+    /// Instances.
+    pub scope: Scope,
+    /// When it exists (a platform, or the `external` trajectory).
+    pub when: When,
+    /// Role in the controller FMU.
+    pub controller: Role,
+    /// Role in the plant FMU.
+    pub plant: Role,
+    /// What a controller output depends on.
+    pub deps: Deps,
+    /// Plant outputs: the parameter holding the initial value (ModelStructure).
+    pub initial: Option<ParamId>,
+    /// Unit.
+    pub unit: Unit,
+    /// Base type.
+    pub kind: Kind,
+    /// Description pattern (same placeholders as `name`).
+    pub desc: &'static str,
+}
+
+const SIG: Signal = Signal {
+    id: SignalId::X,
+    name: "",
+    scope: Scope::Robot,
+    when: When::Always,
+    controller: Role::None,
+    plant: Role::None,
+    deps: Deps::None,
+    initial: None,
+    unit: Unit::One("1"),
+    kind: Kind::Real,
+    desc: "",
+};
+
+/// State signals: controller inputs, plant outputs.
+const STATE: Signal = Signal {
+    controller: Role::Input,
+    plant: Role::Output,
+    ..SIG
+};
+/// Command signals: controller outputs (direct feedthrough), plant inputs.
+const COMMAND: Signal = Signal {
+    controller: Role::Output,
+    plant: Role::Input,
+    deps: Deps::Inputs,
+    ..SIG
+};
+/// Formation outputs of the controller.
+const FORMATION: Signal = Signal {
+    scope: Scope::Zeta,
+    controller: Role::Output,
+    deps: Deps::Inputs,
+    unit: Unit::Zeta {
+        length: "m",
+        angle: "rad",
+    },
+    ..SIG
+};
+const EXTERNAL: When = When::Trajectory(&[TrajectoryKind::External]);
+
+/// The signal table (DESIGN §7), in the order of FMU variables and CSV columns.
+pub const SIGNALS: &[Signal] = &[
+    Signal { id: SignalId::X, name: "robot[{i}].x", unit: Unit::One("m"), initial: Some(ParamId::Pose0), desc: "platform position x of robot {i}", ..STATE },
+    Signal { id: SignalId::Y, name: "robot[{i}].y", unit: Unit::One("m"), initial: Some(ParamId::Pose0), desc: "platform position y of robot {i}", ..STATE },
+    Signal { id: SignalId::Psi, name: "robot[{i}].psi", unit: Unit::One("rad"), initial: Some(ParamId::Pose0), desc: "platform heading psi of robot {i} (counter-clockwise from X)", ..STATE },
+    Signal { id: SignalId::Q, name: "robot[{i}].arm[{j}].q[{k}]", scope: Scope::Joint, unit: Unit::One("rad"), initial: Some(ParamId::Q0), desc: "joint q{k} of arm {j} of robot {i}", ..STATE },
+    Signal { id: SignalId::RefZetaD, name: "ref.zeta_d[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, unit: Unit::Zeta { length: "m", angle: "rad" }, desc: "external desired formation: {zeta}", ..SIG },
+    Signal { id: SignalId::RefZetaDDot, name: "ref.zeta_d_dot[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, unit: Unit::Zeta { length: "m/s", angle: "rad/s" }, desc: "external desired formation rate: {zeta}", ..SIG },
+    Signal { id: SignalId::U, name: "robot[{i}].u", unit: Unit::One("m/s"), desc: "forward speed command of robot {i} (along its heading)", ..COMMAND },
+    Signal { id: SignalId::Omega, name: "robot[{i}].omega", unit: Unit::One("rad/s"), desc: "yaw-rate command of robot {i} (counter-clockwise; car-like: the rate its steering realises, ignored by the plant)", ..COMMAND },
+    Signal { id: SignalId::ULat, name: "robot[{i}].u_lat", when: When::Platform(Platform::Omnidirectional), unit: Unit::One("m/s"), desc: "lateral speed command of robot {i} (to its left)", ..COMMAND },
+    Signal { id: SignalId::Delta, name: "robot[{i}].delta", when: When::Platform(Platform::CarLike), unit: Unit::One("rad"), desc: "steering angle command of robot {i} (positive turns left)", ..COMMAND },
+    Signal { id: SignalId::Dq, name: "robot[{i}].arm[{j}].dq[{k}]", scope: Scope::Joint, unit: Unit::One("rad/s"), desc: "joint-rate command of q{k} of arm {j} of robot {i}", ..COMMAND },
+    Signal { id: SignalId::EeX, name: "ee[{e}].x", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position x (forward kinematics)", ..COMMAND },
+    Signal { id: SignalId::EeY, name: "ee[{e}].y", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position y (forward kinematics)", ..COMMAND },
+    Signal { id: SignalId::EeZ, name: "ee[{e}].z", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position z (forward kinematics)", ..COMMAND },
+    Signal { id: SignalId::Zeta, name: "formation.zeta[{m}]", deps: Deps::States, desc: "measured formation: {zeta}", ..FORMATION },
+    Signal { id: SignalId::ZetaD, name: "formation.zeta_d[{m}]", deps: Deps::Reference, desc: "desired formation: {zeta}", ..FORMATION },
+    Signal { id: SignalId::Error, name: "formation.error[{m}]", desc: "formation error zeta_d - zeta (angles wrapped): {zeta}", ..FORMATION },
+    Signal { id: SignalId::V, name: "formation.V", scope: Scope::Fleet, unit: Unit::One("1"), desc: "Lyapunov function V = 1/2 |zeta_d - zeta|^2 (a sum of m^2 and rad^2 terms: no single unit)", ..FORMATION },
+    Signal { id: SignalId::Status, name: "status", scope: Scope::Fleet, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of the step: 1 damped, 2 steering clamped, 4 limited, 8 near-singular formation", ..FORMATION },
+];
+
+/// One concrete signal of a fleet: the row and its indices (0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SignalAt {
+    /// The row.
+    pub signal: &'static Signal,
+    /// Robot (robot and joint scopes).
+    pub robot: usize,
+    /// Arm (joint scope).
+    pub arm: usize,
+    /// Joint (joint scope), end-effector (ee scope) or ζ component (zeta scope).
+    pub index: usize,
+    /// 0-based end-effector of the arm (joint scope) or `index` (ee scope).
+    pub ee: usize,
+}
+
+impl SignalAt {
+    /// Unit of this instance.
+    pub fn unit(&self) -> &'static str {
+        self.signal.unit.of(self.index)
+    }
+}
+
+/// Writes a pattern with its placeholders replaced (1-based indices; `{zeta}` is the
+/// name of ζ component `m`, e.g. `shape 2, theta`).
+pub fn write_pattern(f: &mut impl fmt::Write, pattern: &str, at: &SignalAt) -> fmt::Result {
+    let mut rest = pattern;
+    while let Some(open) = rest.find('{') {
+        let (head, tail) = rest.split_at(open);
+        f.write_str(head)?;
+        let close = tail.find('}').unwrap_or(tail.len());
+        let name = tail.get(1..close).unwrap_or("");
+        match name {
+            "i" => write!(f, "{}", at.robot + 1)?,
+            "j" => write!(f, "{}", at.arm + 1)?,
+            "k" | "m" => write!(f, "{}", at.index + 1)?,
+            "e" => write!(f, "{}", at.ee + 1)?,
+            "zeta" => write_zeta_component(f, at.index)?,
+            _ => {}
+        }
+        rest = tail.get(close + 1..).unwrap_or("");
+    }
+    f.write_str(rest)
+}
+
+/// Human name of ζ component `m` (0-based): `point of interest P, x` or `shape 2, theta`.
+pub fn write_zeta_component(f: &mut impl fmt::Write, m: usize) -> fmt::Result {
+    if m < 3 {
+        let ax = ["x", "y", "z"].get(m).copied().unwrap_or("");
+        write!(f, "point of interest P, {ax}")
+    } else {
+        let what = ["d", "theta", "phi"]
+            .get((m - 3) % 3)
+            .copied()
+            .unwrap_or("");
+        write!(f, "shape {}, {what}", (m - 3) / 3 + 1)
+    }
+}
+
+/// The signal's name of this instance.
+impl fmt::Display for SignalAt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_pattern(f, self.signal.name, self)
+    }
+}
+
+/// Calls `visit` for every signal instance of a fleet, in table order, with
+/// consecutive robot- and joint-scoped rows grouped robot by robot (`robot[1].x`,
+/// `robot[1].y`, …, `robot[1].arm[1].q[4]`, `robot[2].x`, …).
+pub fn expand_signals<T: Real>(cfg: &FleetConfig<T>, mut visit: impl FnMut(SignalAt)) {
+    let per_robot = |s: &Signal| matches!(s.scope, Scope::Robot | Scope::Joint);
+    let mut rows = SIGNALS;
+    while let Some(first) = rows.first() {
+        let n = if per_robot(first) {
+            rows.iter().take_while(|s| per_robot(s)).count()
+        } else {
+            1
+        };
+        let (group, rest) = rows.split_at(n.max(1));
+        if per_robot(first) {
+            expand_robot_group(cfg, group, &mut visit);
+        } else {
+            expand_fleet_row(cfg, first, &mut visit);
+        }
+        rows = rest;
+    }
+}
+
+fn expand_robot_group<T: Real>(
+    cfg: &FleetConfig<T>,
+    group: &'static [Signal],
+    visit: &mut impl FnMut(SignalAt),
+) {
+    let mut ee = 0;
+    for (i, r) in cfg.robots().iter().enumerate() {
+        for s in group {
+            if !signal_applies(s, cfg, Some(i)) {
+                continue;
+            }
+            let at = SignalAt {
+                signal: s,
+                robot: i,
+                arm: 0,
+                index: 0,
+                ee,
+            };
+            if s.scope == Scope::Joint {
+                for arm in 0..r.n_arms {
+                    for index in 0..JOINTS {
+                        visit(SignalAt {
+                            arm,
+                            index,
+                            ee: ee + arm,
+                            ..at
+                        });
+                    }
+                }
+            } else {
+                visit(at);
+            }
+        }
+        ee += r.n_arms;
+    }
+}
+
+fn expand_fleet_row<T: Real>(
+    cfg: &FleetConfig<T>,
+    s: &'static Signal,
+    visit: &mut impl FnMut(SignalAt),
+) {
+    if !signal_applies(s, cfg, None) {
+        return;
+    }
+    let n = match s.scope {
+        Scope::Ee => cfg.n_ee(),
+        Scope::Zeta => cfg.n_zeta(),
+        _ => 1,
+    };
+    for index in 0..n {
+        visit(SignalAt {
+            signal: s,
+            robot: 0,
+            arm: 0,
+            index,
+            ee: index,
+        });
+    }
+}
+
+fn signal_applies<T: Real>(s: &Signal, cfg: &FleetConfig<T>, robot: Option<usize>) -> bool {
+    let platform = robot.and_then(|i| cfg.robots().get(i)).map(|r| r.platform);
+    s.when.holds(platform, cfg.trajectory.kind)
+}

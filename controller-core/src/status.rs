@@ -1,0 +1,25 @@
+//! Conditions a controller step met (DESIGN §10): bit flags, none of them an error.
+
+/// Conditions the controller met in one step (bit flags; none of them is an error).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Status(pub u8);
+
+impl Status {
+    /// Robust mode: variable damping engaged for some robot (σ_min(J W^-½) < ε).
+    pub const DAMPED: u8 = 1;
+    /// A car-like robot's yaw rate or steering angle was clamped.
+    pub const STEER_CLAMPED: u8 = 2;
+    /// Robust mode: some robot's command was scaled down to its velocity limits.
+    pub const LIMITED: u8 = 4;
+    /// The measured formation is near rank loss of J_F⁻¹ (d_k or |cos φ_k| < 1e-3).
+    pub const NEAR_SINGULAR: u8 = 8;
+
+    /// True when flag `bit` is set.
+    pub fn has(self, bit: u8) -> bool {
+        self.0 & bit != 0
+    }
+    /// Sets flag `bit`.
+    pub fn set(&mut self, bit: u8) {
+        self.0 |= bit;
+    }
+}
