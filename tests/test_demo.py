@@ -30,11 +30,10 @@ PNG_PIXELS = {
     "commands.png": (800, 800),
 }
 GIF_PIXELS = (360, 270)
-TESTS = pathlib.Path(__file__).resolve().parent
 
 
 def _py(*args, cwd=ROOT):
-    env = dict(os.environ, PYTHONPATH=str(TESTS), MPLBACKEND="Agg")
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"), MPLBACKEND="Agg")
     subprocess.run([sys.executable, *args], cwd=cwd, env=env, check=True,
                    capture_output=True, text=True)
 

@@ -1,8 +1,8 @@
-//! `cargo xtask demo` (issue 8): the reference fleets in the fmpy closed loop of the
+//! `cargo xtask demo`: the reference fleets in the fmpy closed loop of the
 //! FMUs, with the paper's figures and a summary.
 //!
 //! Per fleet: packages `out/<fleet>/{controller,plant}.fmu` ([`crate::fmu::package`]),
-//! then `python -m comanip_plots.demo` (in `tests/comanip_plots/`, run with the `.venv`
+//! then `python -m comanip_plots.demo` (in `python/comanip_plots/`, run with the `.venv`
 //! of `tests/requirements.txt`) runs them in closed loop and writes
 //! `out/<fleet>/trajectory.csv`, `stroboscopic.png`, `position_errors.png`,
 //! `shape_errors.png`, `commands.png` and `summary.md`; one fleet (paper-3 when it is
@@ -18,7 +18,7 @@ const GIF_FLEET: &str = "paper-3";
 fn python(root: &Path) -> Result<Command, String> {
     let py = crate::fmu::venv_python(root)?;
     let mut cmd = Command::new(py);
-    cmd.env("PYTHONPATH", root.join("tests"))
+    cmd.env("PYTHONPATH", root.join("python"))
         .env("MPLBACKEND", "Agg");
     Ok(cmd)
 }

@@ -112,7 +112,7 @@ def markdown(name, s, step=None):
              + (f" (Δt = {step:g} s)" if step else "")
              + f", {s['robots']} robots, M = {s['M']} end-effectors. "
              "Errors ζ̃ = ζ_d − ζ (angles wrapped). Lengths: max abs over x̃, ỹ, z̃, d̃_k; angles: "
-             "max abs over θ̃_k, φ̃_k; peaks: max abs. Definitions in `tests/comanip_plots/summary.py`.",
+             "max abs over θ̃_k, φ̃_k; peaks: max abs. Definitions in `python/comanip_plots/summary.py`.",
              "", "## Headline", "", HEADLINE, _sep(HEADLINE), headline_row(name, s), "",
              f"Final V = ½ ζ̃ᵀζ̃ = {num(s['final_V'])}.", "",
              "## Formation errors", "",
