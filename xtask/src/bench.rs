@@ -20,13 +20,12 @@ pub fn bench(root: &Path) -> Result<(), String> {
 
 /// As [`bench`], with criterion arguments (a filter, `--quick`, …).
 pub fn bench_with(root: &Path, criterion_args: &[String]) -> Result<(), String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut c = Command::new(&cargo);
+    let mut c = crate::cargo();
     c.args(["bench", "-p", "comanip-bench", "--bench", "layers", "--"]);
     c.args(criterion_args);
     crate::run(c.current_dir(root))?;
     crate::run(
-        Command::new(&cargo)
+        crate::cargo()
             .args(["build", "--release", "-p", "comanip-bench", "--bins"])
             .current_dir(root),
     )?;

@@ -21,7 +21,9 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
+
+use crate::run_output;
 
 const HEADER: &str = "c-api/include/comanip.h";
 const FLEET_TOML: &str = "examples/fleets/paper-3.toml";
@@ -75,26 +77,32 @@ pub fn test(root: &Path) -> Result<(), String> {
         &probe_cpp,
         "#include \"comanip.h\"\nint main() { comanip_controller_f_t c; return comanip_rearm_f(&c) == COMANIP_OK; }\n",
     )?;
-    run(Command::new("gcc")
-        .args(["-std=c99", "-fsyntax-only"])
-        .args(CFLAGS)
-        .arg("-I")
-        .arg(&include)
-        .arg(&probe))?;
-    run(Command::new("g++")
-        .args(["-std=c++17", "-fsyntax-only"])
-        .args(CFLAGS)
-        .arg("-I")
-        .arg(&include)
-        .arg(&probe_cpp))?;
+    run_output(
+        Command::new("gcc")
+            .args(["-std=c99", "-fsyntax-only"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(&include)
+            .arg(&probe),
+    )?;
+    run_output(
+        Command::new("g++")
+            .args(["-std=c++17", "-fsyntax-only"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(&include)
+            .arg(&probe_cpp),
+    )?;
     println!("capi: header compiles as C99 and C++17 with -Wall -Wextra -Werror -pedantic");
 
     // 3. Libraries: host (release) and the MCU target (no_std).
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    run(Command::new(&cargo)
-        .current_dir(root)
-        .args(["build", "-p", "comanip-capi", "--release"]))?;
-    run(Command::new(&cargo).current_dir(root).args([
+    run_output(crate::cargo().current_dir(root).args([
+        "build",
+        "-p",
+        "comanip-capi",
+        "--release",
+    ]))?;
+    run_output(crate::cargo().current_dir(root).args([
         "build",
         "-p",
         "comanip-capi",
@@ -119,31 +127,35 @@ pub fn test(root: &Path) -> Result<(), String> {
 
     // 5. The C test, against the shared library, plain and under valgrind.
     let test_bin = out.join("test_capi");
-    run(Command::new("gcc")
-        .args(["-std=c99", "-g", "-O1"])
-        .args(CFLAGS)
-        .arg("-I")
-        .arg(&include)
-        .arg(root.join("c-api/ctest/test_capi.c"))
-        .arg("-o")
-        .arg(&test_bin)
-        .arg("-L")
-        .arg(&rel)
-        .arg(format!("-Wl,-rpath,{}", rel.display()))
-        .args(["-lcomanip_capi", "-lm"]))?;
-    let o = run(&mut Command::new(&test_bin))?;
+    run_output(
+        Command::new("gcc")
+            .args(["-std=c99", "-g", "-O1"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(&include)
+            .arg(root.join("c-api/ctest/test_capi.c"))
+            .arg("-o")
+            .arg(&test_bin)
+            .arg("-L")
+            .arg(&rel)
+            .arg(format!("-Wl,-rpath,{}", rel.display()))
+            .args(["-lcomanip_capi", "-lm"]),
+    )?;
+    let o = run_output(&mut Command::new(&test_bin))?;
     print!("{}", String::from_utf8_lossy(&o.stdout));
     if which("valgrind") {
         let log = out.join("valgrind.log");
-        let o = run(Command::new("valgrind")
-            .args([
-                "--tool=memcheck",
-                "--error-exitcode=99",
-                "--leak-check=full",
-                "--track-origins=yes",
-            ])
-            .arg(format!("--log-file={}", log.display()))
-            .arg(&test_bin));
+        let o = run_output(
+            Command::new("valgrind")
+                .args([
+                    "--tool=memcheck",
+                    "--error-exitcode=99",
+                    "--leak-check=full",
+                    "--track-origins=yes",
+                ])
+                .arg(format!("--log-file={}", log.display()))
+                .arg(&test_bin),
+        );
         let text = fs::read_to_string(&log).unwrap_or_default();
         let summary = text
             .lines()
@@ -174,19 +186,21 @@ pub fn test(root: &Path) -> Result<(), String> {
     let mut exe = Vec::new();
     for name in ["host", "firmware_main"] {
         let bin = out.join(name);
-        run(Command::new("gcc")
-            .args(["-std=c99", "-O2"])
-            .args(CFLAGS)
-            .arg("-I")
-            .arg(&include)
-            .arg(examples.join(format!("{name}.c")))
-            .arg(&staticlib)
-            .args(libs)
-            .arg("-o")
-            .arg(&bin))?;
+        run_output(
+            Command::new("gcc")
+                .args(["-std=c99", "-O2"])
+                .args(CFLAGS)
+                .arg("-I")
+                .arg(&include)
+                .arg(examples.join(format!("{name}.c")))
+                .arg(&staticlib)
+                .args(libs)
+                .arg("-o")
+                .arg(&bin),
+        )?;
         exe.push(bin);
     }
-    let fw = run(&mut Command::new(&exe[1]))?;
+    let fw = run_output(&mut Command::new(&exe[1]))?;
     println!(
         "capi: firmware_main: {}",
         String::from_utf8_lossy(&fw.stdout)
@@ -195,7 +209,7 @@ pub fn test(root: &Path) -> Result<(), String> {
             .unwrap_or("")
     );
     mcu_firmware(root, &include, &target_dir, &out)?;
-    let host = run(&mut Command::new(&exe[0]))?;
+    let host = run_output(&mut Command::new(&exe[0]))?;
     let c_csv = String::from_utf8_lossy(&host.stdout).into_owned();
     write(&out.join("host.csv"), &c_csv)?;
 
@@ -248,27 +262,29 @@ fn mcu_firmware(root: &Path, include: &Path, target_dir: &Path, out: &Path) -> R
     }
     let mcu = root.join("examples/c/mcu");
     let elf = out.join("firmware.elf");
-    run(Command::new("arm-none-eabi-gcc")
-        .args(["-std=c99", "-O2"])
-        .args(CFLAGS)
-        .args([
-            "-mcpu=cortex-m4",
-            "-mthumb",
-            "-mfloat-abi=hard",
-            "-mfpu=fpv4-sp-d16",
-            "--specs=rdimon.specs",
-            "-Wl,--gc-sections",
-        ])
-        .arg("-I")
-        .arg(include)
-        .arg("-T")
-        .arg(mcu.join("mps2-an386.ld"))
-        .arg(mcu.join("startup.c"))
-        .arg(root.join("examples/c/firmware_main.c"))
-        .arg(target_dir.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
-        .arg("-lm")
-        .arg("-o")
-        .arg(&elf))?;
+    run_output(
+        Command::new("arm-none-eabi-gcc")
+            .args(["-std=c99", "-O2"])
+            .args(CFLAGS)
+            .args([
+                "-mcpu=cortex-m4",
+                "-mthumb",
+                "-mfloat-abi=hard",
+                "-mfpu=fpv4-sp-d16",
+                "--specs=rdimon.specs",
+                "-Wl,--gc-sections",
+            ])
+            .arg("-I")
+            .arg(include)
+            .arg("-T")
+            .arg(mcu.join("mps2-an386.ld"))
+            .arg(mcu.join("startup.c"))
+            .arg(root.join("examples/c/firmware_main.c"))
+            .arg(target_dir.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
+            .arg("-lm")
+            .arg("-o")
+            .arg(&elf),
+    )?;
     let log = out.join("firmware_qemu.txt");
     let file = fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
     // QEMU's output goes to a file, never a pipe (it can hang when a pipe closes).
@@ -340,7 +356,7 @@ fn compare_csv(a: &str, b: &str) -> Result<f64, String> {
 
 /// `nm -u` and `nm -D --defined-only` of the shared library.
 fn symbols(root: &Path, so: &Path) -> Result<(), String> {
-    let undef = run(Command::new("nm").args(["-u", "-D"]).arg(so))?;
+    let undef = run_output(Command::new("nm").args(["-u", "-D"]).arg(so))?;
     let undef = String::from_utf8_lossy(&undef.stdout).into_owned();
     let mut bad = Vec::new();
     let mut seen = BTreeSet::new();
@@ -372,7 +388,7 @@ fn symbols(root: &Path, so: &Path) -> Result<(), String> {
         undef.lines().count(),
         seen
     );
-    let def = run(Command::new("nm").args(["-D", "--defined-only"]).arg(so))?;
+    let def = run_output(Command::new("nm").args(["-D", "--defined-only"]).arg(so))?;
     let exported: BTreeSet<String> = String::from_utf8_lossy(&def.stdout)
         .lines()
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))
@@ -591,18 +607,4 @@ fn which(tool: &str) -> bool {
         .output()
         .map(|o| o.status.success())
         .unwrap_or(false)
-}
-
-fn run(cmd: &mut Command) -> Result<Output, String> {
-    let shown = format!("{cmd:?}");
-    let o = cmd.output().map_err(|e| format!("{shown}: {e}"))?;
-    if !o.status.success() {
-        return Err(format!(
-            "{shown} failed ({})\n{}{}",
-            o.status,
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        ));
-    }
-    Ok(o)
 }

@@ -43,10 +43,6 @@ const QEMU_TIMEOUT: &str = "300";
 const BEGIN: &str = "<!-- footprint:begin -->";
 const END: &str = "<!-- footprint:end -->";
 
-fn cargo() -> Command {
-    Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-}
-
 /// A QEMU board: machine, CPU, rustup target.
 #[derive(Clone, Copy)]
 struct Board {
@@ -93,7 +89,7 @@ impl Build {
     }
     fn build(&self, root: &Path) -> Result<PathBuf, String> {
         let dir = root.join("examples").join("firmware");
-        let mut cmd = cargo();
+        let mut cmd = crate::cargo();
         cmd.args([
             "build",
             "--release",
@@ -362,7 +358,7 @@ fn fleet_file(root: &Path, name: &str) -> PathBuf {
 /// `cargo xtask test`'s firmware part.
 pub fn test(root: &Path) -> Result<(), String> {
     for t in CORE_TARGETS {
-        let mut cmd = cargo();
+        let mut cmd = crate::cargo();
         cmd.args(["build", "--release", "-p", "comanip-core", "--target", t])
             .env("CARGO_TARGET_DIR", root.join("target").join("embedded"));
         crate::run(cmd.current_dir(root))?;

@@ -38,8 +38,7 @@ fn platform_dir() -> &'static str {
 
 /// Builds the shared library (release) and returns its path.
 fn build_library(root: &Path) -> Result<PathBuf, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    crate::run(Command::new(cargo).current_dir(root).args([
+    crate::run(crate::cargo().current_dir(root).args([
         "build",
         "--release",
         "-p",

@@ -13,7 +13,7 @@ mod fuzz;
 mod robustness;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::{Command, ExitCode, Output};
 
 /// The reference scenarios of SPEC §8.
 pub const FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
@@ -29,11 +29,7 @@ pub fn root() -> PathBuf {
 /// Runs a command (in the workspace root unless it has a directory of its own),
 /// echoing it; error if it cannot start or fails.
 pub fn run(cmd: &mut Command) -> Result<(), String> {
-    if cmd.get_current_dir().is_none() {
-        cmd.current_dir(root());
-    }
-    eprintln!("xtask: $ {cmd:?}");
-    let status = cmd
+    let status = start(cmd)
         .status()
         .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
     if status.success() {
@@ -41,6 +37,34 @@ pub fn run(cmd: &mut Command) -> Result<(), String> {
     } else {
         Err(format!("{cmd:?} failed: {status}"))
     }
+}
+
+/// As [`run`], but captures the command's stdout and stderr: returns them, or an
+/// error that includes them.
+pub fn run_output(cmd: &mut Command) -> Result<Output, String> {
+    let o = start(cmd)
+        .output()
+        .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+    if o.status.success() {
+        Ok(o)
+    } else {
+        Err(format!(
+            "{cmd:?} failed: {}\n{}{}",
+            o.status,
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ))
+    }
+}
+
+/// What [`run`] and [`run_output`] do before starting: the workspace root as the
+/// default directory, and the command echoed.
+fn start(cmd: &mut Command) -> &mut Command {
+    if cmd.get_current_dir().is_none() {
+        cmd.current_dir(root());
+    }
+    eprintln!("xtask: $ {cmd:?}");
+    cmd
 }
 
 /// `cargo` of the running toolchain.
