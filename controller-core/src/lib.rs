@@ -20,6 +20,7 @@
 
 pub mod config;
 pub mod control;
+pub mod digest;
 pub mod error;
 pub mod fastmath;
 pub mod formation;

@@ -15,6 +15,7 @@
 //! `thumbv7m-none-eabi`, `thumbv6m-none-eabi`, `riscv32imac-unknown-none-elf` and
 //! the `llvm-tools` component.
 
+use comanip_core::digest::Fnv1a64;
 use comanip_core::{FleetConfig, Output};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -202,44 +203,16 @@ impl Report {
     }
 }
 
-/// FNV-1a 64 over 32-bit words, as the firmware computes it.
-struct Fnv(u64);
-
-impl Fnv {
-    fn word(&mut self, w: u32) {
-        for b in w.to_le_bytes() {
-            self.0 ^= u64::from(b);
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
-
 /// The host's f32 closed loop over the firmware's steps: hash and final ee bits.
 fn host_f32(cfg: &FleetConfig<f64>, step: f64, steps: u32) -> Result<(u64, Vec<[u32; 3]>), String> {
     let run = comanip_fleet::simulate_config::<f32>(cfg, step, f64::from(steps) * step)
         .map_err(|e| format!("host f32 run: {e}"))?;
     let m = cfg.n_ee();
     let n = cfg.n_robots;
-    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let mut h = Fnv1a64::new();
     let mut last: Option<&Output<f32>> = None;
     for (_, _, o) in &run {
-        for p in o.ee.iter().take(m) {
-            for &x in p {
-                h.word(x.to_bits());
-            }
-        }
-        for c in o.commands.iter().take(n) {
-            for x in [c.u, c.u_lat, c.omega, c.delta] {
-                h.word(x.to_bits());
-            }
-            for row in &c.dq {
-                for &x in row {
-                    h.word(x.to_bits());
-                }
-            }
-        }
-        h.word(o.lyapunov.to_bits());
-        h.word(u32::from(o.status.0));
+        h.output(o, m, n);
         last = Some(o);
     }
     let last = last.ok_or("host f32 run: no samples")?;
@@ -249,7 +222,7 @@ fn host_f32(cfg: &FleetConfig<f64>, step: f64, steps: u32) -> Result<(u64, Vec<[
         .take(m)
         .map(|p| p.map(f32::to_bits))
         .collect();
-    Ok((h.0, ee))
+    Ok((h.value(), ee))
 }
 
 /// Worst end-effector distance between the host's f32 and f64 runs, m.

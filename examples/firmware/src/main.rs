@@ -8,8 +8,9 @@
 //!
 //! Output (one `key value…` per line, numbers as hexadecimal bit patterns or
 //! decimal integers, no `core::fmt`):
-//! `fleet`, `m`, `steps`, `hash` (FNV-1a over every step's end-effector positions,
-//! commands, V and status bits), `ee <i> <x> <y> <z>` (final step's end-effectors),
+//! `fleet`, `m`, `steps`, `hash` (`comanip_core::digest::Fnv1a64` over every step's
+//! end-effector positions, commands, V and status bits), `ee <i> <x> <y> <z>` (final
+//! step's end-effectors),
 //! `ticks_step`, `ticks_plant`, `ticks_base` (SysTick ticks summed over the
 //! steps: controller step, plant step, empty timed region), `stack` (worst stack
 //! depth in bytes, by painting), `status ok|fail`. Exit status 0 on success.
@@ -22,6 +23,7 @@
 #![no_std]
 #![no_main]
 
+use comanip_core::digest::Fnv1a64;
 use comanip_core::{Controller, FleetConfig, Output, Plant};
 use core::mem::MaybeUninit;
 use cortex_m::peripheral::syst::SystClkSource;
@@ -32,18 +34,6 @@ use panic_halt as _;
 
 mod fleet {
     include!(concat!(env!("OUT_DIR"), "/fleet.rs"));
-}
-
-/// FNV-1a, 64 bit, over 32-bit words (little-endian bytes).
-struct Fnv(u64);
-
-impl Fnv {
-    fn word(&mut self, w: u32) {
-        for b in w.to_le_bytes() {
-            self.0 ^= u64::from(b);
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
 }
 
 /// A fixed line buffer (no allocation, no `core::fmt`).
@@ -218,7 +208,7 @@ fn run(ctl: &Controller<f32>, plant: &mut Plant<f32>) -> bool {
 
     let dt = fleet::STEP as f32;
     let mut o: Output<f32> = Output::zero();
-    let mut hash = Fnv(0xcbf2_9ce4_8422_2325);
+    let mut hash = Fnv1a64::new();
     let (mut t_step, mut t_plant, mut t_base) = (0u64, 0u64, 0u64);
     let mut ok = true;
     let n = fleet::STEPS;
@@ -237,23 +227,7 @@ fn run(ctl: &Controller<f32>, plant: &mut Plant<f32>) -> bool {
             ok = false;
             break;
         }
-        for h in o.ee.iter().take(m) {
-            for &x in h {
-                hash.word(x.to_bits());
-            }
-        }
-        for c in o.commands.iter().take(n_robots) {
-            for x in [c.u, c.u_lat, c.omega, c.delta] {
-                hash.word(x.to_bits());
-            }
-            for row in &c.dq {
-                for &x in row {
-                    hash.word(x.to_bits());
-                }
-            }
-        }
-        hash.word(o.lyapunov.to_bits());
-        hash.word(u32::from(o.status.0));
+        hash.output(&o, m, n_robots);
         #[cfg(feature = "profile")]
         profile::layers(ctl, t, plant.states(), &mut prof);
         if k < n {
@@ -267,7 +241,7 @@ fn run(ctl: &Controller<f32>, plant: &mut Plant<f32>) -> bool {
             }
         }
     }
-    line.str("hash ").hex(hash.0, 16).emit(&mut out);
+    line.str("hash ").hex(hash.value(), 16).emit(&mut out);
     for (i, h) in o.ee.iter().take(m).enumerate() {
         line.str("ee ").dec(i as u64);
         for &x in h {
