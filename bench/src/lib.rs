@@ -266,17 +266,10 @@ impl<T: CapiReal> CapiStep<T> {
                 q: s.q,
             })
             .collect();
-        let zero = capi::comanip_command {
-            u: T::ZERO,
-            u_lat: T::ZERO,
-            omega: T::ZERO,
-            delta: T::ZERO,
-            dq: [[T::ZERO; 4]; 2],
-        };
         CapiStep {
             storage,
             meas,
-            cmd: vec![zero; states.len()],
+            cmd: vec![RobotCommand::zero().into(); states.len()],
         }
     }
 
@@ -298,16 +291,7 @@ impl<T: CapiReal> CapiStep<T> {
 
     /// The last commands.
     pub fn commands(&self) -> Vec<RobotCommand<T>> {
-        self.cmd
-            .iter()
-            .map(|c| RobotCommand {
-                u: c.u,
-                u_lat: c.u_lat,
-                omega: c.omega,
-                delta: c.delta,
-                dq: c.dq,
-            })
-            .collect()
+        self.cmd.iter().map(|&c| c.into()).collect()
     }
 }
 

@@ -366,6 +366,32 @@ pub struct comanip_command<T> {
     pub dq: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
+impl<T> From<RobotCommand<T>> for comanip_command<T> {
+    /// The core's command in the C layout (same fields, same units).
+    fn from(c: RobotCommand<T>) -> Self {
+        comanip_command {
+            u: c.u,
+            u_lat: c.u_lat,
+            omega: c.omega,
+            delta: c.delta,
+            dq: c.dq,
+        }
+    }
+}
+
+impl<T> From<comanip_command<T>> for RobotCommand<T> {
+    /// The C command as the core's (same fields, same units).
+    fn from(c: comanip_command<T>) -> Self {
+        RobotCommand {
+            u: c.u,
+            u_lat: c.u_lat,
+            omega: c.omega,
+            delta: c.delta,
+            dq: c.dq,
+        }
+    }
+}
+
 /// `double` arm.
 pub type comanip_arm_t = comanip_arm<f64>;
 /// `float` arm.
@@ -692,13 +718,7 @@ unsafe fn zero_commands<T: Real>(cmd: *mut comanip_command<T>, n_cmd: usize) {
     if cmd.is_null() {
         return;
     }
-    let zero = comanip_command {
-        u: T::ZERO,
-        u_lat: T::ZERO,
-        omega: T::ZERO,
-        delta: T::ZERO,
-        dq: [[T::ZERO; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
-    };
+    let zero = comanip_command::from(RobotCommand::<T>::zero());
     for i in 0..n_cmd.min(COMANIP_MAX_ROBOTS) {
         // SAFETY: i < n_cmd, and the caller declared n_cmd writable entries.
         unsafe { cmd.add(i).write(zero) };
@@ -923,16 +943,9 @@ unsafe fn step_checked<T: Flavour>(
     if !cmds.iter().all(RobotCommand::is_finite) {
         return S::COMANIP_NON_FINITE;
     }
-    for (i, c) in cmds.iter().enumerate() {
-        let c = comanip_command {
-            u: c.u,
-            u_lat: c.u_lat,
-            omega: c.omega,
-            delta: c.delta,
-            dq: c.dq,
-        };
+    for (i, &c) in cmds.iter().enumerate() {
         // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
-        unsafe { cmd.add(i).write(c) };
+        unsafe { cmd.add(i).write(c.into()) };
     }
     st.have_output = true;
     st.have_t = true;

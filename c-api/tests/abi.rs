@@ -36,6 +36,35 @@ fn defaults_match_the_core() {
     assert_eq!(f.max_measurement_age, 0.1);
 }
 
+/// Every field of a command lands in the field of the same name and back.
+#[test]
+fn command_conversions_keep_every_field() {
+    let core = RobotCommand {
+        u: 1.0,
+        u_lat: 2.0,
+        omega: 3.0,
+        delta: 4.0,
+        dq: [[5.0, 6.0, 7.0, 8.0], [9.0, 10.0, 11.0, 12.0]],
+    };
+    let c = comanip_command::from(core);
+    assert_eq!(
+        (c.u, c.u_lat, c.omega, c.delta),
+        (core.u, core.u_lat, core.omega, core.delta)
+    );
+    assert_eq!(c.dq, core.dq);
+    assert_eq!(RobotCommand::from(c), core);
+    assert_eq!(
+        comanip_command::from(RobotCommand::<f32>::zero()),
+        comanip_command {
+            u: 0.0,
+            u_lat: 0.0,
+            omega: 0.0,
+            delta: 0.0,
+            dq: [[0.0; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
+        }
+    );
+}
+
 type Init<T> = dyn Fn(*mut u64, &comanip_fleet<T>) -> comanip_status;
 type Step<T> = dyn Fn(
     *mut u64,
@@ -75,27 +104,11 @@ fn same_loop<T: Real + std::fmt::Debug>(
                 q: s.q,
             })
             .collect();
-        let zero = comanip_command {
-            u: T::ZERO,
-            u_lat: T::ZERO,
-            omega: T::ZERO,
-            delta: T::ZERO,
-            dq: [[T::ZERO; 4]; 2],
-        };
-        let mut cmd = vec![zero; n];
+        let mut cmd = vec![comanip_command::from(RobotCommand::zero()); n];
         let s = step(ctl, t, meas.as_ptr(), n, cmd.as_mut_ptr(), n);
         assert_eq!(s, comanip_status::COMANIP_OK, "step {k}");
         core.step(t, plant.states(), None, &mut out).unwrap();
-        let cmds: Vec<RobotCommand<T>> = cmd
-            .iter()
-            .map(|c| RobotCommand {
-                u: c.u,
-                u_lat: c.u_lat,
-                omega: c.omega,
-                delta: c.delta,
-                dq: c.dq,
-            })
-            .collect();
+        let cmds: Vec<RobotCommand<T>> = cmd.iter().map(|&c| c.into()).collect();
         assert_eq!(&cmds[..], &out.commands[..n], "step {k}");
         plant.step(&cmds, dt).unwrap();
     }
