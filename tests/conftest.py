@@ -16,7 +16,9 @@ from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU_DIR = pathlib.Path(os.environ.get("COMANIP_FMU_DIR", ROOT / "target" / "fmu-test"))
-FLEETS = ["paper-2", "paper-3", "paper-4", "dual-arm"]
+# The reference fleets: every examples/fleets/*.toml (the Rust list
+# comanip_fleet::REFERENCE_FLEETS is checked to name exactly these files).
+FLEETS = sorted(p.stem for p in (ROOT / "examples" / "fleets").glob("*.toml"))
 # fleets with a car-like robot: looser convergence bar (SPEC / core tests)
 CAR_LIKE = {"paper-3", "paper-4"}
 STEP = 0.01

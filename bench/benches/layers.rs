@@ -117,7 +117,7 @@ fn step_dual(c: &mut Criterion) {
 
 fn step_ref(c: &mut Criterion) {
     let mut g = c.benchmark_group("step-ref");
-    for name in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
+    for name in comanip_fleet::REFERENCE_FLEETS {
         let (f, _) = reference_fleet(name);
         let states = warm_states(&f.config, 100);
         let ctl = Controller::new(f.config).unwrap();

@@ -29,9 +29,9 @@ pub fn root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// A reference fleet of `examples/fleets` (`paper-2`, `paper-3`, `paper-4`, `dual-arm`).
+/// A fleet of `examples/fleets` (one of [`comanip_fleet::REFERENCE_FLEETS`]) and its text.
 pub fn reference_fleet(name: &str) -> (Fleet, String) {
-    let path = root().join("examples/fleets").join(format!("{name}.toml"));
+    let path = comanip_fleet::reference_fleet_path(name);
     let text = std::fs::read_to_string(&path).expect("fleet file");
     (comanip_fleet::parse(&text).expect("valid fleet"), text)
 }

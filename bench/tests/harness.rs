@@ -11,7 +11,7 @@ use comanip_core::{Controller, Output, Plant};
 
 fn fleets() -> Vec<(String, comanip_fleet::Fleet, String)> {
     let mut v = Vec::new();
-    for n in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
+    for n in comanip_fleet::REFERENCE_FLEETS {
         let (f, t) = reference_fleet(n);
         v.push((n.to_string(), f, t));
     }

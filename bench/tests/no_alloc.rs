@@ -75,7 +75,7 @@ fn the_counter_counts() {
 #[test]
 fn no_allocation_in_any_step() {
     let mut fleets = Vec::new();
-    for n in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
+    for n in comanip_fleet::REFERENCE_FLEETS {
         fleets.push((n.to_string(), reference_fleet(n).0));
     }
     for m in [2, 4, 8, 16] {

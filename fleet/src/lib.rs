@@ -24,6 +24,9 @@ use std::fmt;
 use std::path::Path;
 use toml::{Table, Value};
 
+mod reference;
+pub use reference::{reference_fleet_path, REFERENCE_FLEETS};
+
 /// A loaded fleet file.
 #[derive(Clone, Debug)]
 pub struct Fleet {

@@ -2,11 +2,9 @@
 //! what `robust` buys over `paper`, and f32 against f64.
 use comanip_core::{robot::arm_reach, ControlMode, Platform};
 use comanip_fleet::{load, simulate, simulate_config, Fleet};
-use std::path::Path;
 
 fn fleet(name: &str) -> Fleet {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fleets");
-    load(&dir.join(format!("{name}.toml"))).unwrap()
+    load(&comanip_fleet::reference_fleet_path(name)).unwrap()
 }
 
 /// Worst |error| after `from` seconds: (positions and distances in m, angles in rad).
@@ -28,7 +26,7 @@ fn worst_errors(f: &Fleet, from: f64) -> (f64, f64) {
 
 #[test]
 fn reference_fleets_converge_and_hold_the_formation_for_three_laps() {
-    for name in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
+    for name in comanip_fleet::REFERENCE_FLEETS {
         let f = fleet(name);
         let period = match f.config.trajectory {
             comanip_core::Trajectory::Circle { period, .. }

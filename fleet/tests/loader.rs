@@ -1,6 +1,5 @@
 //! Fleet-file errors name the key and what is wrong; good files load with defaults.
 use comanip_fleet::parse;
-use std::path::Path;
 
 const GOOD: &str = r#"
 name = "two-bar"
@@ -67,9 +66,8 @@ fn good_file_loads_with_documented_defaults() {
 
 #[test]
 fn every_reference_fleet_loads_without_warnings() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fleets");
-    for name in ["paper-2", "paper-3", "paper-4", "dual-arm"] {
-        let f = comanip_fleet::load(&dir.join(format!("{name}.toml"))).unwrap();
+    for name in comanip_fleet::REFERENCE_FLEETS {
+        let f = comanip_fleet::load(&comanip_fleet::reference_fleet_path(name)).unwrap();
         assert_eq!(f.name, name);
         assert!(f.warnings.is_empty(), "{name}: {:?}", f.warnings);
     }

@@ -6,13 +6,8 @@
 #[path = "robustness/sim.rs"]
 mod sim;
 
-use std::path::PathBuf;
-
 fn fleet(name: &str) -> comanip_fleet::Fleet {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/fleets")
-        .join(format!("{name}.toml"));
-    comanip_fleet::load(&p).unwrap()
+    comanip_fleet::load(&comanip_fleet::reference_fleet_path(name)).unwrap()
 }
 
 /// Generous bounds (m, rad) on the steady (last-lap) error: about 2–10 times what the

@@ -33,7 +33,7 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
         fleets.first().copied().unwrap_or(GIF_FLEET)
     };
     for (n, name) in fleets.iter().enumerate() {
-        let path = root.join("examples/fleets").join(format!("{name}.toml"));
+        let path = comanip_fleet::reference_fleet_path(name);
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let secs = duration.unwrap_or(fleet.duration);
         let dir = out_root.join(name);

@@ -13,9 +13,6 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The reference fleets (SPEC §8), in `examples/fleets/`.
-pub const FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
-
 /// Duration of the native reference loop written for the tests, s.
 const NATIVE_DURATION: f64 = 30.0;
 
@@ -244,8 +241,8 @@ pub(crate) fn venv_python(root: &Path) -> Result<PathBuf, String> {
 fn prepare(root: &Path) -> Result<PathBuf, String> {
     let so = build_library(root)?;
     let dir = target_dir(root).join("fmu-test");
-    for f in FLEETS {
-        let fleet = root.join("examples/fleets").join(format!("{f}.toml"));
+    for f in comanip_fleet::REFERENCE_FLEETS {
+        let fleet = comanip_fleet::reference_fleet_path(f);
         let out = dir.join(f);
         package_with(&so, &fleet, &out)?;
         native_csv(&fleet, &out.join("native.csv"))?;

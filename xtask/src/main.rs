@@ -15,9 +15,6 @@ mod robustness;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Output};
 
-/// The reference scenarios of SPEC §8.
-pub const FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
-
 /// The workspace root (parent of `xtask/`).
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -135,7 +132,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
         }
     }
     if names.is_empty() {
-        names = FLEETS.to_vec();
+        names = comanip_fleet::REFERENCE_FLEETS.to_vec();
     }
     demo::demo(&root(), &names, duration)
 }

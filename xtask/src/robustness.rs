@@ -23,8 +23,8 @@ fn randomised(s: &str) -> bool {
 /// Runs the study and writes `docs/ROBUSTNESS.md` under `root`.
 pub fn robustness(root: &Path) -> Result<(), String> {
     let mut rows = Vec::new();
-    for name in crate::FLEETS {
-        let path = root.join("examples/fleets").join(format!("{name}.toml"));
+    for name in comanip_fleet::REFERENCE_FLEETS {
+        let path = comanip_fleet::reference_fleet_path(name);
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         for s in sim::SCENARIOS {
             let p = sim::Perturbation::of(s);
