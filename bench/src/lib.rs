@@ -29,9 +29,9 @@ pub fn root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("."))
 }
 
-/// A reference fleet of `examples/fleets` (`paper-2`, `paper-3`, `paper-4`, `dual-arm`).
+/// A fleet of `examples/fleets` (one of [`comanip_fleet::REFERENCE_FLEETS`]) and its text.
 pub fn reference_fleet(name: &str) -> (Fleet, String) {
-    let path = root().join("examples/fleets").join(format!("{name}.toml"));
+    let path = comanip_fleet::reference_fleet_path(name);
     let text = std::fs::read_to_string(&path).expect("fleet file");
     (comanip_fleet::parse(&text).expect("valid fleet"), text)
 }
@@ -267,17 +267,10 @@ impl<T: CapiReal> CapiStep<T> {
                 q: s.q,
             })
             .collect();
-        let zero = capi::comanip_command {
-            u: T::ZERO,
-            u_lat: T::ZERO,
-            omega: T::ZERO,
-            delta: T::ZERO,
-            dq: [[T::ZERO; 4]; 2],
-        };
         CapiStep {
             storage,
             meas,
-            cmd: vec![zero; states.len()],
+            cmd: vec![RobotCommand::zero().into(); states.len()],
         }
     }
 
@@ -299,16 +292,7 @@ impl<T: CapiReal> CapiStep<T> {
 
     /// The last commands.
     pub fn commands(&self) -> Vec<RobotCommand<T>> {
-        self.cmd
-            .iter()
-            .map(|c| RobotCommand {
-                u: c.u,
-                u_lat: c.u_lat,
-                omega: c.omega,
-                delta: c.delta,
-                dq: c.dq,
-            })
-            .collect()
+        self.cmd.iter().map(|&c| c.into()).collect()
     }
 }
 

@@ -37,6 +37,7 @@ extern crate std;
 pub mod config;
 pub mod control;
 pub mod defaults;
+pub mod digest;
 pub mod error;
 pub mod fastmath;
 pub mod fields;

@@ -28,23 +28,17 @@
 
 mod csv;
 mod load;
+mod reference;
 mod sim;
 mod warnings;
 
 pub use csv::{csv_header, csv_row, csv_signals, signal_value, write_csv};
+pub use reference::{reference_fleet_path, REFERENCE_FLEETS};
 pub use sim::{simulate, simulate_config, Sample, SampleOf, SimError};
 
 use comanip_core::{FleetConfig, ParamId};
 use std::fmt;
-use std::path::{Path, PathBuf};
-
-/// The reference fleets (DESIGN §8), in `examples/fleets/<name>.toml`.
-pub const REFERENCE_FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
-
-/// Path of reference fleet `name` under the workspace root `root`.
-pub fn reference_fleet_path(root: &Path, name: &str) -> PathBuf {
-    root.join("examples/fleets").join(format!("{name}.toml"))
-}
+use std::path::Path;
 
 /// A loaded fleet file.
 #[derive(Clone, Debug)]
