@@ -1,7 +1,8 @@
-//! The controller model (SPEC §7): measured states in, commands and formation
+//! The controller model (DESIGN §7): measured states in, commands and formation
 //! signals out (direct feedthrough, computed lazily at `fmi2GetReal`), gains and
 //! trajectory parameters tunable.
 
+use crate::error::ModelError;
 use crate::model::{pack, unpack, Causality as C, Model, Var, Variability as V};
 use comanip_core::{
     Controller, FleetConfig, Output, Platform, Reference, RobotState, Trajectory, JOINTS,
@@ -66,7 +67,7 @@ pub struct ControllerModel {
     initial_reference: Reference<f64>,
     out: Output<f64>,
     /// `Some((t, result))` while `out` is valid for the current inputs at time `t`.
-    cache: Option<(f64, Result<(), String>)>,
+    cache: Option<(f64, Result<(), ModelError>)>,
 }
 
 fn push(table: &mut Vec<Var>, binds: &mut Vec<B>, v: Var, b: B) -> usize {
@@ -77,9 +78,9 @@ fn push(table: &mut Vec<Var>, binds: &mut Vec<B>, v: Var, b: B) -> usize {
 
 impl ControllerModel {
     /// Builds the table and the controller from a loaded fleet.
-    pub fn new(fleet: &Fleet) -> Result<Self, String> {
+    pub fn new(fleet: &Fleet) -> Result<Self, ModelError> {
         let cfg = fleet.config;
-        let ctl = Controller::new(cfg).map_err(|e| format!("invalid fleet: {e}"))?;
+        let ctl = Controller::new(cfg).map_err(ModelError::InvalidFleet)?;
         let (mut t, mut b) = (Vec::new(), Vec::new());
         let mut robot_inputs: Vec<Vec<usize>> = Vec::new();
         let mut arm_inputs: Vec<Vec<usize>> = Vec::new(); // per end-effector: pose + its q
@@ -451,14 +452,11 @@ impl ControllerModel {
         })
     }
 
-    fn compute(&mut self, t: f64) -> Result<(), String> {
-        if let Some((ct, r)) = &self.cache {
-            if *ct == t {
-                // Hot path (every output of a communication point): no String clone.
-                return match r {
-                    Ok(()) => Ok(()),
-                    Err(e) => Err(e.clone()),
-                };
+    fn compute(&mut self, t: f64) -> Result<(), ModelError> {
+        if let Some((ct, r)) = self.cache {
+            if ct == t {
+                // Hot path (every output of a communication point): a copy.
+                return r;
             }
         }
         let reference = match self.ctl.config().trajectory {
@@ -469,8 +467,8 @@ impl ControllerModel {
             .ctl
             .step(t, &self.states, reference, &mut self.out)
             .map(|_| ())
-            .map_err(|e| format!("controller at t = {t}: {e} (commands are zero)"));
-        self.cache = Some((t, r.clone()));
+            .map_err(|error| ModelError::Controller { t, error });
+        self.cache = Some((t, r));
         r
     }
 
@@ -495,7 +493,7 @@ impl ControllerModel {
         })
     }
 
-    fn store(&mut self, b: B, v: f64) -> Result<(), String> {
+    fn store(&mut self, b: B, v: f64) -> Result<(), ModelError> {
         self.cache = None;
         match b {
             B::Pose(i, c) => self.states[i].pose[c] = v,
@@ -524,12 +522,12 @@ impl ControllerModel {
                             B::Period => tr.radius_period_mut().map(|(_, p)| p),
                             _ => None,
                         };
-                        *slot.ok_or("not a parameter of this trajectory")? = v;
+                        *slot.ok_or(ModelError::NotTrajectoryParameter)? = v;
                     }
                 }
                 self.ctl
                     .retune(&cfg)
-                    .map_err(|e| format!("value {v} refused: {e}"))?;
+                    .map_err(|error| ModelError::Refused { value: v, error })?;
             }
         }
         Ok(())
@@ -549,34 +547,23 @@ impl Model for ControllerModel {
         &self.table
     }
 
-    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String> {
+    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, ModelError> {
         let mut v = [0.0];
-        let vr = u32::try_from(vr).map_err(|_| format!("invalid value reference {vr}"))?;
+        let vr = u32::try_from(vr).map_err(|_| ModelError::InvalidValueReference(vr))?;
         self.get_reals(&[vr], &mut v, t).map(|_| v[0])
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), ModelError> {
         // Inputs and parameters are stored values; outputs come from the step at
         // this communication point, computed (or taken from the cache) once per call.
-        let mut step: Option<Result<(), String>> = None;
+        let mut step: Option<Result<(), ModelError>> = None;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             let b = self.binds[vr as usize];
             if let Some(v) = self.stored(b) {
                 *o = v;
                 continue;
             }
-            let ok = match &step {
-                Some(r) => r.is_ok(),
-                None => {
-                    let r = match &self.cache {
-                        Some((ct, Ok(()))) if *ct == t => Ok(()),
-                        _ => self.compute(t),
-                    };
-                    let ok = r.is_ok();
-                    step = Some(r);
-                    ok
-                }
-            };
+            let ok = step.get_or_insert_with(|| self.compute(t)).is_ok();
             let c = |i: usize| &self.out.commands[i];
             // After a failed step only the (zero) commands are meaningful.
             *o = match b {
@@ -596,7 +583,7 @@ impl Model for ControllerModel {
         step.unwrap_or(Ok(()))
     }
 
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
         // Inputs (the hot path of every communication point) are stored here;
         // parameters go through `store`, which re-validates the configuration.
         match self.binds[vr] {
@@ -608,20 +595,20 @@ impl Model for ControllerModel {
         Ok(())
     }
 
-    fn get_integer(&mut self, _vr: usize) -> Result<i32, String> {
-        Err("the controller has no integer variable".into())
+    fn get_integer(&mut self, _vr: usize) -> Result<i32, ModelError> {
+        Err(ModelError::NoIntegerVariable)
     }
 
-    fn set_integer(&mut self, _vr: usize, _v: i32) -> Result<(), String> {
-        Err("the controller has no integer variable".into())
+    fn set_integer(&mut self, _vr: usize, _v: i32) -> Result<(), ModelError> {
+        Err(ModelError::NoIntegerVariable)
     }
 
-    fn exit_initialization(&mut self, _t: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _t: f64) -> Result<(), ModelError> {
         self.cache = None;
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
         // Stateless between steps: the outputs at the next point are computed
         // from the inputs set there.
         self.cache = None;
@@ -651,9 +638,9 @@ impl Model for ControllerModel {
         pack(&vals)
     }
 
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs: Vec<usize> = self.stored_vrs().collect();
-        let vals = unpack(bytes, vrs.len()).ok_or("FMU state of the wrong size")?;
+        let vals = unpack(bytes, vrs.len()).ok_or(ModelError::StateSize)?;
         let backup = (self.ctl, self.states.clone(), self.reference);
         for (vr, v) in vrs.into_iter().zip(vals) {
             if let Err(e) = self.store(self.binds[vr], v) {

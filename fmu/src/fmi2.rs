@@ -653,7 +653,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
     enter(c, "fmi2ExitInitializationMode", M_EXIT_INIT, |inst| {
         let t = inst.time;
         if let Err(e) = inst.model.exit_initialization(t) {
-            return inst.fail("fmi2ExitInitializationMode", &e);
+            return inst.fail("fmi2ExitInitializationMode", &e.to_string());
         }
         inst.state = STEP_COMPLETE;
         inst.event("entered StepComplete");
@@ -718,7 +718,7 @@ pub unsafe extern "C" fn fmi2GetReal(
         let t = inst.time;
         match inst.model.get_reals(vrs, vals, t) {
             Ok(()) => OK,
-            Err(e) => inst.fail(F, &e),
+            Err(e) => inst.fail(F, &e.to_string()),
         }
     })
 }
@@ -748,7 +748,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
             };
             match inst.model.get_integer(idx) {
                 Ok(v) => *out = v,
-                Err(e) => return inst.fail(F, &e),
+                Err(e) => return inst.fail(F, &e.to_string()),
             }
         }
         OK
@@ -870,7 +870,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
                 return s;
             }
             if let Err(e) = inst.model.set_integer(idx, *v) {
-                return inst.fail(F, &e);
+                return inst.fail(F, &e.to_string());
             }
         }
         OK
@@ -953,7 +953,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FMUstate) 
             return inst.refuse(F, "not an FMU state of this model");
         }
         if let Err(e) = inst.model.restore(&snap.model) {
-            return inst.refuse(F, &e);
+            return inst.refuse(F, &e.to_string());
         }
         inst.state = snap.state;
         inst.time = snap.time;
@@ -1182,7 +1182,7 @@ pub unsafe extern "C" fn fmi2DoStep(
             return inst.fail(F, &msg);
         }
         if let Err(e) = inst.model.do_step(current, h) {
-            return inst.fail(F, &e);
+            return inst.fail(F, &e.to_string());
         }
         inst.time = current + h;
         OK

@@ -1,4 +1,4 @@
-//! FMI 2.0 Co-Simulation FMUs of comanip: the controller and the plant (SPEC §7).
+//! FMI 2.0 Co-Simulation FMUs of comanip: the controller and the plant (DESIGN §7).
 //!
 //! One shared library serves both models: the packager copies it into
 //! `controller.fmu` as `binaries/linux64/controller.so` and into `plant.fmu` as
@@ -8,18 +8,21 @@
 //!
 //! - [`fmi2`]: the C ABI (34 functions, state machine, panics → `fmi2Fatal`);
 //! - [`model`]: the variable table, the [`model::Model`] trait, XML and GUID;
+//! - [`error`]: [`error::ModelError`], what the models refuse and why;
 //! - [`controller`], [`plant`]: the two models; [`resources`]: finding the fleet.
 
 // Index loops mirror the variable tables' structure (robot, arm, joint).
 #![allow(clippy::needless_range_loop)]
 
 pub mod controller;
+pub mod error;
 pub mod fmi2;
 pub mod model;
 pub mod plant;
 pub mod resources;
 
 use comanip_fleet::Fleet;
+use error::ModelError;
 use model::{Header, Model};
 
 /// Which of the two models.
@@ -55,7 +58,11 @@ fn header(kind: Kind) -> Header<'static> {
 }
 
 /// The model of `kind` for a fleet, and its GUID.
-pub fn build(kind: Kind, fleet: &Fleet, text: &str) -> Result<(Box<dyn Model>, String), String> {
+pub fn build(
+    kind: Kind,
+    fleet: &Fleet,
+    text: &str,
+) -> Result<(Box<dyn Model>, String), ModelError> {
     let m: Box<dyn Model> = match kind {
         Kind::Controller => Box::new(controller::ControllerModel::new(fleet)?),
         Kind::Plant => Box::new(plant::PlantModel::new(fleet)?),
@@ -67,6 +74,6 @@ pub fn build(kind: Kind, fleet: &Fleet, text: &str) -> Result<(Box<dyn Model>, S
 /// `modelDescription.xml` of `kind` for the fleet-file text `text`.
 pub fn model_description(kind: Kind, text: &str) -> Result<String, String> {
     let fleet = comanip_fleet::parse(text).map_err(|e| e.to_string())?;
-    let (m, g) = build(kind, &fleet, text)?;
+    let (m, g) = build(kind, &fleet, text).map_err(|e| e.to_string())?;
     Ok(model::model_description(&header(kind), m.table(), &g))
 }

@@ -2,6 +2,7 @@
 //! C functions and the generated `modelDescription.xml`, and the [`Model`] trait
 //! the two models implement.
 
+use crate::error::ModelError;
 use std::fmt::Write as _;
 
 /// Base type of a variable.
@@ -39,7 +40,7 @@ pub enum Variability {
 /// its 1-based ModelStructure index is `vr + 1`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Var {
-    /// Dotted name (SPEC §7).
+    /// Dotted name (DESIGN §7).
     pub name: String,
     /// Base type.
     pub ty: Ty,
@@ -123,13 +124,13 @@ pub trait Model: Send {
     /// The variable table (value reference = index).
     fn table(&self) -> &[Var];
     /// Reads a real value at communication time `t` (outputs may be computed lazily).
-    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String>;
+    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, ModelError>;
     /// Writes a real input or parameter; on error the value is not stored.
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String>;
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError>;
     /// Reads several reals (checked value references) at time `t`: every entry of
     /// `out` is written (0 where it failed) and the first error is returned. One
     /// dynamic call per `fmi2GetReal`; models may override it to compute once.
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), ModelError> {
         let mut first = Ok(());
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             match self.get_real(vr as usize, t) {
@@ -145,19 +146,19 @@ pub trait Model: Send {
         first
     }
     /// Reads an integer.
-    fn get_integer(&mut self, vr: usize) -> Result<i32, String>;
+    fn get_integer(&mut self, vr: usize) -> Result<i32, ModelError>;
     /// Writes an integer parameter.
-    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String>;
+    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), ModelError>;
     /// Leaves initialisation mode at time `t` (start time).
-    fn exit_initialization(&mut self, t: f64) -> Result<(), String>;
+    fn exit_initialization(&mut self, t: f64) -> Result<(), ModelError>;
     /// Advances from `t` by `h` (> 0).
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
     /// Back to the state right after instantiation (start values).
     fn reset(&mut self);
     /// Everything needed to restore the model later, as bytes.
     fn save(&self) -> Vec<u8>;
     /// Restores what [`Model::save`] produced.
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String>;
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
 }
 
 /// Little-endian f64 packing used by the models' `save`/`restore`.

@@ -1,7 +1,8 @@
-//! The plant model (SPEC §7): commands in, states and end-effector positions out
+//! The plant model (DESIGN §7): commands in, states and end-effector positions out
 //! (functions of the state only), initial pose and joints as fixed parameters,
 //! the core's RK4 plant over each communication step (`substeps` sub-steps).
 
+use crate::error::ModelError;
 use crate::model::{pack, unpack, Causality as C, Model, Ty, Var, Variability as V};
 use comanip_core::{FleetConfig, Plant, Platform, RobotCommand, RobotState, JOINTS, MAX_EE};
 use comanip_fleet::Fleet;
@@ -44,9 +45,9 @@ fn push(table: &mut Vec<Var>, binds: &mut Vec<B>, v: Var, b: B) -> usize {
 
 impl PlantModel {
     /// Builds the table and the plant from a loaded fleet.
-    pub fn new(fleet: &Fleet) -> Result<Self, String> {
+    pub fn new(fleet: &Fleet) -> Result<Self, ModelError> {
         let cfg = fleet.config;
-        let plant = Plant::new(cfg, 1).map_err(|e| format!("invalid fleet: {e}"))?;
+        let plant = Plant::new(cfg, 1).map_err(ModelError::InvalidFleet)?;
         let (mut t, mut b) = (Vec::new(), Vec::new());
         // Parameters: initial pose and joints, substeps.
         let mut pose_par: Vec<[usize; 3]> = Vec::new();
@@ -218,9 +219,9 @@ impl PlantModel {
         })
     }
 
-    fn rebuild(&mut self) -> Result<(), String> {
+    fn rebuild(&mut self) -> Result<(), ModelError> {
         self.plant = Plant::new(self.cfg, self.substeps.max(1) as usize)
-            .map_err(|e| format!("invalid initial state: {e}"))?;
+            .map_err(ModelError::InvalidInitialState)?;
         Ok(())
     }
 
@@ -261,7 +262,7 @@ impl Model for PlantModel {
         &self.table
     }
 
-    fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, String> {
+    fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, ModelError> {
         let b = self.binds[vr];
         if let Some(v) = self.stored(b) {
             return Ok(v);
@@ -279,7 +280,7 @@ impl Model for PlantModel {
         })
     }
 
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
         let c = &mut self.commands;
         match self.binds[vr] {
             B::Pose0(i, k) => {
@@ -303,37 +304,37 @@ impl Model for PlantModel {
             B::ULat(i) => c[i].u_lat = v,
             B::Delta(i) => c[i].delta = v,
             B::Dq(i, j, k) => c[i].dq[j][k] = v,
-            _ => return Err("not settable".into()),
+            _ => return Err(ModelError::NotSettable),
         }
         Ok(())
     }
 
-    fn get_integer(&mut self, vr: usize) -> Result<i32, String> {
+    fn get_integer(&mut self, vr: usize) -> Result<i32, ModelError> {
         match self.binds[vr] {
             B::Substeps => Ok(self.substeps),
-            _ => Err("not an integer".into()),
+            _ => Err(ModelError::NotInteger),
         }
     }
 
-    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String> {
+    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), ModelError> {
         match self.binds[vr] {
             B::Substeps if v >= 1 => {
                 self.substeps = v;
                 self.rebuild()
             }
-            B::Substeps => Err(format!("substeps must be >= 1, got {v}")),
-            _ => Err("not an integer".into()),
+            B::Substeps => Err(ModelError::Substeps(v)),
+            _ => Err(ModelError::NotInteger),
         }
     }
 
-    fn exit_initialization(&mut self, _t: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _t: f64) -> Result<(), ModelError> {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         self.plant
             .step(&self.commands, h)
-            .map_err(|e| format!("plant step at t = {t}: {e}"))
+            .map_err(|error| ModelError::PlantStep { t, error })
     }
 
     fn reset(&mut self) {
@@ -351,12 +352,11 @@ impl Model for PlantModel {
         pack(&v)
     }
 
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs: Vec<usize> = (0..self.table.len())
             .filter(|&vr| self.stored(self.binds[vr]).is_some())
             .collect();
-        let vals = unpack(bytes, vrs.len() + self.n_state_values())
-            .ok_or("FMU state of the wrong size")?;
+        let vals = unpack(bytes, vrs.len() + self.n_state_values()).ok_or(ModelError::StateSize)?;
         let mut next = PlantModel {
             table: Vec::new(),
             binds: Vec::new(),
@@ -391,9 +391,7 @@ impl Model for PlantModel {
                     *q = it.next().unwrap_or(0.0);
                 }
             }
-            next.plant
-                .set_state(i, s)
-                .map_err(|e| format!("FMU state: {e}"))?;
+            next.plant.set_state(i, s).map_err(ModelError::BadState)?;
         }
         self.cfg = next.cfg;
         self.substeps = next.substeps;
