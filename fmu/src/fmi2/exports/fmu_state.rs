@@ -1,0 +1,139 @@
+//! Getting, setting and serialising the FMU state (FMI 2.0 §2.1.8); the format
+//! is in `fmi2::snapshot`. Bad arguments are refused without leaving the state.
+
+use crate::fmi2::snapshot::{self, Snapshot};
+use crate::fmi2::state::{enter, fun};
+use crate::fmi2::types::*;
+
+/// Saves the state into `*state` (allocating it when `*state` is NULL).
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FMUstate) -> Fmi2Status {
+    enter(c, fun::fmi2GetFMUstate, |inst| {
+        if state.is_null() {
+            return inst.fail("FMUstate is NULL");
+        }
+        // SAFETY: `state` is a valid pointer to the master's FMUstate variable;
+        // a non-null value there is a Snapshot this instance handed out before.
+        unsafe { snapshot::put(state, inst.snapshot()) };
+        OK
+    })
+}
+
+/// Restores a saved state.
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FMUstate) -> Fmi2Status {
+    enter(c, fun::fmi2SetFMUstate, |inst| {
+        if state.is_null() {
+            return inst.refuse("FMUstate is NULL");
+        }
+        // SAFETY: a non-null FMUstate is a Snapshot from fmi2GetFMUstate or
+        // fmi2DeSerializeFMUstate that has not been freed.
+        inst.restore(unsafe { snapshot::get(state) })
+    })
+}
+
+/// Frees a saved state and sets `*state` to NULL.
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: Fmi2Component,
+    state: *mut Fmi2FMUstate,
+) -> Fmi2Status {
+    enter(c, fun::fmi2FreeFMUstate, |_| {
+        // SAFETY: `state` points to the master's FMUstate variable holding a
+        // Snapshot we allocated (or NULL); it is not used after being freed.
+        unsafe { snapshot::free(state) };
+        OK
+    })
+}
+
+/// Size of the serialised state.
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: Fmi2FMUstate,
+    size: *mut usize,
+) -> Fmi2Status {
+    enter(c, fun::fmi2SerializedFMUstateSize, |inst| {
+        if state.is_null() || size.is_null() {
+            return inst.refuse("FMUstate or size is NULL");
+        }
+        // SAFETY: see fmi2SetFMUstate; `size` is the master's variable.
+        unsafe { *size = snapshot::get(state).to_bytes().len() };
+        OK
+    })
+}
+
+/// Serialises a state into the master's buffer.
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: Fmi2FMUstate,
+    serialized_state: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
+    enter(c, fun::fmi2SerializeFMUstate, |inst| {
+        if state.is_null() {
+            return inst.refuse("FMUstate is NULL");
+        }
+        // SAFETY: see fmi2SetFMUstate.
+        let bytes = unsafe { snapshot::get(state) }.to_bytes();
+        if size < bytes.len() {
+            return inst.refuse(format_args!(
+                "buffer of {size} bytes, {} needed",
+                bytes.len()
+            ));
+        }
+        // SAFETY: the master's buffer holds `size` ≥ bytes.len() bytes.
+        let Some(buf) = (unsafe { slice_mut(serialized_state as *mut u8, bytes.len()) }) else {
+            return inst.refuse("buffer is NULL");
+        };
+        buf.copy_from_slice(&bytes);
+        OK
+    })
+}
+
+/// Rebuilds a state from bytes into `*state` (allocated when NULL).
+///
+/// # Safety
+/// FMI 2.0 calling conventions.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    serialized_state: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FMUstate,
+) -> Fmi2Status {
+    enter(c, fun::fmi2DeSerializeFMUstate, |inst| {
+        // SAFETY: the master passes `size` bytes.
+        let Some(bytes) = (unsafe { slice(serialized_state as *const u8, size) }) else {
+            return inst.refuse("serializedState is NULL");
+        };
+        if state.is_null() {
+            return inst.refuse("FMUstate is NULL");
+        }
+        let Some(snap) = Snapshot::from_bytes(bytes) else {
+            return inst.refuse("not a serialized FMU state of comanip-fmu");
+        };
+        if !snap.is_of(inst.kind as u32) {
+            return inst.refuse("serialized state of the other model");
+        }
+        // SAFETY: as in fmi2GetFMUstate.
+        unsafe { snapshot::put(state, snap) };
+        OK
+    })
+}
