@@ -23,6 +23,8 @@ mod exports;
 mod instantiate;
 mod snapshot;
 mod state;
+#[cfg(test)]
+mod tests;
 mod types;
 
 pub use exports::*;
