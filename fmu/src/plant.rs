@@ -34,6 +34,10 @@ pub struct PlantModel {
     cfg: FleetConfig<f64>,
     substeps: i32,
     plant: Plant<f64>,
+    /// End-effector positions of `plant`'s current state (world frame, m):
+    /// refreshed by [`PlantModel::refresh_ee`] after every change of the state,
+    /// so every `ee[e].*` read is a lookup.
+    ee: [[f64; 3]; MAX_EE],
     commands: Vec<RobotCommand<f64>>,
 }
 
@@ -208,20 +212,29 @@ impl PlantModel {
             }
         }
         let commands = vec![RobotCommand::zero(); cfg.n_robots];
-        Ok(PlantModel {
+        let mut m = PlantModel {
             table: t,
             binds: b,
             initial_cfg: cfg,
             cfg,
             substeps: 1,
             plant,
+            ee: [[0.0; 3]; MAX_EE],
             commands,
-        })
+        };
+        m.refresh_ee();
+        Ok(m)
+    }
+
+    /// Forward kinematics of the current state into `ee` (once per change).
+    fn refresh_ee(&mut self) {
+        self.plant.ee_positions(&mut self.ee);
     }
 
     fn rebuild(&mut self) -> Result<(), ModelError> {
         self.plant = Plant::new(self.cfg, self.substeps.max(1) as usize)
             .map_err(ModelError::InvalidInitialState)?;
+        self.refresh_ee();
         Ok(())
     }
 
@@ -255,6 +268,21 @@ impl PlantModel {
             _ => return None,
         })
     }
+
+    /// Value of variable `b`: stored, from the state, or from the cached
+    /// end-effector positions.
+    fn value(&self, b: B) -> f64 {
+        if let Some(v) = self.stored(b) {
+            return v;
+        }
+        let s = self.plant.states();
+        match b {
+            B::Pose(i, k) => s[i].pose[k],
+            B::Q(i, j, k) => s[i].q[j][k],
+            B::Ee(e, k) => self.ee[e][k],
+            _ => 0.0,
+        }
+    }
 }
 
 impl Model for PlantModel {
@@ -263,21 +291,15 @@ impl Model for PlantModel {
     }
 
     fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, ModelError> {
-        let b = self.binds[vr];
-        if let Some(v) = self.stored(b) {
-            return Ok(v);
+        Ok(self.value(self.binds[vr]))
+    }
+
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], _t: f64) -> Result<(), ModelError> {
+        // Outputs are functions of the state only: nothing to compute here.
+        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = self.value(self.binds[vr as usize]);
         }
-        let s = self.plant.states();
-        Ok(match b {
-            B::Pose(i, k) => s[i].pose[k],
-            B::Q(i, j, k) => s[i].q[j][k],
-            B::Ee(e, k) => {
-                let mut pts = [[0.0; 3]; MAX_EE];
-                self.plant.ee_positions(&mut pts);
-                pts[e][k]
-            }
-            _ => 0.0,
-        })
+        Ok(())
     }
 
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
@@ -334,7 +356,9 @@ impl Model for PlantModel {
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         self.plant
             .step(&self.commands, h)
-            .map_err(|error| ModelError::PlantStep { t, error })
+            .map_err(|error| ModelError::PlantStep { t, error })?;
+        self.refresh_ee();
+        Ok(())
     }
 
     fn reset(&mut self) {
@@ -364,6 +388,7 @@ impl Model for PlantModel {
             cfg: self.cfg,
             substeps: self.substeps,
             plant: self.plant,
+            ee: self.ee,
             commands: self.commands.clone(),
         };
         for (n, &vr) in vrs.iter().enumerate() {
@@ -396,7 +421,11 @@ impl Model for PlantModel {
         self.cfg = next.cfg;
         self.substeps = next.substeps;
         self.plant = next.plant;
+        self.refresh_ee();
         self.commands = next.commands;
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests;
