@@ -253,78 +253,78 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
     );
     let _ = writeln!(x, "  <ModelVariables>");
     for (vr, v) in table.iter().enumerate() {
-        let caus = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let var = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Continuous => match v.ty {
-                Ty::Real => "continuous",
-                Ty::Integer => "discrete",
-            },
-        };
-        let init = match v.initial() {
-            "" => String::new(),
-            i => format!(r#" initial="{i}""#),
-        };
-        let _ = writeln!(
-            x,
-            r#"    <!-- {idx} --><ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="{caus}" variability="{var}"{init}>"#,
-            idx = vr + 1,
-            n = esc(&v.name),
-            d = esc(&v.description),
-        );
-        let start = v.start.map(|s| match v.ty {
-            Ty::Real => format!(r#" start="{}""#, num(s)),
-            Ty::Integer => format!(r#" start="{}""#, s as i64),
-        });
-        let start = start.unwrap_or_default();
-        match v.ty {
-            Ty::Real => {
-                let unit = v
-                    .unit
-                    .map(|u| format!(r#" unit="{}""#, esc(u)))
-                    .unwrap_or_default();
-                let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
-            }
-            Ty::Integer => {
-                let _ = writeln!(x, r#"      <Integer{start}/>"#);
-            }
-        }
-        let _ = writeln!(x, "    </ScalarVariable>");
+        scalar_variable(&mut x, vr, v);
     }
     let _ = writeln!(x, "  </ModelVariables>");
     let _ = writeln!(x, "  <ModelStructure>");
-    let _ = writeln!(x, "    <Outputs>");
-    for (vr, v) in table.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let _ = writeln!(
-                x,
-                r#"      <Unknown index="{}" dependencies="{}"/>"#,
-                vr + 1,
-                deps_attr(&v.deps)
-            );
-        }
-    }
-    let _ = writeln!(x, "    </Outputs>");
-    let _ = writeln!(x, "    <InitialUnknowns>");
-    for (vr, v) in table.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let _ = writeln!(
-                x,
-                r#"      <Unknown index="{}" dependencies="{}"/>"#,
-                vr + 1,
-                deps_attr(&v.init_deps)
-            );
-        }
-    }
-    let _ = writeln!(x, "    </InitialUnknowns>");
+    unknowns(&mut x, "Outputs", table, |v| &v.deps);
+    unknowns(&mut x, "InitialUnknowns", table, |v| &v.init_deps);
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
     x
+}
+
+/// One `ScalarVariable` element (value reference `vr`).
+fn scalar_variable(x: &mut String, vr: usize, v: &Var) {
+    let caus = match v.causality {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    };
+    let var = match v.variability {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Continuous => match v.ty {
+            Ty::Real => "continuous",
+            Ty::Integer => "discrete",
+        },
+    };
+    let init = match v.initial() {
+        "" => String::new(),
+        i => format!(r#" initial="{i}""#),
+    };
+    let _ = writeln!(
+        x,
+        r#"    <!-- {idx} --><ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="{caus}" variability="{var}"{init}>"#,
+        idx = vr + 1,
+        n = esc(&v.name),
+        d = esc(&v.description),
+    );
+    let start = v.start.map(|s| match v.ty {
+        Ty::Real => format!(r#" start="{}""#, num(s)),
+        Ty::Integer => format!(r#" start="{}""#, s as i64),
+    });
+    let start = start.unwrap_or_default();
+    match v.ty {
+        Ty::Real => {
+            let unit = v
+                .unit
+                .map(|u| format!(r#" unit="{}""#, esc(u)))
+                .unwrap_or_default();
+            let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
+        }
+        Ty::Integer => {
+            let _ = writeln!(x, r#"      <Integer{start}/>"#);
+        }
+    }
+    let _ = writeln!(x, "    </ScalarVariable>");
+}
+
+/// The `Unknown` list `element` of ModelStructure: every output with the
+/// dependencies `deps` gives (1-based variable indices).
+fn unknowns(x: &mut String, element: &str, table: &[Var], deps: impl Fn(&Var) -> &[usize]) {
+    let _ = writeln!(x, "    <{element}>");
+    for (vr, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}" dependencies="{}"/>"#,
+                vr + 1,
+                deps_attr(deps(v))
+            );
+        }
+    }
+    let _ = writeln!(x, "    </{element}>");
 }
 
 /// 64-bit FNV-1a.
