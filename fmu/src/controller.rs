@@ -2,6 +2,7 @@
 //! signals out (direct feedthrough, computed lazily at `fmi2GetReal`), the
 //! schema's tunable parameters (gains, trajectory, shape, robust mode) tunable.
 
+use crate::error::ModelError;
 use crate::model::{pack, unpack, Causality as C, Model, Var};
 use crate::table::{self, param_value, Bind, Table};
 use crate::Kind;
@@ -19,14 +20,14 @@ pub struct ControllerModel {
     initial_reference: Reference<f64>,
     out: Output<f64>,
     /// `Some((t, result))` while `out` is valid for the current inputs at time `t`.
-    cache: Option<(f64, Result<(), String>)>,
+    cache: Option<(f64, Result<(), ModelError>)>,
 }
 
 impl ControllerModel {
     /// Builds the table and the controller from a loaded fleet.
-    pub fn new(fleet: &Fleet) -> Result<Self, String> {
+    pub fn new(fleet: &Fleet) -> Result<Self, ModelError> {
         let cfg = fleet.config;
-        let ctl = Controller::new(cfg).map_err(|e| format!("invalid fleet: {e}"))?;
+        let ctl = Controller::new(cfg).map_err(ModelError::InvalidFleet)?;
         let table = table::build(Kind::Controller, fleet);
         let mut initial_reference = Reference::zero();
         for (v, b) in table.vars.iter().zip(&table.binds) {
@@ -50,10 +51,10 @@ impl ControllerModel {
         })
     }
 
-    fn compute(&mut self, t: f64) -> Result<(), String> {
-        if let Some((ct, r)) = &self.cache {
-            if *ct == t {
-                return r.clone();
+    fn compute(&mut self, t: f64) -> Result<(), ModelError> {
+        if let Some((ct, r)) = self.cache {
+            if ct == t {
+                return r;
             }
         }
         let reference = match self.ctl.config().trajectory.kind {
@@ -64,8 +65,8 @@ impl ControllerModel {
             .ctl
             .step(t, &self.states, reference, &mut self.out)
             .map(|_| ())
-            .map_err(|e| format!("controller at t = {t}: {e} (commands are zero)"));
-        self.cache = Some((t, r.clone()));
+            .map_err(|error| ModelError::Controller { t, error });
+        self.cache = Some((t, r));
         r
     }
 
@@ -104,11 +105,11 @@ impl ControllerModel {
         }
     }
 
-    fn store(&mut self, b: Bind, v: f64) -> Result<(), String> {
+    fn store(&mut self, b: Bind, v: f64) -> Result<(), ModelError> {
         self.cache = None;
         match b {
             Bind::Signal(s) => {
-                *self.input_mut(&s).ok_or("not an input")? = v;
+                *self.input_mut(&s).ok_or(ModelError::NotSettable)? = v;
                 Ok(())
             }
             Bind::Param(at) => {
@@ -116,9 +117,9 @@ impl ControllerModel {
                 table::write_param(&mut cfg, at, v);
                 self.ctl
                     .retune(&cfg)
-                    .map_err(|e| format!("value {v} refused: {e}"))
+                    .map_err(|error| ModelError::Refused { value: v, error })
             }
-            Bind::Substeps => Err("not a controller variable".into()),
+            Bind::Substeps => Err(ModelError::NotSettable),
         }
     }
 
@@ -166,16 +167,16 @@ impl Model for ControllerModel {
         &self.table.vars
     }
 
-    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String> {
+    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, ModelError> {
         let mut v = [0.0];
-        let vr = u32::try_from(vr).map_err(|_| format!("invalid value reference {vr}"))?;
+        let vr = u32::try_from(vr).map_err(|_| ModelError::InvalidValueReference(vr))?;
         self.get_reals(&[vr], &mut v, t).map(|_| v[0])
     }
 
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), ModelError> {
         // Inputs and parameters are stored values; outputs come from the step at
         // this communication point, computed (or taken from the cache) once per call.
-        let mut step: Option<Result<(), String>> = None;
+        let mut step: Option<Result<(), ModelError>> = None;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             let b = self.table.binds[vr as usize];
             if let Some(v) = self.stored(b) {
@@ -198,30 +199,30 @@ impl Model for ControllerModel {
         step.unwrap_or(Ok(()))
     }
 
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
         self.store(self.table.binds[vr], v)
     }
 
-    fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, String> {
+    fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError> {
         match self.table.binds[vr] {
             Bind::Signal(s) if s.signal.id == S::Status => {
                 self.compute(t)?;
                 Ok(self.output(&s, true) as i32)
             }
-            _ => Err("not an integer variable".into()),
+            _ => Err(ModelError::NotInteger),
         }
     }
 
-    fn set_integer(&mut self, _vr: usize, _v: i32) -> Result<(), String> {
-        Err("the controller has no settable integer variable".into())
+    fn set_integer(&mut self, _vr: usize, _v: i32) -> Result<(), ModelError> {
+        Err(ModelError::NotSettable)
     }
 
-    fn exit_initialization(&mut self, _t: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _t: f64) -> Result<(), ModelError> {
         self.cache = None;
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), String> {
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
         // Stateless between steps: the outputs at the next point are computed
         // from the inputs set there.
         self.cache = None;
@@ -251,9 +252,9 @@ impl Model for ControllerModel {
         pack(&vals)
     }
 
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs: Vec<usize> = self.stored_vrs().collect();
-        let vals = unpack(bytes, vrs.len()).ok_or("FMU state of the wrong size")?;
+        let vals = unpack(bytes, vrs.len()).ok_or(ModelError::StateSize)?;
         let backup = (self.ctl, self.states.clone(), self.reference);
         for (vr, v) in vrs.into_iter().zip(vals) {
             if let Err(e) = self.store(self.table.binds[vr], v) {

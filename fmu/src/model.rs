@@ -2,6 +2,7 @@
 //! C functions and the generated `modelDescription.xml`, and the [`Model`] trait
 //! the two models implement.
 
+use crate::error::ModelError;
 use std::fmt::Write as _;
 
 /// Base type of a variable.
@@ -41,7 +42,7 @@ pub enum Variability {
 /// its 1-based ModelStructure index is `vr + 1`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Var {
-    /// Dotted name (SPEC §7).
+    /// Dotted name (DESIGN §7).
     pub name: String,
     /// Base type.
     pub ty: Ty,
@@ -126,13 +127,13 @@ pub trait Model: Send {
     /// The variable table (value reference = index).
     fn table(&self) -> &[Var];
     /// Reads a real value at communication time `t` (outputs may be computed lazily).
-    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, String>;
+    fn get_real(&mut self, vr: usize, t: f64) -> Result<f64, ModelError>;
     /// Writes a real input or parameter; on error the value is not stored.
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String>;
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError>;
     /// Reads several reals (checked value references) at time `t`: every entry of
     /// `out` is written (0 where it failed) and the first error is returned. One
     /// dynamic call per `fmi2GetReal`; models may override it to compute once.
-    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), String> {
+    fn get_reals(&mut self, vrs: &[u32], out: &mut [f64], t: f64) -> Result<(), ModelError> {
         let mut first = Ok(());
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
             match self.get_real(vr as usize, t) {
@@ -148,19 +149,19 @@ pub trait Model: Send {
         first
     }
     /// Reads an integer at communication time `t` (outputs may be computed lazily).
-    fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, String>;
+    fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError>;
     /// Writes an integer parameter.
-    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String>;
+    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), ModelError>;
     /// Leaves initialisation mode at time `t` (start time).
-    fn exit_initialization(&mut self, t: f64) -> Result<(), String>;
+    fn exit_initialization(&mut self, t: f64) -> Result<(), ModelError>;
     /// Advances from `t` by `h` (> 0).
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError>;
     /// Back to the state right after instantiation (start values).
     fn reset(&mut self);
     /// Everything needed to restore the model later, as bytes.
     fn save(&self) -> Vec<u8>;
     /// Restores what [`Model::save`] produced.
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String>;
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError>;
 }
 
 /// Little-endian f64 packing used by the models' `save`/`restore`.
@@ -259,79 +260,79 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
     );
     let _ = writeln!(x, "  <ModelVariables>");
     for (vr, v) in table.iter().enumerate() {
-        let caus = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let var = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Continuous => match v.ty {
-                Ty::Real => "continuous",
-                Ty::Integer => "discrete",
-            },
-            Variability::Discrete => "discrete",
-        };
-        let init = match v.initial() {
-            "" => String::new(),
-            i => format!(r#" initial="{i}""#),
-        };
-        let _ = writeln!(
-            x,
-            r#"    <!-- {idx} --><ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="{caus}" variability="{var}"{init}>"#,
-            idx = vr + 1,
-            n = esc(&v.name),
-            d = esc(&v.description),
-        );
-        let start = v.start.map(|s| match v.ty {
-            Ty::Real => format!(r#" start="{}""#, num(s)),
-            Ty::Integer => format!(r#" start="{}""#, s as i64),
-        });
-        let start = start.unwrap_or_default();
-        match v.ty {
-            Ty::Real => {
-                let unit = v
-                    .unit
-                    .map(|u| format!(r#" unit="{}""#, esc(u)))
-                    .unwrap_or_default();
-                let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
-            }
-            Ty::Integer => {
-                let _ = writeln!(x, r#"      <Integer{start}/>"#);
-            }
-        }
-        let _ = writeln!(x, "    </ScalarVariable>");
+        scalar_variable(&mut x, vr, v);
     }
     let _ = writeln!(x, "  </ModelVariables>");
     let _ = writeln!(x, "  <ModelStructure>");
-    let _ = writeln!(x, "    <Outputs>");
-    for (vr, v) in table.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let _ = writeln!(
-                x,
-                r#"      <Unknown index="{}" dependencies="{}"/>"#,
-                vr + 1,
-                deps_attr(&v.deps)
-            );
-        }
-    }
-    let _ = writeln!(x, "    </Outputs>");
-    let _ = writeln!(x, "    <InitialUnknowns>");
-    for (vr, v) in table.iter().enumerate() {
-        if v.causality == Causality::Output {
-            let _ = writeln!(
-                x,
-                r#"      <Unknown index="{}" dependencies="{}"/>"#,
-                vr + 1,
-                deps_attr(&v.init_deps)
-            );
-        }
-    }
-    let _ = writeln!(x, "    </InitialUnknowns>");
+    unknowns(&mut x, "Outputs", table, |v| &v.deps);
+    unknowns(&mut x, "InitialUnknowns", table, |v| &v.init_deps);
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
     x
+}
+
+/// One `ScalarVariable` element (value reference `vr`).
+fn scalar_variable(x: &mut String, vr: usize, v: &Var) {
+    let caus = match v.causality {
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    };
+    let var = match v.variability {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Continuous => match v.ty {
+            Ty::Real => "continuous",
+            Ty::Integer => "discrete",
+        },
+        Variability::Discrete => "discrete",
+    };
+    let init = match v.initial() {
+        "" => String::new(),
+        i => format!(r#" initial="{i}""#),
+    };
+    let _ = writeln!(
+        x,
+        r#"    <!-- {idx} --><ScalarVariable name="{n}" valueReference="{vr}" description="{d}" causality="{caus}" variability="{var}"{init}>"#,
+        idx = vr + 1,
+        n = esc(&v.name),
+        d = esc(&v.description),
+    );
+    let start = v.start.map(|s| match v.ty {
+        Ty::Real => format!(r#" start="{}""#, num(s)),
+        Ty::Integer => format!(r#" start="{}""#, s as i64),
+    });
+    let start = start.unwrap_or_default();
+    match v.ty {
+        Ty::Real => {
+            let unit = v
+                .unit
+                .map(|u| format!(r#" unit="{}""#, esc(u)))
+                .unwrap_or_default();
+            let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
+        }
+        Ty::Integer => {
+            let _ = writeln!(x, r#"      <Integer{start}/>"#);
+        }
+    }
+    let _ = writeln!(x, "    </ScalarVariable>");
+}
+
+/// The `Unknown` list `element` of ModelStructure: every output with the
+/// dependencies `deps` gives (1-based variable indices).
+fn unknowns(x: &mut String, element: &str, table: &[Var], deps: impl Fn(&Var) -> &[usize]) {
+    let _ = writeln!(x, "    <{element}>");
+    for (vr, v) in table.iter().enumerate() {
+        if v.causality == Causality::Output {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}" dependencies="{}"/>"#,
+                vr + 1,
+                deps_attr(deps(v))
+            );
+        }
+    }
+    let _ = writeln!(x, "    </{element}>");
 }
 
 /// 64-bit FNV-1a.

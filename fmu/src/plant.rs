@@ -3,6 +3,7 @@
 //! parameters (from the schema), the core's RK4 plant over each communication step
 //! (`substeps` sub-steps). End-effector positions are computed once per state.
 
+use crate::error::ModelError;
 use crate::model::{pack, unpack, Model, Var};
 use crate::table::{self, param_value, Bind, Table};
 use crate::Kind;
@@ -26,9 +27,9 @@ pub struct PlantModel {
 
 impl PlantModel {
     /// Builds the table and the plant from a loaded fleet.
-    pub fn new(fleet: &Fleet) -> Result<Self, String> {
+    pub fn new(fleet: &Fleet) -> Result<Self, ModelError> {
         let cfg = fleet.config;
-        let plant = Plant::new(cfg, 1).map_err(|e| format!("invalid fleet: {e}"))?;
+        let plant = Plant::new(cfg, 1).map_err(ModelError::InvalidFleet)?;
         let mut m = PlantModel {
             table: table::build(Kind::Plant, fleet),
             initial_cfg: cfg,
@@ -46,9 +47,9 @@ impl PlantModel {
         self.plant.ee_positions(&mut self.ee);
     }
 
-    fn rebuild(&mut self) -> Result<(), String> {
+    fn rebuild(&mut self) -> Result<(), ModelError> {
         self.plant = Plant::new(self.cfg, self.substeps.max(1) as usize)
-            .map_err(|e| format!("invalid plant parameters: {e}"))?;
+            .map_err(ModelError::InvalidInitialState)?;
         self.refresh_ee();
         Ok(())
     }
@@ -129,7 +130,7 @@ impl Model for PlantModel {
         &self.table.vars
     }
 
-    fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, String> {
+    fn get_real(&mut self, vr: usize, _t: f64) -> Result<f64, ModelError> {
         let b = self.table.binds[vr];
         if let Some(v) = self.stored(b) {
             return Ok(v);
@@ -140,7 +141,7 @@ impl Model for PlantModel {
         }
     }
 
-    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), String> {
+    fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
         match self.table.binds[vr] {
             Bind::Param(at) => {
                 let old = self.cfg;
@@ -152,39 +153,40 @@ impl Model for PlantModel {
                 Ok(())
             }
             Bind::Signal(s) => {
-                *self.command_mut(&s).ok_or("not settable")? = v;
+                *self.command_mut(&s).ok_or(ModelError::NotSettable)? = v;
                 Ok(())
             }
-            Bind::Substeps => Err("not a real variable".into()),
+            Bind::Substeps => Err(ModelError::NotSettable),
         }
     }
 
-    fn get_integer(&mut self, vr: usize, _t: f64) -> Result<i32, String> {
+    fn get_integer(&mut self, vr: usize, _t: f64) -> Result<i32, ModelError> {
         match self.table.binds[vr] {
             Bind::Substeps => Ok(self.substeps),
-            _ => Err("not an integer".into()),
+            _ => Err(ModelError::NotInteger),
         }
     }
 
-    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), String> {
+    fn set_integer(&mut self, vr: usize, v: i32) -> Result<(), ModelError> {
         match self.table.binds[vr] {
             Bind::Substeps if v >= 1 => {
+                let old = self.substeps;
                 self.substeps = v;
-                self.rebuild()
+                self.rebuild().inspect_err(|_| self.substeps = old)
             }
-            Bind::Substeps => Err(format!("substeps must be >= 1, got {v}")),
-            _ => Err("not an integer".into()),
+            Bind::Substeps => Err(ModelError::Substeps(v)),
+            _ => Err(ModelError::NotInteger),
         }
     }
 
-    fn exit_initialization(&mut self, _t: f64) -> Result<(), String> {
+    fn exit_initialization(&mut self, _t: f64) -> Result<(), ModelError> {
         Ok(())
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ModelError> {
         self.plant
             .step(&self.commands, h)
-            .map_err(|e| format!("plant step at t = {t}: {e}"))?;
+            .map_err(|error| ModelError::PlantStep { t, error })?;
         self.refresh_ee();
         Ok(())
     }
@@ -206,10 +208,9 @@ impl Model for PlantModel {
         pack(&v)
     }
 
-    fn restore(&mut self, bytes: &[u8]) -> Result<(), String> {
+    fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs = self.stored_vrs();
-        let vals = unpack(bytes, vrs.len() + self.n_state_values())
-            .ok_or("FMU state of the wrong size")?;
+        let vals = unpack(bytes, vrs.len() + self.n_state_values()).ok_or(ModelError::StateSize)?;
         let (cfg, substeps, commands) = (self.cfg, self.substeps, self.commands.clone());
         for (&vr, &v) in vrs.iter().zip(&vals) {
             match self.table.binds[vr] {
@@ -232,10 +233,7 @@ impl Model for PlantModel {
             for x in s.pose.iter_mut().chain(s.q.iter_mut().flatten()) {
                 *x = it.next().unwrap_or(0.0);
             }
-            result = self
-                .plant
-                .set_state(i, s)
-                .map_err(|e| format!("FMU state: {e}"));
+            result = self.plant.set_state(i, s).map_err(ModelError::BadState);
         }
         if result.is_err() {
             (self.cfg, self.substeps, self.commands) = (cfg, substeps, commands);
@@ -245,3 +243,6 @@ impl Model for PlantModel {
         result
     }
 }
+
+#[cfg(test)]
+mod tests;
