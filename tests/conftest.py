@@ -83,6 +83,16 @@ def start(slave, t0=0.0, params=None, unit=None):
     slave.exitInitializationMode()
 
 
+def read(unit, slave, names):
+    """(name, value) of variables of any type, in `names` order (Reals and Integers)."""
+    vals = {}
+    for kind, get in (("Real", slave.getReal), ("Integer", slave.getInteger)):
+        sel = [n for n in names if unit.var[n].type == kind]
+        if sel:
+            vals.update(zip(sel, get([unit.vr[n] for n in sel])))
+    return [(n, vals[n]) for n in names]
+
+
 def closed_loop(ctrl, plant, duration, step=STEP, delayed=False, record=None, tmp=None):
     """Controller ↔ plant, names matched automatically.
 
@@ -114,10 +124,9 @@ def closed_loop(ctrl, plant, duration, step=STEP, delayed=False, record=None, tm
 
     def sample(t):
         out["time"].append(t)
-        for k, v in zip(rec_c, c.getReal([ctrl.vr[x] for x in rec_c])):
-            out[k].append(v)
-        for k, v in zip(rec_p, p.getReal([plant.vr[x] for x in rec_p])):
-            out[k].append(v)
+        for unit, s, names in ((ctrl, c, rec_c), (plant, p, rec_p)):
+            for k, v in read(unit, s, names):
+                out[k].append(v)
 
     if delayed:
         # initial exchange

@@ -2,7 +2,7 @@
 serialized state round-trips through bytes; fmi2Reset returns to the start."""
 import pytest
 
-from conftest import FLEETS, STEP, Unit, fmu_path, start
+from conftest import FLEETS, STEP, Unit, fmu_path, read, start
 
 
 def run(c, p, ctrl, plant, t, n, rec):
@@ -12,7 +12,7 @@ def run(c, p, ctrl, plant, t, n, rec):
     for k in range(n):
         c.setReal([ctrl.vr[x] for x in names_c], p.getReal([plant.vr[x] for x in names_c]))
         p.setReal([plant.vr[x] for x in names_p], c.getReal([ctrl.vr[x] for x in names_p]))
-        out.append(c.getReal([ctrl.vr[x] for x in rec]))
+        out.append([v for _, v in read(ctrl, c, rec)])
         c.doStep(t, STEP)
         p.doStep(t, STEP)
         t += STEP

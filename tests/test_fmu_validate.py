@@ -3,7 +3,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import FLEETS, Unit, fmu_path, start
+from conftest import FLEETS, Unit, fmu_path, read, start
 
 
 @pytest.mark.parametrize("fleet", FLEETS)
@@ -28,14 +28,13 @@ def test_low_level(fleet, tmpdir_path):
         u = Unit(fmu_path(fleet, kind), tmpdir_path)
         s = u.slave("x")
         start(s)
-        vrs = [u.vr[n] for n in u.outputs]
-        y0 = s.getReal(vrs)
+        y0 = read(u, s, u.outputs)
         t = 0.0
         for h in [0.01, 0.02, 0.005]:  # variable communication step
             s.doStep(t, h)
             t += h
-        y1 = s.getReal(vrs)
-        assert len(y0) == len(y1) == len(vrs)
+        y1 = read(u, s, u.outputs)
+        assert len(y0) == len(y1) == len(u.outputs)
         s.terminate()
         s.freeInstance()
 

@@ -19,6 +19,7 @@ class _Unit:
         self.dir = extract(str(path), unzipdir=tempfile.mkdtemp(dir=tmp))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.causality = {v.name: v.causality for v in self.md.modelVariables}
+        self.type = {v.name: v.type for v in self.md.modelVariables}
         self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
 
@@ -54,8 +55,9 @@ def run(controller_fmu, plant_fmu, header, duration, step, label="", progress=Tr
         pvr_for_c = [plant.vr[n] for n in c_in]
         cvr_for_p = [ctrl.vr[n] for n in p_in]
         pvr_in = [plant.vr[n] for n in p_in]
-        rec_p = [plant.vr[n] for n in from_p]
-        rec_c = [ctrl.vr[n] for n in from_c]
+        rec = [(unit, slave, [n for n in names if unit.type[n] == kind], get)
+               for unit, slave, names in ((plant, p, from_p), (ctrl, c, from_c))
+               for kind, get in (("Real", slave.getReal), ("Integer", slave.getInteger))]
         out = {h: [] for h in header}
         n = int(round(duration / step))
         t0 = _time.monotonic()
@@ -66,10 +68,10 @@ def run(controller_fmu, plant_fmu, header, duration, step, label="", progress=Tr
             c.setReal(cvr_in, p.getReal(pvr_for_c))
             p.setReal(pvr_in, c.getReal(cvr_for_p))
             out["time"].append(t)
-            for name, v in zip(from_p, p.getReal(rec_p)):
-                out[name].append(v)
-            for name, v in zip(from_c, c.getReal(rec_c)):
-                out[name].append(v)
+            for unit, _, names, get in rec:
+                if names:
+                    for name, v in zip(names, get([unit.vr[n] for n in names])):
+                        out[name].append(v)
             if k == n:
                 break
             c.doStep(t, step)
