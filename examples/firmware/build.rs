@@ -41,12 +41,12 @@ fn main() {
     .unwrap();
     writeln!(
         src,
-        "#[allow(unused_imports)]\nuse comanip_core::config::{{ArmConfig, FleetConfig, FormationConfig, Gains, RobotConfig, RobustParams}};"
+        "#[allow(unused_imports)]\nuse comanip_core::config::{{ArmConfig, ControlConfig, FleetConfig, FormationConfig, Gains, RobotConfig, SimulationConfig, Trajectory}};"
     )
     .unwrap();
     writeln!(
         src,
-        "#[allow(unused_imports)]\nuse comanip_core::config::{{ControlMode::*, Platform::*, ThetaMode::*, Trajectory::*, Weighting::*}};"
+        "#[allow(unused_imports)]\nuse comanip_core::kinds::{{ControlMode::*, Platform::*, ThetaMode::*, TrajectoryKind::*, Weighting::*}};"
     )
     .unwrap();
     // The f32 configuration is `FleetConfig::cast::<f32>()` of the loaded file, the
