@@ -12,6 +12,7 @@ mod firmware;
 mod fmu;
 mod fuzz;
 mod robustness;
+mod schema;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Output};
@@ -85,6 +86,7 @@ fn test(only: &[String]) -> Result<(), String> {
     let wanted = |p: &str| only.is_empty() || only.iter().any(|o| o == p);
     if wanted("lint") {
         run(cargo().args(["fmt", "--all", "--", "--check"]))?;
+        schema::schema(&root(), true)?;
         run(cargo().args([
             "clippy",
             "--workspace",
@@ -139,7 +141,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|schema [--check]|fmu --fleet FILE --out DIR>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -189,6 +191,7 @@ fn main() -> ExitCode {
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root()),
         Some("fmu") => fmu_command(&args[1..]),
+        Some("schema") => schema::schema(&root(), args.get(1).is_some_and(|a| a == "--check")),
         _ => Err(usage()),
     };
     match result {
