@@ -152,7 +152,7 @@ pub fn fleet_config(b: &mut Bytes) -> FleetConfig<f64> {
         _ => Trajectory::external(),
     };
     if b.pick(3) == 0 {
-        let p = &mut cfg.robust;
+        let p = &mut cfg.control;
         p.platform_weight = b.num(0.0, 20.0);
         p.joint_weight = b.num(0.0, 20.0);
         p.damping_threshold = b.num(0.0, 0.5);
@@ -333,7 +333,7 @@ pub fn check_command<T: Real>(
         }
     }
     if cfg.control.mode == ControlMode::Robust {
-        let p = &cfg.robust;
+        let p = &cfg.control;
         let ok = within(c.u, p.max_speed)
             && within(c.u_lat, p.max_speed)
             && within(c.omega, p.max_yaw_rate)
@@ -570,7 +570,7 @@ pub mod capi {
         match mutation {
             0 => fleet.robots[0].platform = u32::from(b.u8()),
             1 => fleet.trajectory.kind = u32::from(b.u8()),
-            2 => fleet.mode = u32::from(b.u8()),
+            2 => fleet.control.mode = u32::from(b.u8()),
             3 => fleet.formation.weighting = u32::from(b.u8()),
             4 => fleet.robots[0].n_arms = u32::from(b.u8()),
             5 => fleet.n_robots = b.u64() as u32,
@@ -599,7 +599,7 @@ pub mod capi {
         } else {
             assert_eq!(
                 initialised,
-                Controller::new(cfg).is_ok() && fleet.max_measurement_age > T::ZERO,
+                Controller::new(cfg).is_ok() && fleet.control.max_measurement_age > T::ZERO,
                 "init {s:?} disagrees with the core's validation"
             );
         }
