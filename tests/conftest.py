@@ -19,7 +19,7 @@ FMU_DIR = pathlib.Path(os.environ.get("COMANIP_FMU_DIR", ROOT / "target" / "fmu-
 # The reference fleets: every examples/fleets/*.toml (the Rust list
 # comanip_fleet::REFERENCE_FLEETS is checked to name exactly these files).
 FLEETS = sorted(p.stem for p in (ROOT / "examples" / "fleets").glob("*.toml"))
-# fleets with a car-like robot: looser convergence bar (SPEC / core tests)
+# fleets with a car-like robot: looser convergence bar (DESIGN §8 / core tests)
 CAR_LIKE = {"paper-3", "paper-4"}
 STEP = 0.01
 
@@ -96,7 +96,7 @@ def read(unit, slave, names):
 def closed_loop(ctrl, plant, duration, step=STEP, delayed=False, record=None, tmp=None):
     """Controller ↔ plant, names matched automatically.
 
-    delayed=False: SPEC §4 sampling (plant outputs → controller inputs → controller
+    delayed=False: DESIGN §4 sampling (plant outputs → controller inputs → controller
     outputs → plant inputs, then both step): equals the native loop.
     delayed=True: Jacobi scheme with the one-step delay of libcosim's connections
     (outputs read after every step are the other side's inputs in the next step);

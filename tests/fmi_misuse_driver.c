@@ -1,4 +1,4 @@
-/* FMI 2.0 misuse driver (issue 7): every fmi2 function in every reachable wrong
+/* FMI 2.0 misuse driver: every fmi2 function in every reachable wrong
  * state, NULL arguments, invalid value references, NaN/Inf, zero/negative steps,
  * a step after an error, free after an error, and many instances in threads.
  * dlopen()s the FMU's shared library directly so that it can run under valgrind

@@ -1,13 +1,12 @@
-"""A straightforward numpy implementation of one controller step (issue 6), written
-from /work/shared/SPEC.md §2–§5 and the robust-mode definition in the core's
-documentation (`controller-core/src/control.rs`, `null_space_objective` and
-`weighted_solve` docs), not from the Rust code. It is the independent oracle of
+"""A straightforward numpy implementation of one controller step, written
+from the mathematics of docs/DESIGN.md §2–§5 (robust mode: §4.5), not from the Rust
+code. It is the independent oracle of
 `test_numpy_oracle.py` and the numpy side of the benchmark comparison.
 
 Deliberately plain: dense matrices, J_F⁻¹ built in full as the closed-form Jacobian
 of the inverse formation map (3M × 3M), `numpy.linalg` solves, Python loops.
 
-    fleet = Fleet.from_toml(text)            # the fleet file (SPEC §6)
+    fleet = Fleet.from_toml(text)            # the fleet file (DESIGN §6)
     cmds = step(fleet, t, states)            # states: [(pose[3], [q[4] per arm])]
     # cmds: per robot dict u, u_lat, omega, delta, dq (list of 4-vectors per arm)
 """
@@ -37,7 +36,7 @@ def reach(links, q):
 
 
 class Fleet:
-    """The parts of a fleet file one step needs, with SPEC §6 / fleet-crate defaults."""
+    """The parts of a fleet file one step needs, with DESIGN §6 / fleet-crate defaults."""
 
     def __init__(self, d):
         tr = d.get("trajectory", {})
@@ -89,7 +88,7 @@ class Fleet:
         return 0.5 if self.weighting == "midpoint" else 1.0 / (k + 1)
 
 
-# ---- robot layer (SPEC §2) ----
+# ---- robot layer (DESIGN §2) ----
 
 def arm_fk(height, arm, pose, q):
     """End-effector h, the mount in the world and the 3×(1+1+4) partials
@@ -136,7 +135,7 @@ def robot_jacobian(robot, cols_per_arm):
     return J
 
 
-# ---- formation layer (SPEC §3) ----
+# ---- formation layer (DESIGN §3) ----
 
 def formation_forward(fleet, h):
     m = fleet.m
@@ -193,7 +192,7 @@ def inverse_jacobian(fleet, zeta):
     return Ji
 
 
-# ---- task planning (SPEC §5) ----
+# ---- task planning (DESIGN §5) ----
 
 def desired(fleet, t):
     m = fleet.m
@@ -228,7 +227,7 @@ def desired(fleet, t):
     return zd, zdd
 
 
-# ---- kinematic layer (SPEC §4) ----
+# ---- kinematic layer (DESIGN §4) ----
 
 def solve(J, w_inv, rhs, nu, damping):
     """v = J#·rhs + (I − J# J) ν, J# = W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (KDL-style λ)."""

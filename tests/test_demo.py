@@ -1,4 +1,4 @@
-"""The demo pipeline (issue 8) on the shortest fleet run: FMU closed loop → CSV →
+"""The demo pipeline on the shortest fleet run: FMU closed loop → CSV →
 figures, GIF and summary.md, with every number of the summary recomputed here from
 the CSV, independently of comanip_plots.summary.
 
@@ -87,7 +87,7 @@ def test_csv_rows_columns_and_values(run):
     k = min(len(native["time"]), n)
     for name in expect[1:]:
         np.testing.assert_allclose(c[name][:k], native[name][:k], atol=1e-9, err_msg=name)
-    # the end-effector columns are the forward kinematics of the state (SPEC §2)
+    # the end-effector columns are the forward kinematics of the state (DESIGN §2)
     e = 0
     for i, r in enumerate(robots, 1):
         x, y, psi = (c[f"robot[{i}].{v}"] for v in ("x", "y", "psi"))

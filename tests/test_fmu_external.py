@@ -16,7 +16,7 @@ SHAPE = (1.2, 1.5708, 0.0)
 
 
 def circle_reference(t):
-    """ζ_d, ζ̇_d of paper-2's circle with tangent θ (SPEC §5), written independently."""
+    """ζ_d, ζ̇_d of paper-2's circle with tangent θ (DESIGN §5), written independently."""
     w = 2 * math.pi / PERIOD
     p = [CENTER[0] + R * math.cos(w * t), CENTER[1] + R * math.sin(w * t), CENTER[2]]
     v = [-R * w * math.sin(w * t), R * w * math.cos(w * t), 0.0]

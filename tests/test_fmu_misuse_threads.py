@@ -1,4 +1,4 @@
-"""More misuse (issue 7), complementing test_fmu_misuse.py and the valgrind driver
+"""More misuse, complementing test_fmu_misuse.py and the valgrind driver
 (test_fmu_valgrind.py): many instances stepped concurrently from Python threads,
 an error in one instance leaves the others untouched, and every call after an error
 other than Get*/Reset/SetFMUstate/Free is refused with a logged reason."""

@@ -1,4 +1,4 @@
-"""FMI misuse under valgrind memcheck (issue 7).
+"""FMI misuse under valgrind memcheck.
 
 `fmi_misuse_driver.c` dlopen()s an FMU's shared library and calls every fmi2
 function in every reachable state (the FMI 2.0 CS state table), with NULL

@@ -1,9 +1,9 @@
-"""The numpy reference step (tests/numpy_ref.py, written from SPEC.md) gives the
+"""The numpy reference step (tests/numpy_ref.py, written from docs/DESIGN.md) gives the
 core's commands to 1e-9 on random states, in `paper` and `robust` modes, for the
-four reference fleets (issue 6).
+four reference fleets.
 
 The core's commands come from the controller FMU through fmpy: its outputs are a
-direct feedthrough of the inputs (SPEC §4, §7), so setting random states and
+direct feedthrough of the inputs (DESIGN §4, §7), so setting random states and
 reading the commands is one core step at the FMU's time. The robust FMUs are
 those `cargo xtask test` packages; paper-mode variants of the same fleets are
 packaged here with `cargo xtask fmu`.

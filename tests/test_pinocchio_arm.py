@@ -1,5 +1,5 @@
 """Cross-check of the core's arm forward kinematics and Jacobian against Pinocchio
-on tests/arm4.urdf (issue 6). Needs `pin` (tests/requirements-bench.txt, not in the
+on tests/arm4.urdf. Needs `pin` (tests/requirements-bench.txt, not in the
 CI requirements: too heavy) and the core's printer `target/release/arm_jacobian`
 (`cargo build --release -p comanip-bench`); skips without them."""
 import pathlib

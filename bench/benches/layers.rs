@@ -1,4 +1,4 @@
-//! Criterion benchmarks of every layer (issue 6). `cargo bench -p comanip-bench`;
+//! Criterion benchmarks of every layer. `cargo bench -p comanip-bench`;
 //! a filter selects groups, e.g. `cargo bench -p comanip-bench -- step/`.
 //!
 //! Group / id naming (read back by `cargo xtask bench` from `target/criterion`):

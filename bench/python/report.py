@@ -1,4 +1,4 @@
-"""Side-by-side comparisons of issue 6 and the benchmark tables of docs/BENCHMARKS.md.
+"""Side-by-side comparisons and the benchmark tables of docs/BENCHMARKS.md.
 
     python bench/python/report.py [--write]     (run by `cargo xtask bench` after
                                                  `cargo bench -p comanip-bench`)

@@ -1,4 +1,4 @@
-//! Benchmark harnesses of comanip (issue 6): the fleets the benchmarks run (the
+//! Benchmark harnesses of comanip: the fleets the benchmarks run (the
 //! four reference fleets and generated fleets of M = 2, 4, 8, 16 end-effectors),
 //! and one controller step driven three ways — the core directly, the C API
 //! (`comanip_step`, the rlib's `extern "C"` function, exactly what the `.so`

@@ -1,4 +1,4 @@
-//! No allocation in the step (issue 6): a counting global allocator around
+//! No allocation in the step: a counting global allocator around
 //! `Controller::step` (f64 and f32, paper and robust modes, M = 2..16, every
 //! reference fleet), `Plant::step` and the C API's `comanip_step`.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]

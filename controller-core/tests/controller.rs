@@ -81,7 +81,7 @@ fn paper_mode_realises_eq8_exactly_including_dual_arm() {
 
 #[test]
 fn lyapunov_never_increases_on_hold_with_exact_velocity_tracking() {
-    // SPEC §4 stability: plant realises ẋ_ref exactly, λ = 0, k3 = 0, constant reference.
+    // DESIGN §4 stability: plant realises ẋ_ref exactly, λ = 0, k3 = 0, constant reference.
     let mut cfg = FleetConfig::empty();
     for (i, p) in [
         Platform::Unicycle,

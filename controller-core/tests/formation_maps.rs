@@ -1,4 +1,4 @@
-//! The virtual structure (SPEC §3): round trips, J_F⁻¹ against finite differences
+//! The virtual structure (DESIGN §3): round trips, J_F⁻¹ against finite differences
 //! of f⁻¹, and J_F⁻¹·J_F = I, both weightings, M = 2..8.
 #![allow(
     clippy::unwrap_used,

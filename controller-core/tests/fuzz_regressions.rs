@@ -1,4 +1,4 @@
-//! Regression tests of what fuzzing found (issue 7; inputs in fuzz/corpus/*/seed-regress-*).
+//! Regression tests of what fuzzing found (inputs in fuzz/corpus/*/seed-regress-*).
 #![allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)] // test code
 mod common;
 use comanip_core::*;

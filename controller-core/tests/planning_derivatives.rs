@@ -1,4 +1,4 @@
-//! The planner's analytic ζ̇_d (SPEC §5) against central finite differences of ζ_d.
+//! The planner's analytic ζ̇_d (DESIGN §5) against central finite differences of ζ_d.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -1,4 +1,4 @@
-//! Property tests (issue 7): random fleets, poses, times and references.
+//! Property tests: random fleets, poses, times and references.
 //!
 //! - **step**: every controller step, f64 and f32, is either an error with zeroed
 //!   commands or finite commands within the documented bounds — robust mode's

@@ -1,4 +1,4 @@
-//! The analytic end-effector Jacobian (SPEC §2) against central finite differences
+//! The analytic end-effector Jacobian (DESIGN §2) against central finite differences
 //! of the forward kinematics, for every platform kind with one and two arms.
 #![allow(
     clippy::unwrap_used,

@@ -1,4 +1,4 @@
-//! Singularities (issue 7): the formation with d → 0 and φ → ±π/2, two
+//! Singularities: the formation with d → 0 and φ → ±π/2, two
 //! end-effectors vertically stacked, arms fully stretched or folded, a car-like
 //! robot at u = 0 asked to turn — in f64 and f32.
 //!

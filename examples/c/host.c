@@ -1,6 +1,6 @@
 /* host.c — the `paper-3` scenario (unicycle, car-like, omnidirectional) in closed
  * loop: the comanip controller (C API, double flavour) drives a kinematic plant
- * written here in C (SPEC §2 motion table, one RK4 step per control period with the
+ * written here in C (DESIGN §2 motion table, one RK4 step per control period with the
  * commands held, as the core's Plant does). Prints CSV to stdout, one row per
  * control instant t_k = k dt, k = 0..N:
  *

@@ -1,4 +1,4 @@
-//! The native closed loop on the four reference fleets (SPEC §8): convergence bars,
+//! The native closed loop on the four reference fleets (DESIGN §8): convergence bars,
 //! what `robust` buys over `paper`, and f32 against f64.
 use comanip_core::{robot::arm_reach, ControlMode, Platform};
 use comanip_fleet::{load, simulate, simulate_config, Fleet};

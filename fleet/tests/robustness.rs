@@ -1,4 +1,4 @@
-//! Robustness of the closed loop (issue 7): generous bounds on the steady formation
+//! Robustness of the closed loop: generous bounds on the steady formation
 //! error of the reference fleets under model errors, measurement noise, a one-step
 //! delay, actuator limits and a velocity disturbance. The full table is
 //! `cargo xtask robustness` → docs/ROBUSTNESS.md; the simulation is `robustness/sim.rs`.

@@ -1,4 +1,4 @@
-/* ABI proof (issue 3): the official FMI 2.0 declarations and the cbindgen-generated
+/* ABI proof: the official FMI 2.0 declarations and the cbindgen-generated
  * declarations of comanip-fmu's exports in one translation unit. Any mismatch of a
  * parameter or return type is a "conflicting types" error under -Werror.
  * Built by tests/test_fmu_abi.py: gcc -Wall -Wextra -Werror -c abi.c

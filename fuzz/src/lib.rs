@@ -1,4 +1,4 @@
-//! Shared input decoding and property checks of the comanip fuzz targets (issue 7).
+//! Shared input decoding and property checks of the comanip fuzz targets.
 //!
 //! Every target turns the fuzzer's bytes into a fleet configuration, robot states,
 //! a time and (for trajectory `external`) a reference with [`Bytes`]: most numbers
@@ -250,7 +250,7 @@ pub fn tol<T: Real>() -> f64 {
     }
 }
 
-/// Checks the formation layer's cap (SPEC §4: K1 caps the corrective velocity):
+/// Checks the formation layer's cap (DESIGN §4: K1 caps the corrective velocity):
 /// each component of `ξ = ζ̇_d + K1 tanh(K2 ζ̃)` has `|ξ_i| ≤ |ζ̇_d,i| + K1_i`, so with
 /// the column norms of J_F⁻¹ (1 on P, and 1, d|cos φ|, d on each S_k) every
 /// `|ẋ_ref,e| ≤ |ξ_P| + Σ_k (|ξ_d| + d_k(|ξ_θ| + |ξ_φ|))`.
@@ -280,7 +280,7 @@ pub fn check_xdot_ref<T: Real>(
     Ok(())
 }
 
-/// Checks one robot command against the documented bounds (SPEC §2, §4).
+/// Checks one robot command against the documented bounds (DESIGN §2, §4).
 pub fn check_command<T: Real>(
     cfg: &FleetConfig<T>,
     r: &RobotConfig<T>,

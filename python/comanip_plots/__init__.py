@@ -1,6 +1,6 @@
 """comanip_plots: figures and a summary of a comanip closed-loop run.
 
-Reads only a trajectory CSV (columns named as the FMU variables, SPEC §7) and,
+Reads only a trajectory CSV (columns named as the FMU variables, DESIGN §7) and,
 for the geometry of the stroboscopic view, the fleet TOML file.
 
     python -m comanip_plots out/paper-3/trajectory.csv --fleet examples/fleets/paper-3.toml

@@ -1,6 +1,6 @@
 """python -m comanip_plots TRAJECTORY.csv [--fleet FLEET.toml] [--out DIR] [--gif] [--frames N] [--dpi D]
 
-Plots a closed-loop CSV (columns named as the FMU variables, SPEC §7; a native
+Plots a closed-loop CSV (columns named as the FMU variables, DESIGN §7; a native
 `comanip_fleet::write_csv` file works too): stroboscopic.png, position_errors.png,
 shape_errors.png, commands.png, summary.md (and animation.gif with --gif) in DIR
 (default: the CSV's directory). The fleet TOML gives the geometry; without --fleet it

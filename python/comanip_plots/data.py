@@ -1,4 +1,4 @@
-"""Trajectory CSV I/O (columns named as the FMU variables, SPEC §7)."""
+"""Trajectory CSV I/O (columns named as the FMU variables, DESIGN §7)."""
 import numpy as np
 
 

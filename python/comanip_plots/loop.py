@@ -1,4 +1,4 @@
-"""Closed loop of the controller and plant FMUs with fmpy (SPEC §4 sampling).
+"""Closed loop of the controller and plant FMUs with fmpy (DESIGN §4 sampling).
 
 At each t_k: plant outputs → controller inputs, controller outputs → plant inputs,
 record, then both FMUs step over [t_k, t_k + Δt]. This is the exchange that

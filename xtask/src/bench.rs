@@ -1,4 +1,4 @@
-//! `cargo xtask bench` (issue 6): runs the criterion benchmarks of `comanip-bench`,
+//! `cargo xtask bench`: runs the criterion benchmarks of `comanip-bench`,
 //! builds its binaries (`arm_jacobian`, the core's arm Jacobian for the Pinocchio
 //! cross-check; `ratios`, the interleaved wrapper-overhead harness), then `bench/python/report.py --write`,
 //! which times the numpy reference, Pinocchio (C++ and Python) and the fmpy closed

@@ -1,4 +1,4 @@
-//! C API tasks (issue 4): `header` regenerates the committed C files, `test`
+//! C API tasks: `header` regenerates the committed C files, `test`
 //! checks and exercises the C API end to end.
 //!
 //! Generated, committed files:

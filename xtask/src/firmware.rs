@@ -1,4 +1,4 @@
-//! The controller on a microcontroller (issue 5): the `examples/firmware` crate
+//! The controller on a microcontroller: the `examples/firmware` crate
 //! under QEMU, compared bit for bit with the host's f32 run, and its footprint.
 //!
 //! - [`test`]: builds the core for the embedded targets, builds the Cortex-M4F
@@ -31,7 +31,7 @@ const CORE_TARGETS: [&str; 4] = [
     "thumbv7em-none-eabihf",
 ];
 
-/// Budgets for paper-4 on the Cortex-M4F in f32 (issue 5).
+/// Budgets for paper-4 on the Cortex-M4F in f32.
 const BUDGET_INSTRUCTIONS: f64 = 20_000.0;
 const BUDGET_FLASH: u64 = 64 * 1024;
 const BUDGET_RAM: u64 = 16 * 1024;

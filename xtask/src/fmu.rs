@@ -1,4 +1,4 @@
-//! `cargo xtask fmu|test|bless` for the FMI 2.0 FMUs (issue 3).
+//! `cargo xtask fmu|test|bless` for the FMI 2.0 FMUs.
 //!
 //! - [`package`]: builds `comanip-fmu` (release) and writes `controller.fmu` and
 //!   `plant.fmu` for a fleet file: `modelDescription.xml` generated from the

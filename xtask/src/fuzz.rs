@@ -1,4 +1,4 @@
-//! `cargo xtask fuzz --seconds N` and the fuzz smoke run of `cargo xtask test` (issue 7).
+//! `cargo xtask fuzz --seconds N` and the fuzz smoke run of `cargo xtask test`.
 //!
 //! The targets live in `fuzz/` (its own workspace, built by `cargo +nightly fuzz`):
 //!

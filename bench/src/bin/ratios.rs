@@ -1,4 +1,4 @@
-//! Wrapper overhead as interleaved ratios (issue 6): on a shared, noisy machine
+//! Wrapper overhead as interleaved ratios: on a shared, noisy machine
 //! separate criterion runs of the direct step, the C API and the FMU drift apart
 //! by tens of per cent, so this harness alternates short batches of the three
 //! (direct, C API, FMU, direct, …) and reports the median and the quartiles of

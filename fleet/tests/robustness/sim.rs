@@ -1,4 +1,4 @@
-//! The closed-loop robustness study of issue 7, shared by `fleet/tests/robustness.rs`
+//! The closed-loop robustness study, shared by `fleet/tests/robustness.rs`
 //! (generous bounds) and `cargo xtask robustness` (the table in docs/ROBUSTNESS.md).
 //!
 //! One run = the native loop of `comanip_fleet::simulate` (controller at t_k, commands
