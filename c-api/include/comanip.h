@@ -6,14 +6,61 @@
  * types `*_f_t`). Nothing allocates: the controller lives in caller storage
  * (`comanip_controller_t`, `comanip_controller_f_t`).
  *
- * Typical loop:
+ * The configuration mirrors the fleet file: a C field path is the file's key path
+ * (`fleet.control.max_speed` is `[control] max_speed`, `fleet.robots[i].arms[j].links`
+ * is `[[robot.arm]] links`); each field's comment gives its unit, key and default.
+ *
+ * Example (compiled and run by `cargo xtask test capi`): two unicycles holding a bar.
  * @code
- *   comanip_fleet_t fleet; comanip_fleet_defaults(&fleet);  fill robots, trajectory...
- *   static comanip_controller_t ctl;
- *   if (comanip_init(&ctl, &fleet) != COMANIP_OK) ...;
- *   for (;;) { read measurements (with timestamps);
- *              comanip_status s = comanip_step(&ctl, t, meas, n, cmd, n);
- *              apply cmd (zero velocities whenever s != COMANIP_OK); }
+ * #include "comanip.h"
+ *
+ * int main(void)
+ * {
+ *     static comanip_controller_t ctl; // caller storage, no allocation
+ *     comanip_fleet_t fleet;
+ *     comanip_measurement_t meas[2];
+ *     comanip_command_t cmd[2];
+ *     int i, k;
+ *     comanip_fleet_defaults(&fleet); // robust mode, default gains, hold at the origin
+ *     fleet.n_robots = 2;
+ *     for (i = 0; i < 2; ++i) {
+ *         comanip_robot_t *r = &fleet.robots[i];
+ *         r->platform = COMANIP_PLATFORM_UNICYCLE;
+ *         r->n_arms = 1;
+ *         r->height = 0.3;
+ *         r->pose0[1] = i == 0 ? -0.6 : 0.6;
+ *         r->pose0[2] = 1.5708;
+ *         r->arms[0].mount[0] = 0.2;
+ *         r->arms[0].links[0] = 0.1;
+ *         r->arms[0].links[1] = 0.35;
+ *         r->arms[0].links[2] = 0.3;
+ *         r->arms[0].links[3] = 0.1;
+ *         r->arms[0].q0[1] = 0.6;
+ *         r->arms[0].q0[2] = -0.9;
+ *         r->arms[0].q0[3] = 0.3;
+ *         comanip_arm_defaults(&r->arms[0]); // q_nominal = q0, reach at q0
+ *     }
+ *     fleet.formation.shape[0][0] = 1.2; // bar length d, m
+ *     fleet.formation.shape[0][1] = 1.5708; // its heading theta, rad
+ *     fleet.trajectory.center[2] = 0.55; // carrying height, m
+ *     if (comanip_init(&ctl, &fleet) != COMANIP_OK) return 1;
+ *     for (k = 0; k < 100; ++k) { // 1 s at 100 Hz
+ *         double t = 0.01 * k;
+ *         for (i = 0; i < 2; ++i) { // measured (here: the initial) state, time-stamped
+ *             meas[i].timestamp = t;
+ *             meas[i].pose[0] = fleet.robots[i].pose0[0];
+ *             meas[i].pose[1] = fleet.robots[i].pose0[1];
+ *             meas[i].pose[2] = fleet.robots[i].pose0[2];
+ *             meas[i].q[0][0] = 0.0;
+ *             meas[i].q[0][1] = 0.6;
+ *             meas[i].q[0][2] = -0.9;
+ *             meas[i].q[0][3] = 0.3;
+ *         }
+ *         if (comanip_step(&ctl, t, meas, 2, cmd, 2) != COMANIP_OK) return 2; // cmd is zero
+ *         // apply cmd[i].u, cmd[i].omega, cmd[i].dq[0][0..3] to robot i
+ *     }
+ *     return cmd[0].u == cmd[0].u ? 0 : 3; // finite commands
+ * }
  * @endcode
  *
  * Safe stop: on any error a step writes zero velocities to the commands, returns
@@ -1024,6 +1071,16 @@ typedef comanip_formation_f64 comanip_formation_t;
 typedef comanip_gains_f64 comanip_gains_t;
 
 /**
+ * `double` control.
+ */
+typedef comanip_control_f64 comanip_control_t;
+
+/**
+ * `double` simulation.
+ */
+typedef comanip_simulation_f64 comanip_simulation_t;
+
+/**
  * `float` robot.
  */
 typedef comanip_robot_f32 comanip_robot_f_t;
@@ -1042,6 +1099,16 @@ typedef comanip_formation_f32 comanip_formation_f_t;
  * `float` gains.
  */
 typedef comanip_gains_f32 comanip_gains_f_t;
+
+/**
+ * `float` control.
+ */
+typedef comanip_control_f32 comanip_control_f_t;
+
+/**
+ * `float` simulation.
+ */
+typedef comanip_simulation_f32 comanip_simulation_f_t;
 
 #ifdef __cplusplus
 extern "C" {

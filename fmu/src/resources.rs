@@ -82,7 +82,7 @@ fn own_resources() -> Option<PathBuf> {
         dli_sname: std::ptr::null(),
         dli_saddr: std::ptr::null_mut(),
     };
-    let addr = crate::fmi2::fmi2GetVersion as *const std::ffi::c_void;
+    let addr = own_resources as *const std::ffi::c_void;
     // SAFETY: dladdr only reads `addr` (a function of this library) and fills
     // `info`; dli_fname, when set, is a NUL-terminated string owned by the loader.
     let fname = unsafe {

@@ -178,6 +178,8 @@ pub fn test(root: &Path) -> Result<(), String> {
         println!("capi: valgrind not installed; memcheck skipped");
     }
 
+    header_example(&header_text, &include, &rel, &out)?;
+
     // 6. The C examples against the staticlib.
     let libs = [
         "-lgcc_s",
@@ -526,4 +528,40 @@ fn which(tool: &str) -> bool {
         .output()
         .map(|o| o.status.success())
         .unwrap_or(false)
+}
+
+/// The example in the header's file comment (between `@code` and `@endcode`),
+/// compiled as C99 against the shared library and run: it must exit 0.
+fn header_example(header: &str, include: &Path, rel: &Path, out: &Path) -> Result<(), String> {
+    let body = header
+        .split("@code")
+        .nth(1)
+        .and_then(|s| s.split("@endcode").next())
+        .ok_or("the header has no @code example")?;
+    let code: String = body
+        .lines()
+        .map(|l| l.trim_start().strip_prefix('*').unwrap_or(l))
+        .map(|l| l.strip_prefix(' ').unwrap_or(l))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let src = out.join("header_example.c");
+    write(&src, &code)?;
+    let bin = out.join("header_example");
+    run_output(
+        Command::new("gcc")
+            .args(["-std=c99", "-O1"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(include)
+            .arg(&src)
+            .arg("-o")
+            .arg(&bin)
+            .arg("-L")
+            .arg(rel)
+            .arg(format!("-Wl,-rpath,{}", rel.display()))
+            .args(["-lcomanip_capi", "-lm"]),
+    )?;
+    run_output(Command::new(&bin).env_remove("LD_LIBRARY_PATH"))?;
+    println!("capi: the header's example compiles and runs");
+    Ok(())
 }

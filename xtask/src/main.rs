@@ -11,6 +11,7 @@ mod demo;
 mod firmware;
 mod fmu;
 mod fuzz;
+mod imports;
 mod robustness;
 mod schema;
 
@@ -87,6 +88,7 @@ fn test(only: &[String]) -> Result<(), String> {
     if wanted("lint") {
         run(cargo().args(["fmt", "--all", "--", "--check"]))?;
         schema::schema(&root(), true)?;
+        imports::check(&root(), false)?;
         run(cargo().args([
             "clippy",
             "--workspace",
@@ -141,7 +143,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|schema [--check]|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|schema [--check]|imports|fmu --fleet FILE --out DIR>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -191,6 +193,7 @@ fn main() -> ExitCode {
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root()),
         Some("fmu") => fmu_command(&args[1..]),
+        Some("imports") => imports::check(&root(), true),
         Some("schema") => schema::schema(&root(), args.get(1).is_some_and(|a| a == "--check")),
         _ => Err(usage()),
     };
