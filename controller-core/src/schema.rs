@@ -404,7 +404,9 @@ macro_rules! schema {
             }
 
             impl<T: Real> ::core::default::Default for $S<T> {
-                /// Every row's numeric or choice default (derived defaults are left at 0).
+                /// Every row's numeric or choice default, then the `Same` defaults
+                /// (copies of earlier rows of the section); the other derived
+                /// defaults (reach, laps) are left at 0 or their floor.
                 fn default() -> Self {
                     let mut s = $S {
                         $( $field: $crate::fields::Field::<T>::zero(), )*
@@ -413,6 +415,25 @@ macro_rules! schema {
                     for &id in ParamId::ALL {
                         if let Some(slot) = s.field_mut(id) {
                             $crate::schema::apply_default(id.row(), slot);
+                        }
+                    }
+                    for &id in ParamId::ALL {
+                        let $crate::schema::DefaultRule::Same(key) = id.row().default else {
+                            continue;
+                        };
+                        let section = id.row().section;
+                        let source = ParamId::ALL
+                            .iter()
+                            .find(|p| p.row().section == section && p.row().key == key);
+                        let mut buf = [T::ZERO; $crate::config::MAX_ZETA];
+                        let n = match source.and_then(|&p| s.field(p)) {
+                            Some($crate::fields::FieldRef::Reals(v)) => {
+                                buf.iter_mut().zip(v).map(|(b, x)| *b = *x).count()
+                            }
+                            _ => 0,
+                        };
+                        if let Some($crate::fields::FieldMut::Reals(d)) = s.field_mut(id) {
+                            d.iter_mut().zip(buf.iter().take(n)).for_each(|(d, x)| *d = *x);
                         }
                     }
                     s
