@@ -605,6 +605,10 @@ typedef struct {
      */
     double base_reach_gain;
     /**
+     * Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
+     */
+    double dual_arm_gain;
+    /**
      * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */
     double max_speed;
@@ -909,6 +913,10 @@ typedef struct {
      * Robust mode: gain of the base-follows-end-effector reach term, 1/s. Fleet key `control.base_reach_gain`; default 1.
      */
     float base_reach_gain;
+    /**
+     * Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
+     */
+    float dual_arm_gain;
     /**
      * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */

@@ -2,14 +2,9 @@
 //! schema's parameter table (`comanip_core::config`); do not edit. One struct per
 //! fleet-file section, one field per row; `cargo xtask test` fails when stale.
 
-use crate::{
-    comanip_status, COMANIP_MAX_ARMS, COMANIP_MAX_ROBOTS, COMANIP_MAX_SHAPES, COMANIP_MAX_ZETA,
-};
+use crate::{comanip_status, COMANIP_MAX_ARMS, COMANIP_MAX_ROBOTS, COMANIP_MAX_SHAPES, COMANIP_MAX_ZETA};
 use comanip_core::fields::ChoiceSlot;
-use comanip_core::{
-    ArmConfig, ControlConfig, FleetConfig, FormationConfig, Gains, Real, RobotConfig,
-    SimulationConfig, Trajectory,
-};
+use comanip_core::{ArmConfig, ControlConfig, FleetConfig, FormationConfig, Gains, Real, RobotConfig, SimulationConfig, Trajectory};
 
 /// Trajectory kind of the point of interest (`kind` values).
 #[repr(u32)]
@@ -131,6 +126,8 @@ pub struct comanip_control<T> {
     pub base_heading_gain: T,
     /// Robust mode: gain of the base-follows-end-effector reach term, 1/s. Fleet key `control.base_reach_gain`; default 1.
     pub base_reach_gain: T,
+    /// Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
+    pub dual_arm_gain: T,
     /// Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
     pub max_speed: T,
     /// Robust mode: platform yaw-rate limit |omega|, rad/s. Fleet key `control.max_yaw_rate`; default 3.
@@ -250,10 +247,7 @@ fn set_choice(dst: &mut impl ChoiceSlot, v: u32) -> Result<(), comanip_status> {
     }
 }
 
-fn trajectory_to_core<T: Real>(
-    c: &comanip_trajectory<T>,
-    r: &mut Trajectory<T>,
-) -> Result<(), comanip_status> {
+fn trajectory_to_core<T: Real>(c: &comanip_trajectory<T>, r: &mut Trajectory<T>) -> Result<(), comanip_status> {
     set_choice(&mut r.kind, c.kind)?;
     r.center = c.center;
     r.velocity = c.velocity;
@@ -272,10 +266,7 @@ fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     }
 }
 
-fn formation_to_core<T: Real>(
-    c: &comanip_formation<T>,
-    r: &mut FormationConfig<T>,
-) -> Result<(), comanip_status> {
+fn formation_to_core<T: Real>(c: &comanip_formation<T>, r: &mut FormationConfig<T>) -> Result<(), comanip_status> {
     set_choice(&mut r.weighting, c.weighting)?;
     set_choice(&mut r.theta, c.theta)?;
     r.shape = c.shape;
@@ -307,10 +298,7 @@ fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     }
 }
 
-fn control_to_core<T: Real>(
-    c: &comanip_control<T>,
-    r: &mut ControlConfig<T>,
-) -> Result<(), comanip_status> {
+fn control_to_core<T: Real>(c: &comanip_control<T>, r: &mut ControlConfig<T>) -> Result<(), comanip_status> {
     set_choice(&mut r.mode, c.mode)?;
     r.platform_weight = c.platform_weight;
     r.joint_weight = c.joint_weight;
@@ -319,6 +307,7 @@ fn control_to_core<T: Real>(
     r.posture_gain = c.posture_gain;
     r.base_heading_gain = c.base_heading_gain;
     r.base_reach_gain = c.base_reach_gain;
+    r.dual_arm_gain = c.dual_arm_gain;
     r.max_speed = c.max_speed;
     r.max_yaw_rate = c.max_yaw_rate;
     r.max_joint_rate = c.max_joint_rate;
@@ -336,6 +325,7 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
         posture_gain: r.posture_gain,
         base_heading_gain: r.base_heading_gain,
         base_reach_gain: r.base_reach_gain,
+        dual_arm_gain: r.dual_arm_gain,
         max_speed: r.max_speed,
         max_yaw_rate: r.max_yaw_rate,
         max_joint_rate: r.max_joint_rate,
@@ -343,10 +333,7 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     }
 }
 
-fn simulation_to_core<T: Real>(
-    c: &comanip_simulation<T>,
-    r: &mut SimulationConfig<T>,
-) -> Result<(), comanip_status> {
+fn simulation_to_core<T: Real>(c: &comanip_simulation<T>, r: &mut SimulationConfig<T>) -> Result<(), comanip_status> {
     r.step = c.step;
     r.duration = c.duration;
     Ok(())
@@ -359,10 +346,7 @@ fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<
     }
 }
 
-fn robot_to_core<T: Real>(
-    c: &comanip_robot<T>,
-    r: &mut RobotConfig<T>,
-) -> Result<(), comanip_status> {
+fn robot_to_core<T: Real>(c: &comanip_robot<T>, r: &mut RobotConfig<T>) -> Result<(), comanip_status> {
     set_choice(&mut r.platform, c.platform)?;
     r.height = c.height;
     r.pose0 = c.pose0;
@@ -387,10 +371,7 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     }
 }
 
-fn robot_arm_to_core<T: Real>(
-    c: &comanip_arm<T>,
-    r: &mut ArmConfig<T>,
-) -> Result<(), comanip_status> {
+fn robot_arm_to_core<T: Real>(c: &comanip_arm<T>, r: &mut ArmConfig<T>) -> Result<(), comanip_status> {
     r.mount = c.mount;
     r.links = c.links;
     r.q0 = c.q0;

@@ -145,6 +145,10 @@ schema! {
             key: "base_reach_gain", desc: "Robust mode: gain of the base-follows-end-effector reach term, 1/s",
             unit: Unit::One("1/s"), default: DefaultRule::Num(1.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
         },
+        dual_arm_gain: T => DualArmGain {
+            key: "dual_arm_gain", desc: "Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s",
+            unit: Unit::One("1/s"), default: DefaultRule::Same("base_heading_gain"), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
         max_speed: T => MaxSpeed {
             key: "max_speed", desc: "Robust mode: platform speed limit |u|, |u_lat|, m/s",
             unit: Unit::One("m/s"), default: DefaultRule::Num(1.5), range: POS, tunable: true, fmu: Fmu::Controller,

@@ -70,6 +70,7 @@ static void paper3_fleet(comanip_fleet_t *f)
     f->control.posture_gain = 1.0;
     f->control.base_heading_gain = 2.0;
     f->control.base_reach_gain = 1.0;
+    f->control.dual_arm_gain = 2.0;
     f->control.max_speed = 1.5;
     f->control.max_yaw_rate = 3.0;
     f->control.max_joint_rate = 3.0;

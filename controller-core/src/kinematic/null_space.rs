@@ -21,7 +21,7 @@ use nalgebra::SVector;
 ///   `ν_ω = k_h a`, and drive `ν_u = k_r e_ρ cos(a + b_n)` (DESIGN §4.5's set-up for
 ///   `b_n = 0`); omnidirectional platforms also turn by `ν_ω = k_h a` and
 ///   translate by `k_r` times the offset of h̄ from its nominal place in the
-///   platform frame. A dual-arm robot adds `k_h β` to `ν_ω`, β the bearing of
+///   platform frame. A dual-arm robot adds `k_d β` to `ν_ω` (`k_d` = `dual_arm_gain`), β the bearing of
 ///   h2 − h1 relative to that of its mounts, so that it keeps its end-effector
 ///   pair parallel to its mount pair.
 pub fn objective<T: Real, const C: usize>(
@@ -89,7 +89,7 @@ pub fn objective<T: Real, const C: usize>(
             &mut nu,
             omega_idx,
             0,
-            rp.base_heading_gain * Real::wrap_angle(hb - pb),
+            rp.dual_arm_gain * Real::wrap_angle(hb - pb),
         );
     }
     nu
