@@ -2,9 +2,14 @@
 //! schema's parameter table (`comanip_core::config`); do not edit. One struct per
 //! fleet-file section, one field per row; `cargo xtask test` fails when stale.
 
-use crate::{comanip_status, COMANIP_MAX_ARMS, COMANIP_MAX_ROBOTS, COMANIP_MAX_SHAPES, COMANIP_MAX_ZETA};
+use crate::{
+    comanip_status, COMANIP_MAX_ARMS, COMANIP_MAX_ROBOTS, COMANIP_MAX_SHAPES, COMANIP_MAX_ZETA,
+};
 use comanip_core::fields::ChoiceSlot;
-use comanip_core::{ArmConfig, ControlConfig, FleetConfig, FormationConfig, Gains, Real, RobotConfig, SimulationConfig, Trajectory};
+use comanip_core::{
+    ArmConfig, ControlConfig, FleetConfig, FormationConfig, Gains, Real, RobotConfig,
+    SimulationConfig, Trajectory,
+};
 
 /// Trajectory kind of the point of interest (`kind` values).
 #[repr(u32)]
@@ -247,7 +252,10 @@ fn set_choice(dst: &mut impl ChoiceSlot, v: u32) -> Result<(), comanip_status> {
     }
 }
 
-fn trajectory_to_core<T: Real>(c: &comanip_trajectory<T>, r: &mut Trajectory<T>) -> Result<(), comanip_status> {
+fn trajectory_to_core<T: Real>(
+    c: &comanip_trajectory<T>,
+    r: &mut Trajectory<T>,
+) -> Result<(), comanip_status> {
     set_choice(&mut r.kind, c.kind)?;
     r.center = c.center;
     r.velocity = c.velocity;
@@ -266,7 +274,10 @@ fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     }
 }
 
-fn formation_to_core<T: Real>(c: &comanip_formation<T>, r: &mut FormationConfig<T>) -> Result<(), comanip_status> {
+fn formation_to_core<T: Real>(
+    c: &comanip_formation<T>,
+    r: &mut FormationConfig<T>,
+) -> Result<(), comanip_status> {
     set_choice(&mut r.weighting, c.weighting)?;
     set_choice(&mut r.theta, c.theta)?;
     r.shape = c.shape;
@@ -298,7 +309,10 @@ fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     }
 }
 
-fn control_to_core<T: Real>(c: &comanip_control<T>, r: &mut ControlConfig<T>) -> Result<(), comanip_status> {
+fn control_to_core<T: Real>(
+    c: &comanip_control<T>,
+    r: &mut ControlConfig<T>,
+) -> Result<(), comanip_status> {
     set_choice(&mut r.mode, c.mode)?;
     r.platform_weight = c.platform_weight;
     r.joint_weight = c.joint_weight;
@@ -333,7 +347,10 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     }
 }
 
-fn simulation_to_core<T: Real>(c: &comanip_simulation<T>, r: &mut SimulationConfig<T>) -> Result<(), comanip_status> {
+fn simulation_to_core<T: Real>(
+    c: &comanip_simulation<T>,
+    r: &mut SimulationConfig<T>,
+) -> Result<(), comanip_status> {
     r.step = c.step;
     r.duration = c.duration;
     Ok(())
@@ -346,7 +363,10 @@ fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<
     }
 }
 
-fn robot_to_core<T: Real>(c: &comanip_robot<T>, r: &mut RobotConfig<T>) -> Result<(), comanip_status> {
+fn robot_to_core<T: Real>(
+    c: &comanip_robot<T>,
+    r: &mut RobotConfig<T>,
+) -> Result<(), comanip_status> {
     set_choice(&mut r.platform, c.platform)?;
     r.height = c.height;
     r.pose0 = c.pose0;
@@ -371,7 +391,10 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     }
 }
 
-fn robot_arm_to_core<T: Real>(c: &comanip_arm<T>, r: &mut ArmConfig<T>) -> Result<(), comanip_status> {
+fn robot_arm_to_core<T: Real>(
+    c: &comanip_arm<T>,
+    r: &mut ArmConfig<T>,
+) -> Result<(), comanip_status> {
     r.mount = c.mount;
     r.links = c.links;
     r.q0 = c.q0;

@@ -35,7 +35,7 @@ const TOLERANCE: f64 = 1e-12;
 /// Regenerates `c-api/src/config.rs` (from the schema), then `c-api/include/comanip.h`
 /// (cbindgen reads the sources) and `examples/c/paper3_fleet.h`.
 pub fn header(root: &Path) -> Result<(), String> {
-    write(&root.join(CONFIG_RS), &crate::capi_gen::rust_source())?;
+    write(&root.join(CONFIG_RS), &crate::capi_gen::formatted_source()?)?;
     let h = generate_header(root)?;
     write(&root.join(HEADER), &h)?;
     let f = generate_fleet_header(root)?;
@@ -48,7 +48,7 @@ pub fn header(root: &Path) -> Result<(), String> {
 pub fn test(root: &Path) -> Result<(), String> {
     // 1. Committed generated files are up to date.
     for (path, text) in [
-        (CONFIG_RS, crate::capi_gen::rust_source()),
+        (CONFIG_RS, crate::capi_gen::formatted_source()?),
         (HEADER, generate_header(root)?),
         (FLEET_H, generate_fleet_header(root)?),
     ] {

@@ -208,6 +208,31 @@ pub fn rust_source() -> String {
     s
 }
 
+/// [`rust_source`] formatted by rustfmt (as `cargo fmt` would leave it).
+pub fn formatted_source() -> Result<String, String> {
+    use std::io::Write as _;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new("rustfmt")
+        .args(["--edition", "2021", "--emit", "stdout"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("rustfmt: {e}"))?;
+    child
+        .stdin
+        .take()
+        .ok_or("rustfmt: no stdin")?
+        .write_all(rust_source().as_bytes())
+        .map_err(|e| format!("rustfmt: {e}"))?;
+    let out = child
+        .wait_with_output()
+        .map_err(|e| format!("rustfmt: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("rustfmt: {}", String::from_utf8_lossy(&out.stderr)));
+    }
+    String::from_utf8(out.stdout).map_err(|e| e.to_string())
+}
+
 /// C assignments filling a `comanip_fleet_t *f` with `fleet` (after
 /// `comanip_fleet_defaults(f)`): every used parameter of every robot and arm.
 pub fn fleet_assignments(fleet: &Fleet) -> String {
