@@ -39,7 +39,8 @@ impl Kind {
             Kind::Plant => "plant",
         }
     }
-    fn description(self) -> &'static str {
+    /// One-line description (`modelDescription.xml` `description`).
+    pub fn description(self) -> &'static str {
         match self {
             Kind::Controller => "comanip cooperative formation controller (planner, formation law eq. 7, kinematic law eq. 8)",
             Kind::Plant => "comanip kinematic plant: mobile manipulators integrated with RK4",
@@ -47,10 +48,13 @@ impl Kind {
     }
 }
 
-fn header(kind: Kind) -> Header<'static> {
+fn header<'a>(kind: Kind, fleet: &Fleet, generated: Option<&'a str>) -> Header<'a> {
     Header {
         model_identifier: kind.identifier(),
         description: kind.description(),
+        stop_time: fleet.duration,
+        step_size: fleet.step,
+        generated,
     }
 }
 
@@ -60,13 +64,22 @@ pub fn build(kind: Kind, fleet: &Fleet, text: &str) -> Result<(Box<dyn Model>, S
         Kind::Controller => Box::new(controller::ControllerModel::new(fleet)?),
         Kind::Plant => Box::new(plant::PlantModel::new(fleet)?),
     };
-    let g = model::guid(&header(kind), m.table(), text);
+    let g = model::guid(&header(kind, fleet, None), m.table(), text);
     Ok((m, g))
 }
 
-/// `modelDescription.xml` of `kind` for the fleet-file text `text`.
-pub fn model_description(kind: Kind, text: &str) -> Result<String, String> {
+/// `modelDescription.xml` of `kind` for the fleet-file text `text`, with
+/// `generationDateAndTime` = `generated` (ISO 8601) when given.
+pub fn model_description(
+    kind: Kind,
+    text: &str,
+    generated: Option<&str>,
+) -> Result<String, String> {
     let fleet = comanip_fleet::parse(text).map_err(|e| e.to_string())?;
     let (m, g) = build(kind, &fleet, text)?;
-    Ok(model::model_description(&header(kind), m.table(), &g))
+    Ok(model::model_description(
+        &header(kind, &fleet, generated),
+        m.table(),
+        &g,
+    ))
 }

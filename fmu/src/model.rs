@@ -51,6 +51,12 @@ pub struct Var {
     pub start: Option<f64>,
     /// SI unit, declared in `UnitDefinitions`.
     pub unit: Option<&'static str>,
+    /// Type from `TypeDefinitions` ([`TYPES`]), set from the unit by [`Var::real`].
+    pub declared_type: Option<&'static str>,
+    /// Smallest allowed value (`min`), where the model rejects smaller ones.
+    pub min: Option<f64>,
+    /// Largest allowed value (`max`), where the model rejects larger ones.
+    pub max: Option<f64>,
     /// Human-readable description.
     pub description: String,
     /// Outputs only: value references this output depends on at communication
@@ -62,7 +68,7 @@ pub struct Var {
 }
 
 impl Var {
-    /// A real variable.
+    /// A real variable; its declared type follows from the unit ([`type_of_unit`]).
     pub fn real(
         name: String,
         causality: Causality,
@@ -78,6 +84,9 @@ impl Var {
             variability,
             start,
             unit,
+            declared_type: type_of_unit(unit),
+            min: None,
+            max: None,
             description,
             deps: Vec::new(),
             init_deps: Vec::new(),
@@ -104,6 +113,29 @@ pub const UNITS: &[(&str, &str)] = &[
     ("1/rad", r#"<BaseUnit rad="-1"/>"#),
     ("1/s", r#"<BaseUnit s="-1"/>"#),
 ];
+
+/// `TypeDefinitions` (name, quantity, unit, display unit): the Modelica SI names
+/// for lengths and positions, angles (shown in degrees), linear and angular velocities.
+pub const TYPES: &[(&str, &str, &str, Option<&str>)] = &[
+    ("Length", "Length", "m", None),
+    ("Angle", "Angle", "rad", Some("deg")),
+    ("Velocity", "Velocity", "m/s", None),
+    ("AngularVelocity", "AngularVelocity", "rad/s", None),
+];
+
+/// Display units (name, unit they convert, factor: display = factor · value).
+pub const DISPLAY_UNITS: &[(&str, &str, f64)] = &[("deg", "rad", 180.0 / std::f64::consts::PI)];
+
+/// The declared type of a variable of `unit` (the [`TYPES`] entry with that unit).
+pub fn type_of_unit(unit: Option<&str>) -> Option<&'static str> {
+    let u = unit?;
+    TYPES.iter().find(|t| t.2 == u).map(|t| t.0)
+}
+
+/// `author` of both model descriptions.
+pub const AUTHOR: &str = "comanip contributors";
+/// `copyright` of both model descriptions.
+pub const COPYRIGHT: &str = "Copyright (c) comanip contributors";
 
 /// Log categories of both models (index = bit in the instance's category mask).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
@@ -182,7 +214,8 @@ pub fn unpack(bytes: &[u8], n: usize) -> Option<Vec<f64>> {
     )
 }
 
-fn esc(s: &str) -> String {
+/// `s` escaped for XML (and HTML) text and attribute values.
+pub fn esc(s: &str) -> String {
     let mut o = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -203,6 +236,81 @@ fn num(v: f64) -> String {
     s
 }
 
+/// `declaredType`, `unit`, `min` and `max` of a real variable, as attributes.
+fn real_attributes(v: &Var) -> String {
+    let mut a = String::new();
+    if let Some(t) = v.declared_type {
+        let _ = write!(a, r#" declaredType="{}""#, esc(t));
+    }
+    if let Some(u) = v.unit {
+        let _ = write!(a, r#" unit="{}""#, esc(u));
+    }
+    for (name, bound) in [("min", v.min), ("max", v.max)] {
+        if let Some(b) = bound {
+            let _ = write!(a, r#" {name}="{}""#, num(b));
+        }
+    }
+    a
+}
+
+/// The `Unit`s the table uses (directly or through a declared type), each with
+/// the display units defined on it.
+fn write_units(x: &mut String, table: &[Var]) {
+    let used_types: Vec<_> = TYPES
+        .iter()
+        .filter(|t| table.iter().any(|v| v.declared_type == Some(t.0)))
+        .collect();
+    for (u, b) in UNITS {
+        let direct = table.iter().any(|v| v.unit == Some(*u));
+        if !direct && !used_types.iter().any(|t| t.2 == *u) {
+            continue;
+        }
+        let shown: Vec<_> = DISPLAY_UNITS
+            .iter()
+            .filter(|d| d.1 == *u && used_types.iter().any(|t| t.2 == *u && t.3 == Some(d.0)))
+            .collect();
+        if shown.is_empty() {
+            let _ = writeln!(x, r#"    <Unit name="{}">{}</Unit>"#, esc(u), b);
+            continue;
+        }
+        let _ = writeln!(x, r#"    <Unit name="{}">{}"#, esc(u), b);
+        for (name, _, factor) in shown {
+            let _ = writeln!(
+                x,
+                r#"      <DisplayUnit name="{}" factor="{}"/>"#,
+                esc(name),
+                num(*factor)
+            );
+        }
+        let _ = writeln!(x, "    </Unit>");
+    }
+}
+
+/// `TypeDefinitions` with the [`TYPES`] the table uses (none: no element).
+fn write_types(x: &mut String, table: &[Var]) {
+    let used: Vec<_> = TYPES
+        .iter()
+        .filter(|t| table.iter().any(|v| v.declared_type == Some(t.0)))
+        .collect();
+    if used.is_empty() {
+        return;
+    }
+    let _ = writeln!(x, "  <TypeDefinitions>");
+    for (name, quantity, unit, display) in used {
+        let display = display
+            .map(|d| format!(r#" displayUnit="{}""#, esc(d)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            x,
+            r#"    <SimpleType name="{}"><Real quantity="{}" unit="{}"{display}/></SimpleType>"#,
+            esc(name),
+            esc(quantity),
+            esc(unit)
+        );
+    }
+    let _ = writeln!(x, "  </TypeDefinitions>");
+}
+
 fn deps_attr(d: &[usize]) -> String {
     d.iter()
         .map(|i| (i + 1).to_string())
@@ -211,11 +319,19 @@ fn deps_attr(d: &[usize]) -> String {
 }
 
 /// What identifies a model description besides its table.
+#[derive(Clone, Copy, Debug)]
 pub struct Header<'a> {
     /// `modelIdentifier` (= `modelName`).
     pub model_identifier: &'a str,
     /// Description of the model.
     pub description: &'a str,
+    /// `DefaultExperiment` `stopTime`, s (the fleet's `[simulation] duration`).
+    pub stop_time: f64,
+    /// `DefaultExperiment` `stepSize`, s (the fleet's `[simulation] step`).
+    pub step_size: f64,
+    /// `generationDateAndTime` (ISO 8601), when the FMU is packaged; not part of
+    /// the GUID, so the binary recomputes the GUID without knowing it.
+    pub generated: Option<&'a str>,
 }
 
 /// The `modelDescription.xml` of a table, with `guid` written in.
@@ -224,10 +340,15 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{d}" generationTool="comanip-fmu {v}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{d}" author="{AUTHOR}" version="{v}" copyright="{COPYRIGHT}" license="{lic}" generationTool="comanip-fmu {v}"{date} variableNamingConvention="structured" numberOfEventIndicators="0">"#,
         id = esc(h.model_identifier),
         d = esc(h.description),
         v = env!("CARGO_PKG_VERSION"),
+        lic = esc(env!("CARGO_PKG_LICENSE")),
+        date = h
+            .generated
+            .map(|g| format!(r#" generationDateAndTime="{}""#, esc(g)))
+            .unwrap_or_default(),
     );
     let _ = writeln!(
         x,
@@ -235,12 +356,9 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
         esc(h.model_identifier)
     );
     let _ = writeln!(x, "  <UnitDefinitions>");
-    for (u, b) in UNITS {
-        if table.iter().any(|v| v.unit == Some(*u)) {
-            let _ = writeln!(x, r#"    <Unit name="{}">{}</Unit>"#, esc(u), b);
-        }
-    }
+    write_units(&mut x, table);
     let _ = writeln!(x, "  </UnitDefinitions>");
+    write_types(&mut x, table);
     let _ = writeln!(x, "  <LogCategories>");
     for (n, d) in LOG_CATEGORIES {
         let _ = writeln!(x, r#"    <Category name="{n}" description="{}"/>"#, esc(d));
@@ -248,7 +366,9 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
     let _ = writeln!(x, "  </LogCategories>");
     let _ = writeln!(
         x,
-        r#"  <DefaultExperiment startTime="0.0" stopTime="30.0" stepSize="0.01"/>"#
+        r#"  <DefaultExperiment startTime="0.0" stopTime="{}" stepSize="{}"/>"#,
+        num(h.stop_time),
+        num(h.step_size)
     );
     let _ = writeln!(x, "  <ModelVariables>");
     for (vr, v) in table.iter().enumerate() {
@@ -283,11 +403,7 @@ pub fn model_description(h: &Header<'_>, table: &[Var], guid: &str) -> String {
         let start = start.unwrap_or_default();
         match v.ty {
             Ty::Real => {
-                let unit = v
-                    .unit
-                    .map(|u| format!(r#" unit="{}""#, esc(u)))
-                    .unwrap_or_default();
-                let _ = writeln!(x, r#"      <Real{unit}{start}/>"#);
+                let _ = writeln!(x, "      <Real{}{start}/>", real_attributes(v));
             }
             Ty::Integer => {
                 let _ = writeln!(x, r#"      <Integer{start}/>"#);
@@ -339,7 +455,11 @@ fn fnv1a(seed: u64, data: &[u8]) -> u64 {
 /// The GUID of a model: a 128-bit content hash (two FNV-1a passes) of the model
 /// description written with an empty GUID and of the fleet file text.
 pub fn guid(h: &Header<'_>, table: &[Var], fleet_text: &str) -> String {
-    let md = model_description(h, table, "");
+    let undated = Header {
+        generated: None,
+        ..*h
+    };
+    let md = model_description(&undated, table, "");
     let mut data = md.into_bytes();
     data.push(0);
     data.extend_from_slice(fleet_text.as_bytes());

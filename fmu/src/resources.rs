@@ -35,65 +35,147 @@ fn percent_decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// The directory a resource location names (`None` for other schemes).
+/// The directory a resource location names (`None` for other schemes), read the
+/// way this platform's importers write it (see [`uri_to_dir_for`]).
 pub fn uri_to_dir(uri: &str) -> Option<PathBuf> {
+    uri_to_dir_for(uri, cfg!(windows)).map(PathBuf::from)
+}
+
+/// The directory a resource location names, as a string: `file:///abs`,
+/// `file://localhost/abs`, `file:/abs` or a plain path, percent-decoded, without
+/// trailing slashes. With `windows`, a drive letter after the URI's slash is the
+/// path's start (`file:///C:/dir/` → `C:/dir`; wine passes `file:///Z:/…`).
+pub fn uri_to_dir_for(uri: &str, windows: bool) -> Option<String> {
     let rest = if let Some(r) = uri.strip_prefix("file://") {
         // file:///abs or file://localhost/abs
         if r.starts_with('/') {
-            r.to_string()
+            r
         } else {
             let slash = r.find('/')?;
             let host = &r[..slash];
             if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
                 return None;
             }
-            r[slash..].to_string()
+            &r[slash..]
         }
     } else if let Some(r) = uri.strip_prefix("file:") {
-        r.to_string()
+        r
     } else if uri.contains("://") {
         return None;
     } else {
-        uri.to_string()
+        uri
     };
-    let p = percent_decode(&rest);
-    let p = p.trim_end_matches('/');
-    Some(PathBuf::from(if p.is_empty() { "/" } else { p }))
+    let decoded = percent_decode(rest);
+    let mut p = decoded.as_str();
+    if windows && is_drive(p.get(1..)) {
+        p = &p[1..];
+    }
+    let trimmed = p.trim_end_matches(['/', '\\']);
+    Some(if trimmed.is_empty() {
+        "/".into()
+    } else if windows && is_drive(Some(trimmed)) && trimmed.len() == 2 {
+        format!("{trimmed}/") // "C:" alone is the drive's current directory
+    } else {
+        trimmed.into()
+    })
 }
 
-#[repr(C)]
-struct DlInfo {
-    dli_fname: *const std::ffi::c_char,
-    dli_fbase: *mut std::ffi::c_void,
-    dli_sname: *const std::ffi::c_char,
-    dli_saddr: *mut std::ffi::c_void,
+/// Whether `s` starts with a drive letter and a colon (`C:`…).
+fn is_drive(s: Option<&str>) -> bool {
+    let b = s.unwrap_or("").as_bytes();
+    b.len() >= 2
+        && b[0].is_ascii_alphabetic()
+        && b[1] == b':'
+        && (b.len() == 2 || b[2] == b'/' || b[2] == b'\\')
 }
 
-extern "C" {
-    fn dladdr(addr: *const std::ffi::c_void, info: *mut DlInfo) -> std::ffi::c_int;
-}
-
-/// `resources/` of the FMU this shared library was unpacked from
-/// (`<fmu>/binaries/<platform>/<id>.so` → `<fmu>/resources`).
-fn own_resources() -> Option<PathBuf> {
+/// Path of the shared library (or executable) this code was linked into.
+#[cfg(unix)]
+fn own_library() -> Option<PathBuf> {
+    use std::ffi::{c_char, c_int, c_void, CStr};
+    use std::os::unix::ffi::OsStrExt;
+    #[repr(C)]
+    struct DlInfo {
+        dli_fname: *const c_char,
+        dli_fbase: *mut c_void,
+        dli_sname: *const c_char,
+        dli_saddr: *mut c_void,
+    }
+    extern "C" {
+        fn dladdr(addr: *const c_void, info: *mut DlInfo) -> c_int;
+    }
     let mut info = DlInfo {
         dli_fname: std::ptr::null(),
         dli_fbase: std::ptr::null_mut(),
         dli_sname: std::ptr::null(),
         dli_saddr: std::ptr::null_mut(),
     };
-    let addr = crate::fmi2::fmi2GetVersion as *const std::ffi::c_void;
-    // SAFETY: dladdr only reads `addr` (a function of this library) and fills
-    // `info`; dli_fname, when set, is a NUL-terminated string owned by the loader.
+    // Any function of this library names it; this one keeps the module self-contained.
+    let addr = own_library as *const c_void;
+    // SAFETY: dladdr only reads `addr` (code of this library) and fills `info`;
+    // dli_fname, when set, is a NUL-terminated string owned by the loader that
+    // lives as long as the library, and is copied before returning.
     let fname = unsafe {
         if dladdr(addr, &mut info) == 0 || info.dli_fname.is_null() {
             return None;
         }
-        std::ffi::CStr::from_ptr(info.dli_fname)
+        CStr::from_ptr(info.dli_fname).to_bytes().to_vec()
     };
-    let so = PathBuf::from(fname.to_string_lossy().into_owned());
-    let so = so.canonicalize().unwrap_or(so);
-    Some(so.parent()?.parent()?.parent()?.join("resources"))
+    Some(PathBuf::from(std::ffi::OsStr::from_bytes(&fname)))
+}
+
+/// Path of the DLL (or executable) this code was linked into.
+#[cfg(windows)]
+fn own_library() -> Option<PathBuf> {
+    use std::ffi::c_void;
+    use std::os::windows::ffi::OsStringExt;
+    const GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT: u32 = 0x2;
+    const GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS: u32 = 0x4;
+    #[link(name = "kernel32")]
+    extern "system" {
+        fn GetModuleHandleExW(flags: u32, name: *const u16, module: *mut *mut c_void) -> i32;
+        fn GetModuleFileNameW(module: *mut c_void, name: *mut u16, size: u32) -> u32;
+    }
+    let mut module: *mut c_void = std::ptr::null_mut();
+    // Any function of this DLL names it; this one keeps the module self-contained.
+    let addr = own_library as *const u16;
+    // SAFETY: with FROM_ADDRESS, `name` is an address inside a module (our code),
+    // not a string; UNCHANGED_REFCOUNT takes no reference, so nothing must be
+    // released. `module` is a valid out-pointer.
+    let ok = unsafe {
+        GetModuleHandleExW(
+            GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS | GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+            addr,
+            &mut module,
+        )
+    };
+    if ok == 0 {
+        return None;
+    }
+    // Grow the buffer until the name fits (a full buffer means truncated).
+    let mut buf = vec![0u16; 260];
+    while buf.len() <= 32_768 {
+        let size = u32::try_from(buf.len()).ok()?;
+        // SAFETY: `buf` has `size` writable u16s; the module handle stays valid
+        // while this DLL is loaded, which it is while its code runs.
+        let n = unsafe { GetModuleFileNameW(module, buf.as_mut_ptr(), size) } as usize;
+        if n == 0 {
+            return None;
+        }
+        if n < buf.len() {
+            return Some(PathBuf::from(std::ffi::OsString::from_wide(&buf[..n])));
+        }
+        buf.resize(buf.len() * 2, 0);
+    }
+    None
+}
+
+/// `resources/` of the FMU this shared library was unpacked from
+/// (`<fmu>/binaries/<platform>/<id>.so|dll` → `<fmu>/resources`).
+fn own_resources() -> Option<PathBuf> {
+    let lib = own_library()?;
+    let lib = lib.canonicalize().unwrap_or(lib);
+    Some(lib.parent()?.parent()?.parent()?.join("resources"))
 }
 
 fn read(dir: &Path) -> Result<(PathBuf, String), String> {
@@ -133,7 +215,7 @@ mod tests {
     use super::*;
     #[test]
     fn uris() {
-        let p = |s: &str| uri_to_dir(s).map(|p| p.to_string_lossy().into_owned());
+        let p = |s: &str| uri_to_dir_for(s, false);
         assert_eq!(
             p("file:///a/b%20c/resources/").as_deref(),
             Some("/a/b c/resources")
@@ -142,7 +224,45 @@ mod tests {
         assert_eq!(p("file://localhost/a/r").as_deref(), Some("/a/r"));
         assert_eq!(p("/plain/path/").as_deref(), Some("/plain/path"));
         assert_eq!(p("file:///x%2").as_deref(), Some("/x%2"));
+        assert_eq!(p("file:///").as_deref(), Some("/"));
         assert_eq!(p("http://host/x"), None);
         assert_eq!(p("file://otherhost/x"), None);
+        // A drive letter means nothing special off Windows.
+        assert_eq!(p("file:///C:/r/").as_deref(), Some("/C:/r"));
+    }
+
+    #[test]
+    fn windows_uris() {
+        let p = |s: &str| uri_to_dir_for(s, true);
+        assert_eq!(
+            p("file:///C:/dir/resources/").as_deref(),
+            Some("C:/dir/resources")
+        );
+        assert_eq!(
+            p("file:///Z:/work/my%20fmu/resources").as_deref(),
+            Some("Z:/work/my fmu/resources")
+        );
+        assert_eq!(p("file:/C:/x/").as_deref(), Some("C:/x"));
+        assert_eq!(p("file://localhost/d:/x").as_deref(), Some("d:/x"));
+        assert_eq!(p("file:///C:/").as_deref(), Some("C:/"));
+        assert_eq!(
+            p("C:\\dir\\resources\\").as_deref(),
+            Some("C:\\dir\\resources")
+        );
+        assert_eq!(p("file:///C%3A/x").as_deref(), Some("C:/x"));
+        // Not a drive: a one-letter directory, or a colon later on.
+        assert_eq!(p("file:///C/x").as_deref(), Some("/C/x"));
+        assert_eq!(p("file:///CD:/x").as_deref(), Some("/CD:/x"));
+    }
+
+    #[test]
+    fn own_library_is_this_binary() {
+        // Linked into the test executable, the code's module is the executable.
+        let me = std::env::current_exe().expect("current_exe");
+        let found = own_library().expect("own_library");
+        assert_eq!(
+            found.canonicalize().expect("canonicalize found"),
+            me.canonicalize().expect("canonicalize exe")
+        );
     }
 }

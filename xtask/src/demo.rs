@@ -32,6 +32,8 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
     } else {
         fleets.first().copied().unwrap_or(GIF_FLEET)
     };
+    let built = crate::cross::build(root, &crate::cross::PLATFORMS, false)?;
+    let release = crate::fmu::Release::new(root, &built)?;
     for (n, name) in fleets.iter().enumerate() {
         let path = root.join("examples/fleets").join(format!("{name}.toml"));
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -47,7 +49,7 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
             fleet.step,
             dir.display()
         );
-        crate::fmu::package(&path, &dir)?;
+        crate::fmu::package_with(&release, &path, &dir)?;
         let mut cmd = python(root)?;
         cmd.args(["-m", "comanip_plots.demo", "--fleet"])
             .arg(&path)

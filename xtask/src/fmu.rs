@@ -1,174 +1,136 @@
-//! `cargo xtask fmu|test|bless` for the FMI 2.0 FMUs (issue 3).
+//! `cargo xtask fmu|test|bless` for the FMI 2.0 FMUs (DESIGN §7).
 //!
-//! - [`package`]: builds `comanip-fmu` (release) and writes `controller.fmu` and
-//!   `plant.fmu` for a fleet file: `modelDescription.xml` generated from the
-//!   models' variable tables, the one shared library as
-//!   `binaries/<platform>/{controller,plant}.so`, the fleet as `resources/fleet.toml`.
-//! - [`test`]: packages the four reference fleets into `target/fmu-test/<fleet>/`,
+//! - [`package`]: builds `comanip-fmu` for each platform ([`crate::cross`]) and
+//!   writes `controller.fmu`, `plant.fmu` and `closed-loop.ssp` for a fleet file:
+//!   `modelDescription.xml` generated from the models' variable tables, the
+//!   libraries as `binaries/<platform>/{controller,plant}.{so,dll}`, the fleet as
+//!   `resources/fleet.toml`, `documentation/index.html` and `model.png`
+//!   ([`crate::fmu_doc`]). Deflated, every entry stamped with the build time of
+//!   [`crate::stamp`]: the same inputs give byte-identical files.
+//! - [`test`]: packages the reference fleets into `target/fmu-test/<fleet>/`,
 //!   writes the native closed loop of each (`native.csv`), generates the C
 //!   declarations of the exports with cbindgen (`abi/comanip_fmu.h`), creates
 //!   `.venv` from `tests/requirements.txt` when missing and runs pytest on `tests/`.
 //! - [`bless`]: the same, then regenerates `tests/baselines/` and prints the changes.
 
+use crate::cross::{self, Built, Platform};
+use crate::zip::{self, Entry};
+use comanip_fmu::Kind;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The reference fleets (SPEC §8), in `examples/fleets/`.
+/// The reference fleets (DESIGN §8), in `examples/fleets/`.
 pub const FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
 
 /// Duration of the native reference loop written for the tests, s.
 const NATIVE_DURATION: f64 = 30.0;
 
-fn target_dir(root: &Path) -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"))
+/// What every FMU of one release shares: the libraries and the build time.
+pub struct Release {
+    /// (platform, library bytes), in `binaries/` order.
+    libs: Vec<(Platform, Vec<u8>)>,
+    /// Unix time stamped on the ZIP entries and `generationDateAndTime`.
+    epoch: i64,
 }
 
-fn platform_dir() -> &'static str {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86") => "linux32",
-        ("linux", _) => "linux64",
-        ("macos", _) => "darwin64",
-        ("windows", "x86") => "win32",
-        ("windows", _) => "win64",
-        _ => "linux64",
+impl Release {
+    /// Reads the built libraries and takes the build time from [`crate::stamp`].
+    pub fn new(root: &Path, built: &[Built]) -> Result<Release, String> {
+        let libs = built
+            .iter()
+            .map(|b| {
+                std::fs::read(&b.path)
+                    .map(|bytes| (b.platform, bytes))
+                    .map_err(|e| format!("cannot read {}: {e}", b.path.display()))
+            })
+            .collect::<Result<_, _>>()?;
+        let epoch = crate::stamp::source_date_epoch(root)?;
+        Ok(Release { libs, epoch })
     }
 }
 
-/// Builds the shared library (release) and returns its path.
-fn build_library(root: &Path) -> Result<PathBuf, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    crate::run(Command::new(cargo).current_dir(root).args([
-        "build",
-        "--release",
-        "-p",
-        "comanip-fmu",
-        "--lib",
-    ]))?;
-    let name = format!(
-        "{}comanip_fmu{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    );
-    let so = target_dir(root).join("release").join(name);
-    if so.is_file() {
-        Ok(so)
-    } else {
-        Err(format!("{} not built", so.display()))
-    }
+/// Writes `out/controller.fmu`, `out/plant.fmu` and `out/closed-loop.ssp` for
+/// `fleet` with binaries for `platforms` (`debug`: keep debug info).
+pub fn package(
+    fleet: &Path,
+    out: &Path,
+    platforms: &[Platform],
+    debug: bool,
+) -> Result<(), String> {
+    let root = crate::root();
+    let built = cross::build(&root, platforms, debug)?;
+    package_with(&Release::new(&root, &built)?, fleet, out)
 }
 
-/// Writes `out/controller.fmu` and `out/plant.fmu` for `fleet`.
-pub fn package(fleet: &Path, out: &Path) -> Result<(), String> {
-    let so = build_library(&crate::root())?;
-    package_with(&so, fleet, out)
+/// The two models of a fleet file, ready to be written.
+pub struct Models {
+    /// The fleet file's text (`resources/fleet.toml`).
+    pub text: String,
+    /// The parsed fleet.
+    pub fleet: comanip_fleet::Fleet,
+    /// (kind, variable table, GUID) of the controller, then of the plant.
+    pub models: Vec<(Kind, Vec<comanip_fmu::model::Var>, String)>,
 }
 
-fn package_with(so: &Path, fleet: &Path, out: &Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(fleet)
-        .map_err(|e| format!("cannot read {}: {e}", fleet.display()))?;
-    let parsed = comanip_fleet::parse(&text).map_err(|e| format!("{}: {e}", fleet.display()))?;
-    for w in &parsed.warnings {
-        eprintln!("warning: {}: {w}", fleet.display());
-    }
-    let binary = std::fs::read(so).map_err(|e| format!("cannot read {}: {e}", so.display()))?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    for kind in [comanip_fmu::Kind::Controller, comanip_fmu::Kind::Plant] {
-        let id = kind.identifier();
-        let xml = comanip_fmu::model_description(kind, &text)?;
-        let ext = std::env::consts::DLL_SUFFIX;
-        let entries: Vec<(String, &[u8])> = vec![
-            ("modelDescription.xml".into(), xml.as_bytes()),
-            (format!("binaries/{}/{id}{ext}", platform_dir()), &binary),
-            ("resources/fleet.toml".into(), text.as_bytes()),
-        ];
-        let path = out.join(format!("{id}.fmu"));
-        std::fs::write(&path, zip_stored(&entries))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        println!("wrote {}", path.display());
-    }
-    Ok(())
-}
-
-// ---- a minimal ZIP writer (stored entries, CRC-32; deterministic) ----
-
-fn crc32(data: &[u8]) -> u32 {
-    let mut table = [0u32; 256];
-    for (i, t) in table.iter_mut().enumerate() {
-        let mut c = i as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                0xEDB8_8320 ^ (c >> 1)
-            } else {
-                c >> 1
-            };
+impl Models {
+    /// Parses `fleet` and builds both models (warnings of the fleet are printed).
+    pub fn load(fleet: &Path) -> Result<Models, String> {
+        let text = std::fs::read_to_string(fleet)
+            .map_err(|e| format!("cannot read {}: {e}", fleet.display()))?;
+        let parsed =
+            comanip_fleet::parse(&text).map_err(|e| format!("{}: {e}", fleet.display()))?;
+        for w in &parsed.warnings {
+            eprintln!("warning: {}: {w}", fleet.display());
         }
-        *t = c;
+        let mut models = Vec::new();
+        for kind in [Kind::Controller, Kind::Plant] {
+            let (m, guid) = comanip_fmu::build(kind, &parsed, &text)?;
+            models.push((kind, m.table().to_vec(), guid));
+        }
+        Ok(Models {
+            text,
+            fleet: parsed,
+            models,
+        })
     }
-    let mut c = !0u32;
-    for &b in data {
-        c = table[((c ^ u32::from(b)) & 0xff) as usize] ^ (c >> 8);
-    }
-    !c
 }
 
-fn zip_stored(entries: &[(String, &[u8])]) -> Vec<u8> {
-    let mut out = Vec::new();
-    let mut central = Vec::new();
-    const DOS_DATE: u16 = (2024 - 1980) << 9 | 1 << 5 | 1; // 2024-01-01
-    for (name, data) in entries {
-        let crc = crc32(data);
-        let offset = out.len() as u32;
-        let n = name.as_bytes();
-        let len = data.len() as u32;
-        let put16 = |v: &mut Vec<u8>, x: u16| v.extend_from_slice(&x.to_le_bytes());
-        let put32 = |v: &mut Vec<u8>, x: u32| v.extend_from_slice(&x.to_le_bytes());
-        // local file header
-        put32(&mut out, 0x0403_4b50);
-        put16(&mut out, 20); // version needed
-        put16(&mut out, 0x0800); // flags: UTF-8 names
-        put16(&mut out, 0); // stored
-        put16(&mut out, 0); // time
-        put16(&mut out, DOS_DATE);
-        put32(&mut out, crc);
-        put32(&mut out, len);
-        put32(&mut out, len);
-        put16(&mut out, n.len() as u16);
-        put16(&mut out, 0);
-        out.extend_from_slice(n);
-        out.extend_from_slice(data);
-        // central directory entry
-        put32(&mut central, 0x0201_4b50);
-        put16(&mut central, 0x031e); // made by: Unix, 3.0
-        put16(&mut central, 20);
-        put16(&mut central, 0x0800);
-        put16(&mut central, 0);
-        put16(&mut central, 0);
-        put16(&mut central, DOS_DATE);
-        put32(&mut central, crc);
-        put32(&mut central, len);
-        put32(&mut central, len);
-        put16(&mut central, n.len() as u16);
-        put16(&mut central, 0); // extra
-        put16(&mut central, 0); // comment
-        put16(&mut central, 0); // disk
-        put16(&mut central, 0); // internal attrs
-        put32(&mut central, 0o100644 << 16); // external attrs: -rw-r--r--
-        put32(&mut central, offset);
-        central.extend_from_slice(n);
+/// Writes the FMUs and the SSP of `fleet` into `out` with the libraries of `rel`.
+pub fn package_with(rel: &Release, fleet: &Path, out: &Path) -> Result<(), String> {
+    let m = Models::load(fleet)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let date = crate::stamp::iso8601(rel.epoch);
+    let icon = crate::fmu_doc::icon_png(&m.fleet);
+    let mut fmus = Vec::new();
+    for (kind, _, _) in &m.models {
+        let id = kind.identifier();
+        let mut entries = vec![
+            Entry::deflated(
+                "modelDescription.xml",
+                comanip_fmu::model_description(*kind, &m.text, Some(&date))?,
+            ),
+            Entry::deflated("model.png", icon.clone()),
+            Entry::deflated(
+                "documentation/index.html",
+                crate::fmu_doc::index_html(*kind, &m, &date),
+            ),
+        ];
+        for (p, lib) in &rel.libs {
+            let name = format!("binaries/{}/{id}{}", p.name(), p.suffix());
+            entries.push(Entry::deflated(name, lib.clone()));
+        }
+        entries.push(Entry::deflated("resources/fleet.toml", m.text.clone()));
+        let bytes = zip::zip(&entries, rel.epoch)?;
+        let path = out.join(format!("{id}.fmu"));
+        std::fs::write(&path, &bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {} ({} bytes)", path.display(), bytes.len());
+        fmus.push((*kind, bytes));
     }
-    let cd_offset = out.len() as u32;
-    let cd_len = central.len() as u32;
-    out.extend_from_slice(&central);
-    out.extend_from_slice(&0x0605_4b50u32.to_le_bytes());
-    out.extend_from_slice(&[0, 0, 0, 0]);
-    out.extend_from_slice(&(entries.len() as u16).to_le_bytes());
-    out.extend_from_slice(&(entries.len() as u16).to_le_bytes());
-    out.extend_from_slice(&cd_len.to_le_bytes());
-    out.extend_from_slice(&cd_offset.to_le_bytes());
-    out.extend_from_slice(&[0, 0]);
-    out
+    let ssp = crate::ssp::ssp(&m, &fmus, rel.epoch)?;
+    let path = out.join("closed-loop.ssp");
+    std::fs::write(&path, ssp).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
 }
 
 // ---- test support ----
@@ -198,12 +160,7 @@ fn abi_header(root: &Path, out: &Path) -> Result<(), String> {
         "Fmi2CallbackFunctions".into(),
         "fmi2CallbackFunctions".into(),
     );
-    cfg.export.exclude = vec![
-        "Fmi2CallbackFunctions".into(),
-        "Fmi2CallbackLogger".into(),
-        "dladdr".into(),
-        "DlInfo".into(),
-    ];
+    cfg.export.exclude = vec!["Fmi2CallbackFunctions".into(), "Fmi2CallbackLogger".into()];
     cfg.usize_is_size_t = true;
     cfg.export.item_types = vec![cbindgen::ItemType::Functions, cbindgen::ItemType::Typedefs];
     cfg.no_includes = true;
@@ -240,15 +197,18 @@ pub(crate) fn venv_python(root: &Path) -> Result<PathBuf, String> {
     Ok(py)
 }
 
-/// Packages the reference fleets and writes native results and the ABI header
-/// under `target/fmu-test`; returns that directory.
-fn prepare(root: &Path) -> Result<PathBuf, String> {
-    let so = build_library(root)?;
-    let dir = target_dir(root).join("fmu-test");
+/// Packages the reference fleets (both platforms) and writes native results and
+/// the ABI header under `target/fmu-test`; returns that directory and the
+/// linux64 library. Every test part that needs FMUs calls this: the libraries
+/// are built once (cargo keeps them fresh) and shared.
+pub fn prepare(root: &Path) -> Result<(PathBuf, PathBuf), String> {
+    let built = cross::build(root, &cross::PLATFORMS, false)?;
+    let rel = Release::new(root, &built)?;
+    let dir = cross::target_dir(root).join("fmu-test");
     for f in FLEETS {
         let fleet = root.join("examples/fleets").join(format!("{f}.toml"));
         let out = dir.join(f);
-        package_with(&so, &fleet, &out)?;
+        package_with(&rel, &fleet, &out)?;
         native_csv(&fleet, &out.join("native.csv"))?;
     }
     // Test-only fleets (e.g. the `external` trajectory kind) from tests/fleets/.
@@ -262,35 +222,44 @@ fn prepare(root: &Path) -> Result<PathBuf, String> {
     for fleet in names {
         let stem = fleet.file_stem().map(|s| s.to_string_lossy().into_owned());
         let stem = stem.ok_or_else(|| format!("{}: no file name", fleet.display()))?;
-        package_with(&so, &fleet, &dir.join(stem))?;
+        package_with(&rel, &fleet, &dir.join(stem))?;
     }
     std::fs::create_dir_all(dir.join("abi")).map_err(|e| e.to_string())?;
     abi_header(root, &dir.join("abi/comanip_fmu.h"))?;
-    Ok(dir)
+    let linux = built
+        .iter()
+        .find(|b| b.platform == Platform::Linux64)
+        .map(|b| b.path.clone())
+        .ok_or("no linux64 library built")?;
+    Ok((dir, linux))
 }
 
-fn pytest(root: &Path, dir: &Path, args: &[&str], bless: bool) -> Result<(), String> {
+/// Runs pytest with `args` on the FMUs of [`prepare`].
+pub fn pytest(root: &Path, args: &[&str], bless: bool) -> Result<(), String> {
+    let (dir, lib) = prepare(root)?;
     let py = venv_python(root)?;
     let mut cmd = Command::new(py);
     cmd.current_dir(root)
         .args(["-m", "pytest", "-q"])
         .args(args)
-        .env("COMANIP_FMU_DIR", dir)
-        .env("COMANIP_FMU_LIB", build_library(root)?);
+        .env("COMANIP_FMU_DIR", &dir)
+        .env("COMANIP_FMU_LIB", lib);
     if bless {
         cmd.env("COMANIP_BLESS", "1");
     }
     crate::run(&mut cmd)
 }
 
+/// The test files of the `platforms` part ([`crate::platforms`]), left out of the `fmu` part.
+pub const PLATFORM_TESTS: &str = "tests/test_platforms.py";
+
 /// `cargo xtask test` (FMU part): build, package, then pytest on `tests/`.
 pub fn test(root: &Path) -> Result<(), String> {
-    let dir = prepare(root)?;
-    pytest(root, &dir, &["tests"], false)
+    let ignore = format!("--ignore={PLATFORM_TESTS}");
+    pytest(root, &["tests", &ignore], false)
 }
 
 /// `cargo xtask bless`: regenerates `tests/baselines/*.csv` and prints the changes.
 pub fn bless(root: &Path) -> Result<(), String> {
-    let dir = prepare(root)?;
-    pytest(root, &dir, &["-s", "tests/test_fmu_baselines.py"], true)
+    pytest(root, &["-s", "tests/test_fmu_baselines.py"], true)
 }

@@ -6,11 +6,18 @@
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 mod bench;
 mod capi;
+mod cross;
 mod demo;
 mod firmware;
 mod fmu;
+mod fmu_doc;
 mod fuzz;
+mod platforms;
+mod png;
 mod robustness;
+mod ssp;
+mod stamp;
+mod zip;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -49,7 +56,15 @@ pub fn cargo() -> Command {
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
-const PARTS: [&str; 6] = ["lint", "rust", "embedded", "capi", "fmu", "fuzz"];
+const PARTS: [&str; 7] = [
+    "lint",
+    "rust",
+    "embedded",
+    "capi",
+    "fmu",
+    "platforms",
+    "fuzz",
+];
 
 fn test(only: &[String]) -> Result<(), String> {
     for part in only {
@@ -86,6 +101,11 @@ fn test(only: &[String]) -> Result<(), String> {
     if wanted("fmu") {
         fmu::test(&root())?;
     }
+    if wanted("platforms") {
+        // linux64 and win64 (under wine) closed loops of the shipped binaries, symbol
+        // versions, imports, build paths, reproducibility.
+        platforms::test(&root())?;
+    }
     if wanted("fuzz") {
         fuzz::smoke(&root())?;
     }
@@ -117,7 +137,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -132,24 +152,31 @@ fn fuzz_command(args: &[String]) -> Result<(), String> {
     fuzz::fuzz(&root(), seconds)
 }
 
-/// `cargo xtask fmu --fleet FILE --out DIR`.
+/// `cargo xtask fmu --fleet FILE --out DIR [--platforms LIST] [--debug]`.
 fn fmu_command(args: &[String]) -> Result<(), String> {
     let mut fleet = None;
     let mut out = None;
+    let mut platforms = cross::PLATFORMS.to_vec();
+    let mut debug = false;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--fleet" => fleet = it.next().map(PathBuf::from),
             "--out" => out = it.next().map(PathBuf::from),
+            "--platforms" => {
+                let list = it.next().ok_or("fmu: --platforms needs a list")?;
+                platforms = cross::parse_platforms(list).map_err(|e| format!("fmu: {e}"))?;
+            }
+            "--debug" => debug = true,
             other => return Err(format!("fmu: unknown argument {other}; {}", usage())),
         }
     }
     let (Some(fleet), Some(out)) = (fleet, out) else {
         return Err(usage());
     };
-    fmu::package(&fleet, &out)?;
+    fmu::package(&fleet, &out, &platforms, debug)?;
     eprintln!(
-        "xtask: wrote {0}/controller.fmu and {0}/plant.fmu",
+        "xtask: wrote {0}/controller.fmu, {0}/plant.fmu and {0}/closed-loop.ssp",
         out.display()
     );
     Ok(())
