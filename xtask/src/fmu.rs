@@ -244,6 +244,10 @@ pub fn pytest(root: &Path, args: &[&str], bless: bool) -> Result<(), String> {
         .args(args)
         .env("COMANIP_FMU_DIR", &dir)
         .env("COMANIP_FMU_LIB", lib);
+    // The reproducibility test runs this very binary again for a second build.
+    if let Ok(exe) = std::env::current_exe() {
+        cmd.env("COMANIP_XTASK", exe);
+    }
     if bless {
         cmd.env("COMANIP_BLESS", "1");
     }
