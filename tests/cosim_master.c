@@ -15,7 +15,9 @@
  * Runs t_k = k·STEP, k = 0..n, n = round(DURATION/STEP); at each t_k: plant outputs
  * → controller inputs, controller outputs → plant inputs, one CSV row (time, then
  * every output of the controller and of the plant, %.17g), then both do the step.
- * Any status above fmi2Warning ends the run with exit status 2. */
+ * Any status above fmi2Warning ends the run with exit status 2. Messages of the FMUs go
+ * to stderr: logging is on during fmi2Instantiate (which tells where the fleet file
+ * was found) and switched off right after it. */
 #define __USE_MINGW_ANSI_STDIO 1 /* C99 printf (%.17g) with mingw's msvcrt */
 #include <math.h>
 #include <stdarg.h>
@@ -209,6 +211,7 @@ typedef struct {
     void *lib;
     fmi2Component c;
     fmi2InstantiateTYPE *instantiate;
+    fmi2SetDebugLoggingTYPE *set_logging;
     fmi2SetupExperimentTYPE *setup;
     fmi2EnterInitializationModeTYPE *enter_init;
     fmi2ExitInitializationModeTYPE *exit_init;
@@ -290,6 +293,7 @@ static void load(Fmu *f, int null_resources) {
 #endif
     if (!(f->lib = load_library(file))) die("%s: cannot load %s", f->label, file);
     f->instantiate = (fmi2InstantiateTYPE *)need(f, "fmi2Instantiate");
+    f->set_logging = (fmi2SetDebugLoggingTYPE *)need(f, "fmi2SetDebugLogging");
     f->setup = (fmi2SetupExperimentTYPE *)need(f, "fmi2SetupExperiment");
     f->enter_init = (fmi2EnterInitializationModeTYPE *)need(f, "fmi2EnterInitializationMode");
     f->exit_init = (fmi2ExitInitializationModeTYPE *)need(f, "fmi2ExitInitializationMode");
@@ -299,8 +303,9 @@ static void load(Fmu *f, int null_resources) {
     f->terminate = (fmi2TerminateTYPE *)need(f, "fmi2Terminate");
     f->free_instance = (fmi2FreeInstanceTYPE *)need(f, "fmi2FreeInstance");
     char *uri = null_resources ? NULL : resource_uri(f->dir);
-    f->c = f->instantiate(f->label, fmi2CoSimulation, f->guid, uri, &cb, fmi2False, fmi2False);
+    f->c = f->instantiate(f->label, fmi2CoSimulation, f->guid, uri, &cb, fmi2False, fmi2True);
     if (!f->c) die("%s: fmi2Instantiate failed (resources %s)", f->label, uri ? uri : "NULL");
+    check(f->set_logging(f->c, fmi2False, 0, NULL), f, "fmi2SetDebugLogging");
     check(f->setup(f->c, fmi2False, 0.0, 0.0, fmi2False, 0.0), f, "fmi2SetupExperiment");
     check(f->enter_init(f->c), f, "fmi2EnterInitializationMode");
     check(f->exit_init(f->c), f, "fmi2ExitInitializationMode");

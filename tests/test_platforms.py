@@ -69,7 +69,8 @@ def unpacked(work):
     for fleet in FLEETS:
         out[fleet] = {}
         for kind in ("controller", "plant"):
-            d = work / "unpacked" / fleet / kind
+            # a space and a non-ASCII letter: the resource URIs are percent-encoded
+            d = work / "unpacked fmus (ü)" / fleet / kind
             shutil.rmtree(d, ignore_errors=True)
             with zipfile.ZipFile(fmu_path(fleet, kind)) as z:
                 z.extractall(d)
@@ -159,6 +160,10 @@ def test_win64_under_wine_equals_linux64(fleet, masters, unpacked, wine, work):
     d = unpacked[fleet]
     r = wine([masters[1], d["controller"], d["plant"], STEP, DURATION, out])
     assert r.returncode == 0, r.stdout + r.stderr[-4000:]
+    # the fleet came through the file:///Z:/… URI (percent-decoded), not the fallback
+    found = re.findall(r"controller instance from (.*)", r.stderr)
+    where = f"/unpacked fmus (ü)/{fleet}/controller/resources\\fleet.toml"
+    assert found and found[0].startswith("Z:/") and found[0].endswith(where), r.stderr[-2000:]
     diff = max_diff(read_csv(out), read_csv(lin))
     same = out.read_bytes() == lin.read_bytes()
     print(f"\n{fleet}: win64 (wine) vs linux64 max |diff| = {diff:.3e}"
@@ -174,6 +179,8 @@ def test_win64_finds_its_own_resources(masters, unpacked, wine, work):
     out = work / f"{fleet}-win64-null.csv"
     r = wine([masters[1], d["controller"], d["plant"], STEP, DURATION, out, "null"])
     assert r.returncode == 0, r.stdout + r.stderr[-4000:]
+    found = re.findall(r"plant instance from (.*)", r.stderr)
+    assert found and found[0].endswith("\\plant\\resources\\fleet.toml"), r.stderr[-2000:]
     lin = work / f"{fleet}-linux64-null.csv"
     diff = max_diff(read_csv(out), run_linux(masters, d, lin, "null"))
     assert diff <= TOL
