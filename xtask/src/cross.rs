@@ -110,41 +110,21 @@ const PIP_HINT: &str = "install the PyPI packages cargo-zigbuild and ziglang pin
     xtask/requirements-cross.txt: `.venv/bin/pip install -r xtask/requirements-cross.txt` \
     (.ci/run does)";
 
-/// Checks that the cross toolchain of `p` is installed; the error names the
-/// package that provides what is missing.
-fn check_tools(root: &Path, p: Platform) -> Result<(), String> {
-    let path = tool_path(root);
-    let sysroot = rustc_sysroot()?;
-    let std_dir = sysroot.join("lib/rustlib").join(p.triple()).join("lib");
-    if !std_dir.is_dir() {
-        return Err(format!(
-            "{}: the Rust standard library for {} is missing: `rustup target add {}`",
-            p.name(),
-            p.triple(),
-            p.triple()
-        ));
-    }
+/// Checks that the cross toolchain of `p` is installed, looking for programs
+/// on `path`; the error names the package that provides what is missing.
+fn check_tools(p: Platform, path: &std::ffi::OsStr) -> Result<(), String> {
+    let found = |prog: &str, args: &[&str]| works(Command::new(prog).args(args).env("PATH", path));
     match p {
         Platform::Linux64 => {
-            let zb = Command::new("cargo-zigbuild")
-                .arg("--version")
-                .env("PATH", &path)
-                .output();
-            if !zb.is_ok_and(|o| o.status.success()) {
+            if !found("cargo-zigbuild", &["--version"]) {
                 return Err(format!("linux64: cargo-zigbuild not found; {PIP_HINT}"));
             }
-            let zig = works(Command::new("zig").arg("version").env("PATH", &path))
-                || works(
-                    Command::new("python3")
-                        .args(["-m", "ziglang", "version"])
-                        .env("PATH", &path),
-                );
-            if !zig {
+            if !found("zig", &["version"]) && !found("python3", &["-m", "ziglang", "version"]) {
                 return Err(format!("linux64: zig not found; {PIP_HINT}"));
             }
         }
         Platform::Win64 => {
-            if !works(Command::new("x86_64-w64-mingw32-gcc").arg("--version")) {
+            if !found("x86_64-w64-mingw32-gcc", &["--version"]) {
                 return Err(
                     "win64: x86_64-w64-mingw32-gcc not found: install the Debian \
                             package gcc-mingw-w64-x86-64 (.ci/run does)"
@@ -152,6 +132,18 @@ fn check_tools(root: &Path, p: Platform) -> Result<(), String> {
                 );
             }
         }
+    }
+    let std_dir = rustc_sysroot()?
+        .join("lib/rustlib")
+        .join(p.triple())
+        .join("lib");
+    if !std_dir.is_dir() {
+        return Err(format!(
+            "{}: the Rust standard library for {} is missing: `rustup target add {}`",
+            p.name(),
+            p.triple(),
+            p.triple()
+        ));
     }
     Ok(())
 }
@@ -197,7 +189,7 @@ pub fn build(root: &Path, platforms: &[Platform], debug: bool) -> Result<Vec<Bui
     let profile = if debug { "fmu-debug" } else { "fmu" };
     let mut built = Vec::new();
     for &p in platforms {
-        check_tools(root, p)?;
+        check_tools(p, &tool_path(root))?;
         let mut cmd = match p {
             Platform::Linux64 => {
                 let mut c = Command::new("cargo-zigbuild");
@@ -252,5 +244,17 @@ mod tests {
             "{e}"
         );
         assert!(parse_platforms(",").is_err());
+    }
+
+    #[test]
+    fn missing_tools_name_their_package() {
+        let empty = std::ffi::OsStr::new("/nonexistent");
+        let e = check_tools(Platform::Win64, empty).unwrap_err();
+        assert!(e.contains("gcc-mingw-w64-x86-64"), "{e}");
+        let e = check_tools(Platform::Linux64, empty).unwrap_err();
+        assert!(
+            e.contains("cargo-zigbuild") && e.contains("requirements-cross.txt"),
+            "{e}"
+        );
     }
 }
