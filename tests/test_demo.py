@@ -76,7 +76,7 @@ def test_csv_rows_columns_and_values(run):
             expect += [f"robot[{i}].arm[{j}].{v}[{k}]" for v in ("q", "dq") for k in range(1, 5)]
     expect += [f"ee[{e}].{v}" for e in range(1, M + 1) for v in "xyz"]
     expect += [f"formation.{v}[{m}]" for v in ("zeta", "zeta_d", "error")
-               for m in range(1, 3 * M + 1)] + ["formation.V"]
+               for m in range(1, 3 * M + 1)] + ["formation.V", "status"]
     assert sorted(c) == sorted(expect)
     for k, v in c.items():
         assert np.all(np.isfinite(v)), k
