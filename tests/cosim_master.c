@@ -201,12 +201,13 @@ typedef struct {
     char *name;
     fmi2ValueReference vr;
     int output; /* 1 output, 0 input */
+    int integer; /* an fmi2Integer output (status flags); otherwise fmi2Real */
 } Var;
 
 typedef struct {
     const char *label;
     char *dir, *id, *guid;
-    Var *vars; /* inputs and outputs (all Real) */
+    Var *vars; /* inputs (Real) and outputs (Real or Integer) */
     size_t n;
     void *lib;
     fmi2Component c;
@@ -216,6 +217,7 @@ typedef struct {
     fmi2EnterInitializationModeTYPE *enter_init;
     fmi2ExitInitializationModeTYPE *exit_init;
     fmi2GetRealTYPE *get_real;
+    fmi2GetIntegerTYPE *get_integer;
     fmi2SetRealTYPE *set_real;
     fmi2DoStepTYPE *do_step;
     fmi2TerminateTYPE *terminate;
@@ -238,8 +240,11 @@ static void parse(Fmu *f) {
         int out = causality && !strcmp(causality, "output");
         const char *type = end + 1;
         type += strspn(type, " \t\r\n");
-        if ((in || out) && strncmp(type, "<Real", 5)) die("%s: %s is not Real", path, name);
+        int integer = out && !strncmp(type, "<Integer", 8);
+        if ((in || out) && !integer && strncmp(type, "<Real", 5))
+            die("%s: %s is neither Real nor an Integer output", path, name);
         if (in || out) {
+            f->vars[f->n].integer = integer;
             f->vars[f->n].name = name;
             f->vars[f->n].vr = (fmi2ValueReference)strtoul(vr, NULL, 10);
             f->vars[f->n].output = out;
@@ -298,6 +303,7 @@ static void load(Fmu *f, int null_resources) {
     f->enter_init = (fmi2EnterInitializationModeTYPE *)need(f, "fmi2EnterInitializationMode");
     f->exit_init = (fmi2ExitInitializationModeTYPE *)need(f, "fmi2ExitInitializationMode");
     f->get_real = (fmi2GetRealTYPE *)need(f, "fmi2GetReal");
+    f->get_integer = (fmi2GetIntegerTYPE *)need(f, "fmi2GetInteger");
     f->set_real = (fmi2SetRealTYPE *)need(f, "fmi2SetReal");
     f->do_step = (fmi2DoStepTYPE *)need(f, "fmi2DoStep");
     f->terminate = (fmi2TerminateTYPE *)need(f, "fmi2Terminate");
@@ -348,6 +354,12 @@ static void exchange(const Link *l, const Fmu *from, const Fmu *to) {
 static void row(FILE *out, const Fmu *f) {
     for (size_t i = 0; i < f->n; i++) {
         if (!f->vars[i].output) continue;
+        if (f->vars[i].integer) {
+            fmi2Integer k;
+            check(f->get_integer(f->c, &f->vars[i].vr, 1, &k), f, "fmi2GetInteger");
+            fprintf(out, ",%d", (int)k);
+            continue;
+        }
         double v;
         check(f->get_real(f->c, &f->vars[i].vr, 1, &v), f, "fmi2GetReal");
         fprintf(out, ",%.17g", v);

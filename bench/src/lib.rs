@@ -31,7 +31,10 @@ pub fn root() -> PathBuf {
 
 /// A fleet of `examples/fleets` (one of [`comanip_fleet::REFERENCE_FLEETS`]) and its text.
 pub fn reference_fleet(name: &str) -> (Fleet, String) {
-    let path = comanip_fleet::reference_fleet_path(name);
+    let path = comanip_fleet::reference_fleet_path(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")),
+        name,
+    );
     let text = std::fs::read_to_string(&path).expect("fleet file");
     (comanip_fleet::parse(&text).expect("valid fleet"), text)
 }

@@ -4,7 +4,11 @@ use comanip_core::{robot::arm_reach, ControlMode, Platform};
 use comanip_fleet::{load, simulate, simulate_config, Fleet};
 
 fn fleet(name: &str) -> Fleet {
-    load(&comanip_fleet::reference_fleet_path(name)).unwrap()
+    load(&comanip_fleet::reference_fleet_path(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")),
+        name,
+    ))
+    .unwrap()
 }
 
 /// Worst |error| after `from` seconds: (positions and distances in m, angles in rad).

@@ -67,7 +67,11 @@ fn good_file_loads_with_documented_defaults() {
 #[test]
 fn every_reference_fleet_loads_without_warnings() {
     for name in comanip_fleet::REFERENCE_FLEETS {
-        let f = comanip_fleet::load(&comanip_fleet::reference_fleet_path(name)).unwrap();
+        let f = comanip_fleet::load(&comanip_fleet::reference_fleet_path(
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")),
+            name,
+        ))
+        .unwrap();
         assert_eq!(f.name, name);
         assert!(f.warnings.is_empty(), "{name}: {:?}", f.warnings);
     }

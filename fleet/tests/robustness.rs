@@ -7,7 +7,11 @@
 mod sim;
 
 fn fleet(name: &str) -> comanip_fleet::Fleet {
-    comanip_fleet::load(&comanip_fleet::reference_fleet_path(name)).unwrap()
+    comanip_fleet::load(&comanip_fleet::reference_fleet_path(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")),
+        name,
+    ))
+    .unwrap()
 }
 
 /// Generous bounds (m, rad) on the steady (last-lap) error: about 2–10 times what the

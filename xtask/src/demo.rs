@@ -35,7 +35,7 @@ pub fn demo(root: &Path, fleets: &[&str], duration: Option<f64>) -> Result<(), S
     let built = crate::cross::build(root, &crate::cross::PLATFORMS, false)?;
     let release = crate::fmu::Release::new(root, &built)?;
     for (n, name) in fleets.iter().enumerate() {
-        let path = comanip_fleet::reference_fleet_path(name);
+        let path = comanip_fleet::reference_fleet_path(&crate::root(), name);
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let secs = duration.unwrap_or(fleet.duration());
         let dir = out_root.join(name);

@@ -324,7 +324,7 @@ fn fleet_file(root: &Path, name: &str) -> PathBuf {
     if name == "m8" {
         root.join("examples/firmware/fleets/m8.toml")
     } else {
-        comanip_fleet::reference_fleet_path(name)
+        comanip_fleet::reference_fleet_path(&crate::root(), name)
     }
 }
 

@@ -203,7 +203,7 @@ pub fn prepare(root: &Path) -> Result<(PathBuf, PathBuf), String> {
     let rel = Release::new(root, &built)?;
     let dir = cross::target_dir(root).join("fmu-test");
     for f in comanip_fleet::REFERENCE_FLEETS {
-        let fleet = comanip_fleet::reference_fleet_path(f);
+        let fleet = comanip_fleet::reference_fleet_path(&crate::root(), f);
         let out = dir.join(f);
         package_with(&rel, &fleet, &out)?;
         native_csv(&fleet, &out.join("native.csv"))?;

@@ -24,7 +24,7 @@ fn randomised(s: &str) -> bool {
 pub fn robustness(root: &Path) -> Result<(), String> {
     let mut rows = Vec::new();
     for name in comanip_fleet::REFERENCE_FLEETS {
-        let path = comanip_fleet::reference_fleet_path(name);
+        let path = comanip_fleet::reference_fleet_path(&crate::root(), name);
         let fleet = comanip_fleet::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         for s in sim::SCENARIOS {
             let p = sim::Perturbation::of(s);
