@@ -15,11 +15,14 @@ use std::process::Command;
 /// The fleet that gets the animated GIF (when it is among those run).
 const GIF_FLEET: &str = "paper-3";
 
-fn python(root: &Path) -> Result<Command, String> {
+/// The venv's Python with the project's packages on its path (`python/`: comanip_sweep;
+/// `tests/`: comanip_plots) and matplotlib's file backend.
+pub(crate) fn python(root: &Path) -> Result<Command, String> {
     let py = crate::fmu::venv_python(root)?;
+    let path = std::env::join_paths([root.join("python"), root.join("tests")])
+        .map_err(|e| format!("PYTHONPATH: {e}"))?;
     let mut cmd = Command::new(py);
-    cmd.env("PYTHONPATH", root.join("tests"))
-        .env("MPLBACKEND", "Agg");
+    cmd.env("PYTHONPATH", path).env("MPLBACKEND", "Agg");
     Ok(cmd)
 }
 

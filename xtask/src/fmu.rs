@@ -7,7 +7,8 @@
 //! - [`test`]: packages the four reference fleets into `target/fmu-test/<fleet>/`,
 //!   writes the native closed loop of each (`native.csv`), generates the C
 //!   declarations of the exports with cbindgen (`abi/comanip_fmu.h`), creates
-//!   `.venv` from `tests/requirements.txt` when missing and runs pytest on `tests/`.
+//!   `.venv` (tests/requirements.txt, python/comanip_sweep/requirements.txt) when
+//!   missing and runs pytest on `tests/`.
 //! - [`bless`]: the same, then regenerates `tests/baselines/` and prints the changes.
 
 use std::path::{Path, PathBuf};
@@ -217,24 +218,35 @@ fn abi_header(root: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// The requirement files of the project's venv: the test suite's and the sweep package's.
+const REQUIREMENTS: [&str; 2] = [
+    "tests/requirements.txt",
+    "python/comanip_sweep/requirements.txt",
+];
+
 /// The project's Python (`.venv/bin/python`): creates the venv if missing and
-/// (re)installs `tests/requirements.txt` whenever it differs from what was last
-/// installed (a copy is kept in `.venv/requirements.installed`).
+/// (re)installs [`REQUIREMENTS`] whenever they differ from what was last installed
+/// (a copy is kept in `.venv/requirements.installed`).
 pub(crate) fn venv_python(root: &Path) -> Result<PathBuf, String> {
     let venv = root.join(".venv");
     let py = venv.join("bin").join("python");
     if !py.is_file() {
         crate::run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
     }
-    let req = root.join("tests/requirements.txt");
-    let wanted = std::fs::read_to_string(&req).map_err(|e| format!("{}: {e}", req.display()))?;
+    let mut wanted = String::new();
+    for r in REQUIREMENTS {
+        let path = root.join(r);
+        wanted +=
+            &std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     let stamp = venv.join("requirements.installed");
     if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
-        crate::run(
-            Command::new(&py)
-                .args(["-m", "pip", "install", "-q", "-r"])
-                .arg(&req),
-        )?;
+        let mut pip = Command::new(&py);
+        pip.args(["-m", "pip", "install", "-q"]);
+        for r in REQUIREMENTS {
+            pip.arg("-r").arg(root.join(r));
+        }
+        crate::run(&mut pip)?;
         std::fs::write(&stamp, &wanted).map_err(|e| format!("{}: {e}", stamp.display()))?;
     }
     Ok(py)

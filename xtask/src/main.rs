@@ -4,6 +4,8 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
+//! - `cargo xtask sweep FILE [--scheduler ADDR] [--workers N] [--out DIR]` — a Monte-Carlo
+//!   or gain sweep of the FMU closed loop on Dask (see `sweep.rs`).
 mod bench;
 mod capi;
 mod demo;
@@ -11,6 +13,7 @@ mod firmware;
 mod fmu;
 mod fuzz;
 mod robustness;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -117,7 +120,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -167,6 +170,7 @@ fn main() -> ExitCode {
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root()),
         Some("fmu") => fmu_command(&args[1..]),
+        Some("sweep") => sweep::sweep(&root(), &args[1..]),
         _ => Err(usage()),
     };
     match result {
