@@ -129,8 +129,9 @@ def markdown(sweep, df, replay, session=None):
               "| metric | what | p50 | p95 | p99 | max |", "|---|---|---:|---:|---:|---:|"]
     for m in names:
         q = percentiles(ok[m])
-        lines.append(f"| {m} | {METRICS[m].replace('|', '\\|')} | " + " | ".join(_fmt(q[k]) for k in
-                                                           ("p50", "p95", "p99", "max")) + " |")
+        what = METRICS[m].replace("|", r"\|")
+        lines.append(f"| {m} | {what} | "
+                     + " | ".join(_fmt(q[k]) for k in ("p50", "p95", "p99", "max")) + " |")
     lines += ["", "![percentiles](percentiles.png)", ""]
     if "t_converge" in names:
         lines += ["![convergence](convergence.png)", ""]
