@@ -15,7 +15,9 @@ local Dask clusters.
 - bad input (unknown parameter, unsamplable distribution, …) is an error naming the
   key before any run;
 - replay by run id reproduces the stored metrics; the report's percentiles are those of
-  the results table.
+  the results table; another sweep into the same directory is refused;
+- model error on the plant's link lengths (once the plant FMU has them as parameters;
+  until then the sweep names the missing parameter).
 """
 import contextlib
 import json
@@ -277,6 +279,7 @@ def test_dead_worker_runs_are_retried(reference, fmus, work):
     p = write_sweep(work, "dead.toml")
     sweep, f, duration, step = cli.prepare(p, fmus)
     out = store.Store(work / "dead", sweep, f)
+    out.open()
     killed = {}
 
     def kill_a_busy_worker(_row, client):
@@ -400,3 +403,65 @@ def test_report_percentiles_are_those_of_the_table(reference, work):
     sessions = json.loads((work / "ref" / "sessions.json").read_text())
     assert sessions[-1]["runs"] == 2 * RUNS and sessions[-1]["workers"] == 2
     assert math.isfinite(sessions[-1]["runs_per_s_per_worker"])
+
+
+def test_another_sweep_into_the_same_out_is_refused(reference, fmus, work, capsys):
+    p = write_sweep(work, "other.toml")
+    p.write_text(p.read_text().replace("seed = 7", "seed = 8"))
+    assert run_cli(p, "--fmus", fmus, "--out", work / "ref") == 2
+    assert "holds the results of another sweep" in capsys.readouterr().err
+    assert len(list((work / "ref" / "runs").glob("*.parquet"))) == 2 * RUNS
+
+
+def test_doc_section(reference, work, capsys):
+    images = work / "doc"
+    images.mkdir()
+    assert cli.main(["doc", str(work / "ref"), "--images", str(images), "--prefix", "x",
+                     "--replay", "cargo xtask sweep S --replay"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("## Sweep test\n") and "| steady_len |" in text
+    assert "(x-percentiles.png)" in text and "(x-convergence.png)" in text
+    assert (images / "x-percentiles.png").read_bytes() == \
+        (work / "ref" / "percentiles.png").read_bytes()
+    worst = reference.sort_values("steady_len", ascending=False).run_id.iloc[0]
+    assert f"`cargo xtask sweep S --replay {worst}`" in text
+
+
+LINKS = '"robot[*].arm[*].links[*]" = { choice = [0.05], apply = "scale" }'
+
+
+def test_model_error_on_the_plants_links(shared, fmus, work, capsys):
+    """Model error = the plant's geometry off while the controller keeps the nominal
+    fleet. Until the plant FMU exposes its links, the sweep names the missing parameter;
+    once it does, links 5 % long move the true end-effectors (checked against the arm's
+    forward kinematics of comanip_plots.fleet) and leave a true formation error that the
+    controller, closing the loop on its nominal model, does not see."""
+    from comanip_plots.fleet import Arm, arm_points, load
+    p = work / "links.toml"
+    p.write_text(f'fleet = "{ROOT / "examples/fleets" / f"{FLEET}.toml"}"\nseed = 1\n'
+                 f'duration = 20.0\n[metrics]\nwindow = 5.0\n[plant]\n{LINKS}\n')
+    plant = spec.Parameters(fmus / "plant.fmu", "plant")
+    if "robot[1].arm[1].links[1]" not in plant.params:
+        assert run_cli(p, "--fmus", fmus, "--out", work / "links") == 2
+        assert "unknown parameter 'robot[*].arm[*].links[*]' of plant.fmu" in \
+            capsys.readouterr().err
+        return
+    assert run_cli(p, "--fmus", fmus, "--out", work / "links", "--scheduler", shared) == 0
+    r = store.load_results(work / "links").iloc[0]
+    assert r.status == "ok"
+    assert r.steady_len > 5e-3 and r.believed_steady_len < 1e-4
+    sweep, f, _, _ = cli.prepare(p, fmus)
+    ws = Workspace(f["controller"], f["plant"])
+    try:
+        _, cols = cluster.attempt(sweep, ws.pair(), sweep.sample(0), 0.01, 0.01,
+                                  record_all=True)
+    finally:
+        ws.close()
+    fleet = load(ROOT / "examples/fleets" / f"{FLEET}.toml")
+    robot, arm = fleet.robots[0], fleet.robots[0].arms[0]
+    pose = fleet.raw["robot"][0]["pose"]
+    q0 = fleet.raw["robot"][0]["arm"][0]["q"]
+    long_arm = Arm(arm.mount, tuple(1.05 * x for x in arm.links))
+    want = arm_points(*pose, q0, long_arm, robot.height)[-1]
+    got = [cols[f"ee[1].{c}"][0] for c in "xyz"]
+    assert got == pytest.approx(want, abs=1e-12)

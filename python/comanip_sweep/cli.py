@@ -5,6 +5,7 @@
         [--retry-failed] [--dry-run] [--no-progress]
     replay OUT RUN_ID [--csv FILE]    rerun one run in this process, compare, write its CSV
     report OUT                        rewrite OUT/report.md and the figures
+    doc OUT --images DIR --prefix P --replay CMD   the report as a section (stdout)
 
 `run` checks the whole sweep (parameter names against the FMUs, every draw) before it
 starts any run, skips the runs OUT already has, and resumes after an interruption.
@@ -14,6 +15,7 @@ import json
 import math
 import pathlib
 import shlex
+import shutil
 import sys
 import tomllib
 import zipfile
@@ -34,7 +36,9 @@ def embedded_fleet(fmu):
 
 
 def prepare(sweep_path, fmus_dir, text=None):
-    """(sweep, fmus {controller, plant: path}, duration, step), checked."""
+    """(sweep, fmus {controller, plant: path}, duration, step), checked. `text`: the sweep
+    as recorded with its results (then the FMUs' own fleet counts, whatever the fleet file
+    has become since)."""
     d = pathlib.Path(fmus_dir)
     fmus = {k: d / f"{k}.fmu" for k in ("controller", "plant")}
     for p in fmus.values():
@@ -42,7 +46,7 @@ def prepare(sweep_path, fmus_dir, text=None):
             raise SweepError(f"{p}: no such FMU (cargo xtask sweep builds them)")
     sweep = load(sweep_path, fmus["controller"], fmus["plant"], text=text)
     built_from = embedded_fleet(fmus["controller"])
-    if sweep.fleet.is_file() and sweep.fleet.read_text() != built_from:
+    if text is None and sweep.fleet.is_file() and sweep.fleet.read_text() != built_from:
         raise SweepError(f"{d}: these FMUs were built from another fleet than "
                          f"{sweep.fleet}; rebuild them (cargo xtask sweep does)")
     sim = tomllib.loads(built_from).get("simulation", {})
@@ -71,6 +75,7 @@ def cmd_run(a):
               f"{len(e.targets)} parameter(s)", file=sys.stderr)
     if a.dry_run:
         return 0
+    out.open()
     session, code = None, 0
     if todo:
         rows = []
@@ -110,7 +115,10 @@ def cmd_run(a):
 
 def recorded(out):
     """The sweep of OUT (from sweep.json: its text and FMUs, checked unchanged)."""
-    meta = json.loads((pathlib.Path(out) / "sweep.json").read_text())
+    path = pathlib.Path(out) / "sweep.json"
+    if not path.is_file():
+        raise SweepError(f"{out}: no sweep has run there (no sweep.json)")
+    meta = json.loads(path.read_text())
     fmus = {k: pathlib.Path(v["path"]) for k, v in meta["fmus"].items()}
     for k, v in meta["fmus"].items():
         if not fmus[k].is_file() or store.sha256(fmus[k]) != v["sha256"]:
@@ -144,13 +152,30 @@ def cmd_replay(a):
     return 0 if same else 1
 
 
+def last_session(out):
+    p = pathlib.Path(out) / "sessions.json"
+    return json.loads(p.read_text())[-1] if p.is_file() else None
+
+
 def cmd_report(a):
     sweep, _, _, _ = recorded(a.out)
-    df = store.load_results(a.out)
-    p = pathlib.Path(a.out) / "sessions.json"
-    session = json.loads(p.read_text())[-1] if p.is_file() else None
-    report.write(a.out, sweep, df, replay_command(a.out), session)
+    report.write(a.out, sweep, store.load_results(a.out), replay_command(a.out),
+                 last_session(a.out))
     print(f"wrote {a.out}/report.md")
+    return 0
+
+
+def cmd_doc(a):
+    """The report as a section of another document: figures copied to IMAGES as
+    PREFIX-<name>.png, markdown (second-level title) on stdout."""
+    sweep, _, _, _ = recorded(a.out)
+    images = {k: f"{a.prefix}-{v}" for k, v in report.IMAGES.items()}
+    for k, v in report.IMAGES.items():
+        src = pathlib.Path(a.out) / v
+        if src.is_file():
+            shutil.copyfile(src, pathlib.Path(a.images) / images[k])
+    print(report.markdown(sweep, store.load_results(a.out), a.replay, last_session(a.out),
+                          images, level=2), end="")
     return 0
 
 
@@ -184,6 +209,11 @@ def parser():
     p.add_argument("--csv", help="write the run's trajectory (FMU variable names) here")
     p = sub.add_parser("report")
     p.add_argument("out")
+    p = sub.add_parser("doc", help="the report as a section for another markdown file")
+    p.add_argument("out")
+    p.add_argument("--images", required=True, help="directory for the figures")
+    p.add_argument("--prefix", required=True, help="file name prefix of the figures")
+    p.add_argument("--replay", required=True, help="command prefix that replays a run id")
     return ap
 
 
@@ -191,7 +221,7 @@ def main(argv=None):
     a = parser().parse_args(argv)
     try:
         return {"fleet": cmd_fleet, "run": cmd_run, "replay": cmd_replay,
-                "report": cmd_report}[a.cmd](a)
+                "report": cmd_report, "doc": cmd_doc}[a.cmd](a)
     except SweepError as e:
         print(f"comanip_sweep: error: {e}", file=sys.stderr)
         return 2

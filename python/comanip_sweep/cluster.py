@@ -17,6 +17,7 @@ import logging
 import math
 import os
 import pathlib
+import sys
 import tempfile
 import time
 import uuid
@@ -100,6 +101,9 @@ def execute(client, sweep, fmus, out, duration, step, todo, progress=None, on_re
     store.Store `out` as it arrives. `progress(row)` and `on_result(row, client)` are
     called after each write. Returns (rows written, wall seconds, worker slots)."""
     name = f"comanip-sweep-{out.fingerprint}-{uuid.uuid4().hex[:6]}"
+    if not client.scheduler_info()["workers"]:
+        print(f"waiting for a worker to join {client.scheduler.address} …", file=sys.stderr)
+        client.wait_for_workers(1)
     client.register_plugin(FmuPlugin(name, fmus["controller"], fmus["plant"], sweep, duration,
                                      step), name=name)
     n_slots = slots(client)
@@ -132,7 +136,8 @@ def execute(client, sweep, fmus, out, duration, step, todo, progress=None, on_re
             if on_result:
                 on_result(r, client)
             submit(1)
-            n_slots = max(n_slots, slots(client)) if written % 100 == 0 else n_slots
+            if written % 100 == 0:  # the cluster may grow (adaptive, workers joining)
+                n_slots = max(n_slots, slots(client))
     finally:
         for f in list(ac.futures):
             f.cancel()

@@ -122,7 +122,10 @@ class Slave:
         self.fmu.exitInitializationMode()
 
     def free(self):
-        self.fmu.terminate()
+        try:
+            self.fmu.terminate()
+        except Exception:  # an instance in the error state may refuse it; free it anyway
+            pass
         self.fmu.freeInstance()
 
 
@@ -177,10 +180,7 @@ class Pair:
         """Frees the instances (after an error, or at the end); the next run makes new ones."""
         for s in (self.c, self.p):
             if s is not None:
-                try:
-                    s.free()
-                except Exception:  # an instance in the error state may refuse terminate
-                    s.fmu.freeLibrary()
+                s.free()
         self.c = self.p = None
 
     def sigma(self, master):

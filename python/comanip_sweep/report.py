@@ -108,13 +108,19 @@ def _fmt(v):
     return f"{v:.3g}" if isinstance(v, float) else str(v)
 
 
-def markdown(sweep, df, replay, session=None):
-    """report.md text; `replay`: the command prefix that replays a run by id."""
+IMAGES = {"percentiles": "percentiles.png", "convergence": "convergence.png"}
+
+
+def markdown(sweep, df, replay, session=None, images=None, level=1):
+    """report.md text. `replay`: the command prefix that replays a run by id; `images`:
+    where the figures are, relative to the text (default IMAGES); `level`: of the title."""
+    images = images or IMAGES
+    h = "#" * level
     names = sweep.metrics["names"]
     metric = sweep.metrics["plot"]
     ok = df[df.status == "ok"]
     counts = {s: int((df.status == s).sum()) for s in ("ok", "failed", "diverged")}
-    lines = [f"# Sweep {sweep.name}", "",
+    lines = [f"{h} Sweep {sweep.name}", "",
              f"{len(df)} of {sweep.total} runs ({sweep.grid_size} grid point(s) × "
              f"{sweep.runs}), seed {sweep.seed}: "
              + ", ".join(f"{v} {k}" for k, v in counts.items()) + ".", ""]
@@ -126,18 +132,22 @@ def markdown(sweep, df, replay, session=None):
     lines += ["Varied: " + (", ".join(f"`{e.label}` ({e.dist} {list(e.args)}"
                                       f"{'' if e.apply == 'value' else ', ' + e.apply})"
                                       for e in varied(sweep)) or "nothing") + ".", "",
+              f"Percentiles over the {len(ok)} runs that finished:", "",
               "| metric | what | p50 | p95 | p99 | max |", "|---|---|---:|---:|---:|---:|"]
     for m in names:
         q = percentiles(ok[m])
         what = METRICS[m].replace("|", r"\|")
         lines.append(f"| {m} | {what} | "
                      + " | ".join(_fmt(q[k]) for k in ("p50", "p95", "p99", "max")) + " |")
-    lines += ["", "![percentiles](percentiles.png)", ""]
+    lines += ["", f"![{metric} percentiles against each varied entry]({images['percentiles']})",
+              ""]
     if "t_converge" in names:
-        lines += ["![convergence](convergence.png)", ""]
+        lines += [f"![histogram of t_converge]({images['convergence']})", ""]
     shown = [f"vary:{e.label}" for e in varied(sweep)]
     worst = ok.sort_values(metric, ascending=False).head(WORST)
-    lines += [f"## The {len(worst)} worst runs by {metric}", "",
+    lines += [f"{h}# The {len(worst)} worst runs by {metric}", "",
+              "Parameters: each varied entry's draw (the RMS of its draws when it sets "
+              "several parameters).", "",
               "| run | " + metric + " | " + " | ".join(c[5:] for c in shown) + " | replay |",
               "|---:|---:|" + "---:|" * len(shown) + "---|"]
     for _, r in worst.iterrows():
@@ -145,7 +155,7 @@ def markdown(sweep, df, replay, session=None):
                      + " | ".join(_fmt(r[c]) for c in shown) + f" | `{replay} {r.run_id}` |")
     bad = df[df.status != "ok"].head(20)
     if len(bad):
-        lines += ["", f"## Runs that failed or diverged (first {len(bad)})", "",
+        lines += ["", f"{h}# Runs that failed or diverged (first {len(bad)})", "",
                   "| run | status | error | " + " | ".join(c[5:] for c in shown) + " |",
                   "|---:|---|---|" + "---:|" * len(shown)]
         for _, r in bad.iterrows():

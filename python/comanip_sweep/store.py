@@ -60,7 +60,7 @@ def row(sweep, run, status, error="", metrics=None, worker="", elapsed=0.0):
 
 
 class Store:
-    """The output directory of one sweep."""
+    """The output directory of one sweep (checked, not yet written: see `open`)."""
 
     def __init__(self, out, sweep, fmus):
         self.out = pathlib.Path(out)
@@ -76,12 +76,16 @@ class Store:
                     f"{self.out} holds the results of another sweep (fingerprint "
                     f"{old.get('fingerprint')}, this one {self.fingerprint}: a different "
                     "sweep file or rebuilt FMUs); choose another --out or delete it")
-        self.runs_dir.mkdir(parents=True, exist_ok=True)
-        meta.write_text(json.dumps({
+        self.meta = {
             "fingerprint": self.fingerprint, "sweep_file": str(sweep.path),
             "sweep_text": sweep.text, "runs": sweep.total,
             "fmus": {k: {"path": str(pathlib.Path(p).resolve()), "sha256": hashes[k]}
-                     for k, p in fmus.items()}}, indent=1))
+                     for k, p in fmus.items()}}
+
+    def open(self):
+        """Creates OUT (and OUT/runs) and records the sweep in OUT/sweep.json."""
+        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        (self.out / "sweep.json").write_text(json.dumps(self.meta, indent=1))
 
     def statuses(self):
         """run id → status of every run with a file."""

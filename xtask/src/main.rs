@@ -120,7 +120,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|fmu --fleet FILE --out DIR|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|fmu --fleet FILE --out DIR|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -168,7 +168,7 @@ fn main() -> ExitCode {
         Some("footprint") => firmware::footprint(&root()),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
-        Some("robustness") => robustness::robustness(&root()),
+        Some("robustness") => robustness::robustness(&root(), &args[1..]),
         Some("fmu") => fmu_command(&args[1..]),
         Some("sweep") => sweep::sweep(&root(), &args[1..]),
         _ => Err(usage()),

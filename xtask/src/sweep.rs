@@ -48,19 +48,48 @@ fn parse(args: &[String]) -> Result<Args, String> {
     Ok(a)
 }
 
-/// The fleet file the sweep names, as `comanip_sweep fleet` resolves it.
-fn fleet_of(root: &Path, file: &Path) -> Result<PathBuf, String> {
+/// Runs `python -m comanip_sweep ARGS…` and returns what it printed (error: its stderr).
+fn comanip_sweep_output(root: &Path, args: &[&std::ffi::OsStr]) -> Result<String, String> {
     let mut cmd = crate::demo::python(root)?;
     cmd.current_dir(root)
-        .args(["-m", "comanip_sweep", "fleet"])
-        .arg(file);
+        .args(["-m", "comanip_sweep"])
+        .args(args);
     let out = cmd
         .output()
         .map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
     if !out.status.success() {
         return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
     }
-    Ok(PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// The fleet file the sweep names, as `comanip_sweep fleet` resolves it.
+fn fleet_of(root: &Path, file: &Path) -> Result<PathBuf, String> {
+    let out = comanip_sweep_output(root, &["fleet".as_ref(), file.as_os_str()])?;
+    Ok(PathBuf::from(out.trim()))
+}
+
+/// The report of the sweep in `out` as a markdown section (`comanip_sweep doc`): its
+/// figures are copied to `images` as `<prefix>-<figure>.png`; `replay` is the command
+/// the worst-run table gives for replaying a run id.
+pub fn doc_section(
+    root: &Path,
+    out: &Path,
+    images: &Path,
+    prefix: &str,
+    replay: &str,
+) -> Result<String, String> {
+    let args: [&std::ffi::OsStr; 8] = [
+        "doc".as_ref(),
+        out.as_os_str(),
+        "--images".as_ref(),
+        images.as_os_str(),
+        "--prefix".as_ref(),
+        prefix.as_ref(),
+        "--replay".as_ref(),
+        replay.as_ref(),
+    ];
+    comanip_sweep_output(root, &args)
 }
 
 /// `cargo xtask sweep …` (see the module doc).
