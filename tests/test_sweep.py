@@ -37,7 +37,7 @@ from conftest import ROOT, fmu_path
 
 sys.path.insert(0, str(ROOT / "python"))
 from comanip_sweep import cli, cluster, spec, store  # noqa: E402
-from comanip_sweep.loop import Options, Workspace  # noqa: E402
+from comanip_sweep.loop import METRICS, Options, Workspace  # noqa: E402
 
 FLEET = "paper-2"
 RUNS = 10  # per grid point; two grid points: 20 runs
@@ -376,21 +376,25 @@ def test_replay_reproduces_a_run_and_writes_its_trajectory(reference, fmus, work
     csv = work / "replay.csv"
     assert cli.main(["replay", str(work / "ref"), str(worst), "--csv", str(csv)]) == 0
     text = capsys.readouterr().out
-    assert "DIFFERENT" not in text and text.count(" same") == len(
-        [c for c in reference.columns if c in cli.report.METRICS])
+    assert "DIFFERENT" not in text and text.count(" same") == len(METRICS)
     from comanip_plots.data import read_csv
     cols = read_csv(csv)
     lens = [k for k in (1, 2, 3, 4)]  # P (x, y, z) and d_1 of the two-end-effector fleet
     err = np.max(np.abs(np.column_stack([cols[f"true.error[{k}]"] for k in lens])), axis=1)
     late = cols["time"] >= 3.0 - 1.0 - 1e-9
-    assert err[late].max() == pytest.approx(  # the CSV has 12 significant digits
-        reference.steady_len[reference.run_id == worst].item(), rel=1e-11)
+    stored = reference[reference.run_id == worst].iloc[0]
+    assert err[late].max() == pytest.approx(stored.steady_len, rel=1e-11)  # 12 digits
+    # the convergence times: the sample after the last one at or above the bound
+    for name, bound in (("t_converge", 0.05), ("t_settle", stored.steady_len + 0.05)):
+        above = np.nonzero(err >= bound)[0]
+        want = cols["time"][above[-1] + 1] if len(above) else 0.0
+        assert stored[name] == pytest.approx(want, abs=1e-9), name
 
 
 def test_report_percentiles_are_those_of_the_table(reference, work):
     text = (work / "ref" / "report.md").read_text()
     x = reference.steady_len.to_numpy()
-    row = next(line for line in text.splitlines() if line.startswith("| steady_len |"))
+    row = next(line for line in text.splitlines() if line.startswith("| steady_len (m) |"))
     cells = [c.strip() for c in row.strip("|").split("|")][2:]
     want = [np.percentile(x, 50), np.percentile(x, 95), np.percentile(x, 99), x.max()]
     assert [float(c) for c in cells] == pytest.approx(want, rel=5.01e-3)  # 3 digits
@@ -419,7 +423,7 @@ def test_doc_section(reference, work, capsys):
     assert cli.main(["doc", str(work / "ref"), "--images", str(images), "--prefix", "x",
                      "--replay", "cargo xtask sweep S --replay"]) == 0
     text = capsys.readouterr().out
-    assert text.startswith("## Sweep test\n") and "| steady_len |" in text
+    assert text.startswith("## Sweep test\n") and "| steady_len (m) |" in text
     assert "(x-percentiles.png)" in text and "(x-convergence.png)" in text
     assert (images / "x-percentiles.png").read_bytes() == \
         (work / "ref" / "percentiles.png").read_bytes()

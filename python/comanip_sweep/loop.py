@@ -31,19 +31,24 @@ from fmpy.logging import addLoggerProxy
 
 from comanip_plots.summary import convergence_time
 
-# Metric name → what it is. Lengths: P and every d_k (m); angles: θ_k, φ_k (rad).
+# Metric name → (unit, what it is; {window}, {transient}, {tolerance}: the Options).
+# Lengths: P and every d_k (m); angles: θ_k, φ_k (rad). NaN: the run never got there.
 METRICS = {
-    "steady_len": "max true length error over the last `window` s (m)",
-    "steady_ang": "max true angle error over the last `window` s (rad)",
-    "final_len": "true length error at the last sample (m)",
-    "final_ang": "true angle error at the last sample (rad)",
-    "max_len": "max true length error after `transient` s (m)",
-    "t_converge": "time after which the true length error stays below `tolerance` (s; NaN: never)",
-    "believed_steady_len": "steady_len of the controller's own error (its measurements and model)",
-    "peak_u": "max |u| and |u_lat| over robots and time (m/s)",
-    "peak_omega": "max |ω| (rad/s)",
-    "peak_dq": "max |q̇| over every joint (rad/s)",
+    "steady_len": ("m", "max true length error over the last {window:g} s"),
+    "steady_ang": ("rad", "max true angle error over the last {window:g} s"),
+    "final_len": ("m", "true length error at the last sample"),
+    "final_ang": ("rad", "true angle error at the last sample"),
+    "max_len": ("m", "max true length error after {transient:g} s"),
+    "t_converge": ("s", "time after which the true length error stays below {tolerance:g} m"),
+    "t_settle": ("s", "time after which the true length error stays below steady_len + "
+                      "{tolerance:g} m (within the tolerance of its steady level)"),
+    "believed_steady_len": ("m", "steady_len of the controller's own error (from its "
+                                 "measurements and its model)"),
+    "peak_u": ("m/s", "max |u| and |u_lat| over robots and time"),
+    "peak_omega": ("rad/s", "max |ω| over robots and time"),
+    "peak_dq": ("rad/s", "max |q̇| over every joint and time"),
 }
+CONVERGENCE = ("t_converge", "t_settle")
 CHECK_EVERY = 100  # steps between divergence checks
 
 
@@ -52,8 +57,15 @@ class Options:
     """[metrics] options of the sweep file."""
     window: float = 60.0       # s: the steady window ends the run (at most half of it)
     transient: float = 10.0    # s: max_len starts here (at most half of the run)
-    tolerance: float = 0.01    # m: t_converge's bound on the true length error
+    tolerance: float = 0.01    # m: t_converge's bound on the true length error, t_settle's
+    #                            margin above its steady value
     diverged: float = 5.0      # m: a true length error above this stops the run (diverged)
+
+
+def describe(name, opts):
+    """(unit, description) of metric `name` with the values of Options `opts`."""
+    unit, text = METRICS[name]
+    return unit, text.format(**dataclasses.asdict(opts))
 
 
 class RunFailed(Exception):
@@ -263,15 +275,18 @@ class Pair:
         steady = t >= duration - min(opts.window, duration / 2) - 1e-9
         after = t >= min(opts.transient, duration / 2) - 1e-9
         tc = convergence_time(t, lens, opts.tolerance)
+        steady_len = float(lens[steady].max())
+        ts = convergence_time(t, lens, steady_len + opts.tolerance)
 
         def peak(suffixes):
             cols = [i for i, n in enumerate(self.p_in) if n.endswith(suffixes)]
             return float(np.max(np.abs(U[:, cols]))) if cols else math.nan
         return {
-            "steady_len": float(lens[steady].max()), "steady_ang": float(angs[steady].max()),
+            "steady_len": steady_len, "steady_ang": float(angs[steady].max()),
             "final_len": float(lens[-1].max()), "final_ang": float(angs[-1].max()),
             "max_len": float(lens[after].max()),
             "t_converge": math.nan if tc is None else tc,
+            "t_settle": math.nan if ts is None else ts,
             "believed_steady_len": float(believed[steady][:, self.is_len].max()),
             "peak_u": peak((".u", ".u_lat")), "peak_omega": peak((".omega",)),
             "peak_dq": peak(tuple(f"].dq[{k}]" for k in range(1, 5))),

@@ -5,8 +5,8 @@
   entry's draw — each value when it takes at most 8 (a grid, a choice), else 8 bins of
   equal counts; an entry that draws several parameters is shown against the RMS of its
   draws.
-- `convergence.png`: histogram of `t_converge` over the runs that converged (the
-  number that never did is in the title).
+- `convergence.png`: histograms of `t_converge` and `t_settle` over the runs that got
+  there (the number that never did is in each title).
 - `report.md`: runs by status, percentiles 50/95/99/max of every metric, the worst runs
   with their parameters and the command that replays each, the failed runs with their
   errors, and the throughput of the last session.
@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .loop import METRICS  # noqa: E402
+from .loop import CONVERGENCE, Options, describe  # noqa: E402
 
 PCTS = (50, 95, 99)
 WORST = 10
@@ -74,7 +74,7 @@ def plot_percentiles(path, sweep, df, metric):
         ax.set_yscale("log")
         what = e.key + ("" if len(e.targets) == 1 or e.shared else " (RMS of draws)")
         ax.set_xlabel(f"{e.section}: {what}", fontsize=8)
-        ax.set_ylabel(metric, fontsize=8)
+        ax.set_ylabel(f"{metric} ({describe(metric, options(sweep))[0]})", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         ax.tick_params(labelsize=7)
     axes.flat[0].legend(fontsize=7)
@@ -86,20 +86,27 @@ def plot_percentiles(path, sweep, df, metric):
 
 def plot_convergence(path, sweep, df):
     ok = df[df.status == "ok"]
-    tc = ok["t_converge"].to_numpy()
-    done = tc[np.isfinite(tc)]
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    if len(done):
-        ax.hist(done, bins=min(40, max(5, len(done) // 10)), color="tab:blue")
-    tol = sweep.metrics["options"].get("tolerance", 0.01)
-    ax.set_xlabel(f"t_converge: true length error stays below {tol:g} m after (s)")
-    ax.set_ylabel("runs")
-    ax.set_title(f"{sweep.name}: {len(done)} of {len(ok)} runs converged"
-                 f" ({len(ok) - len(done)} never did)", fontsize=10)
-    ax.grid(True, alpha=0.3)
+    shown = [m for m in CONVERGENCE if m in sweep.metrics["names"]]
+    opts = options(sweep)
+    fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * len(shown), 3.5), squeeze=False)
+    for ax, m in zip(axes.flat, shown):
+        t = ok[m].to_numpy()
+        done = t[np.isfinite(t)]
+        if len(done):
+            ax.hist(done, bins=min(40, max(5, len(done) // 10)), color="tab:blue")
+        ax.set_xlabel(f"{m} (s): {describe(m, opts)[1]}", fontsize=7)
+        ax.set_ylabel("runs")
+        ax.set_title(f"{len(done)} of {len(ok)} runs ({len(ok) - len(done)} never)",
+                     fontsize=9)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(sweep.name, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def options(sweep):
+    return Options(**sweep.metrics["options"])
 
 
 def _fmt(v):
@@ -136,13 +143,14 @@ def markdown(sweep, df, replay, session=None, images=None, level=1):
               "| metric | what | p50 | p95 | p99 | max |", "|---|---|---:|---:|---:|---:|"]
     for m in names:
         q = percentiles(ok[m])
-        what = METRICS[m].replace("|", r"\|")
-        lines.append(f"| {m} | {what} | "
+        unit, what = describe(m, options(sweep))
+        what = what.replace("|", r"\|")
+        lines.append(f"| {m} ({unit}) | {what} | "
                      + " | ".join(_fmt(q[k]) for k in ("p50", "p95", "p99", "max")) + " |")
     lines += ["", f"![{metric} percentiles against each varied entry]({images['percentiles']})",
               ""]
-    if "t_converge" in names:
-        lines += [f"![histogram of t_converge]({images['convergence']})", ""]
+    if any(m in names for m in CONVERGENCE):
+        lines += [f"![histograms of the convergence times]({images['convergence']})", ""]
     shown = [f"vary:{e.label}" for e in varied(sweep)]
     worst = ok.sort_values(metric, ascending=False).head(WORST)
     lines += [f"{h}# The {len(worst)} worst runs by {metric}", "",
@@ -169,6 +177,6 @@ def write(out, sweep, df, replay, session=None):
     """Writes OUT/report.md, OUT/percentiles.png and OUT/convergence.png."""
     out = pathlib.Path(out)
     plot_percentiles(out / "percentiles.png", sweep, df, sweep.metrics["plot"])
-    if "t_converge" in sweep.metrics["names"]:
+    if any(m in sweep.metrics["names"] for m in CONVERGENCE):
         plot_convergence(out / "convergence.png", sweep, df)
     (out / "report.md").write_text(markdown(sweep, df, replay, session))
