@@ -125,8 +125,11 @@ def execute(client, sweep, fmus, out, duration, step, todo, progress=None, on_re
             run = pending.pop(f.key)
             if f.status == "finished":
                 r = f.result()
-            else:  # the scheduler gave up on it (KilledWorker) or it was lost
-                e = f.exception()
+            else:  # the scheduler gave up on it (KilledWorker), or it was cancelled
+                try:
+                    e = f.exception()
+                except Exception as cancelled:  # noqa: BLE001 (recorded, not raised)
+                    e = cancelled
                 r = store.row(sweep, run, "failed", f"{type(e).__name__}: {e}")
             f.release()
             out.write(r)

@@ -13,6 +13,7 @@
 """
 import math
 import pathlib
+import textwrap
 
 import matplotlib
 
@@ -94,7 +95,7 @@ def plot_convergence(path, sweep, df):
         done = t[np.isfinite(t)]
         if len(done):
             ax.hist(done, bins=min(40, max(5, len(done) // 10)), color="tab:blue")
-        ax.set_xlabel(f"{m} (s): {describe(m, opts)[1]}", fontsize=7)
+        ax.set_xlabel(textwrap.fill(f"{m} (s): {describe(m, opts)[1]}", 80), fontsize=7)
         ax.set_ylabel("runs")
         ax.set_title(f"{len(done)} of {len(ok)} runs ({len(ok) - len(done)} never)",
                      fontsize=9)
