@@ -3,6 +3,7 @@
     python -m comanip_sweep run SWEEP.toml --fmus DIR --out DIR [--scheduler ADDR] [--workers N]
     python -m comanip_sweep replay OUT RUN_ID [--csv FILE]
     python -m comanip_sweep report OUT
+    python -m comanip_sweep doc OUT --images DIR --prefix P --replay CMD   (a markdown section)
 
 Modules: `spec` (the sweep file, per-run sampling), `loop` (one run of the fmpy closed loop
 with noise and delay, metrics), `store` (per-run Parquet files, restart), `cluster` (the
