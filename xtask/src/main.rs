@@ -4,6 +4,8 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
+//! - `cargo xtask sweep FILE [--scheduler ADDR] [--workers N] [--out DIR]` — a Monte-Carlo
+//!   or gain sweep of the FMU closed loop on Dask (see `sweep.rs`).
 mod bench;
 mod capi;
 mod capi_gen;
@@ -20,6 +22,7 @@ mod robustness;
 mod schema;
 mod ssp;
 mod stamp;
+mod sweep;
 mod zip;
 
 use std::path::{Path, PathBuf};
@@ -163,7 +166,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness|schema [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -218,10 +221,11 @@ fn main() -> ExitCode {
         Some("footprint") => firmware::footprint(&root()),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
-        Some("robustness") => robustness::robustness(&root()),
+        Some("robustness") => robustness::robustness(&root(), &args[1..]),
         Some("fmu") => fmu_command(&args[1..]),
         Some("imports") => imports::check(&root(), true),
         Some("schema") => schema::schema(&root(), args.get(1).is_some_and(|a| a == "--check")),
+        Some("sweep") => sweep::sweep(&root(), &args[1..]),
         _ => Err(usage()),
     };
     match result {
