@@ -463,8 +463,8 @@ def test_model_error_on_the_plants_links(shared, fmus, work, capsys):
         ws.close()
     fleet = load(ROOT / "examples/fleets" / f"{FLEET}.toml")
     robot, arm = fleet.robots[0], fleet.robots[0].arms[0]
-    pose = fleet.raw["robot"][0]["pose"]
-    q0 = fleet.raw["robot"][0]["arm"][0]["q"]
+    pose = fleet.resolved["robot"][0]["pose"]
+    q0 = fleet.resolved["robot"][0]["arm"][0]["q"]
     long_arm = Arm(arm.mount, tuple(1.05 * x for x in arm.links))
     want = arm_points(*pose, q0, long_arm, robot.height)[-1]
     got = [cols[f"ee[1].{c}"][0] for c in "xyz"]

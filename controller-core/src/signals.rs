@@ -259,19 +259,35 @@ impl fmt::Display for SignalAt {
 
 /// Calls `visit` for every signal instance of a fleet, in table order, with
 /// consecutive robot- and joint-scoped rows grouped robot by robot (`robot[1].x`,
-/// `robot[1].y`, …, `robot[1].arm[1].q[4]`, `robot[2].x`, …).
+/// `robot[1].y`, …, `robot[1].arm[1].q[4]`, `robot[2].x`, …) and consecutive
+/// end-effector rows grouped by end-effector (`ee[1].x`, `ee[1].y`, `ee[1].z`, `ee[2].x`, …).
 pub fn expand_signals<T: Real>(cfg: &FleetConfig<T>, mut visit: impl FnMut(SignalAt)) {
     let per_robot = |s: &Signal| matches!(s.scope, Scope::Robot | Scope::Joint);
+    let per_ee = |s: &Signal| s.scope == Scope::Ee;
     let mut rows = SIGNALS;
     while let Some(first) = rows.first() {
         let n = if per_robot(first) {
             rows.iter().take_while(|s| per_robot(s)).count()
+        } else if per_ee(first) {
+            rows.iter().take_while(|s| per_ee(s)).count()
         } else {
             1
         };
         let (group, rest) = rows.split_at(n.max(1));
         if per_robot(first) {
             expand_robot_group(cfg, group, &mut visit);
+        } else if per_ee(first) {
+            for e in 0..cfg.n_ee() {
+                for s in group {
+                    visit(SignalAt {
+                        signal: s,
+                        robot: 0,
+                        arm: 0,
+                        index: e,
+                        ee: e,
+                    });
+                }
+            }
         } else {
             expand_fleet_row(cfg, first, &mut visit);
         }
@@ -343,4 +359,51 @@ fn expand_fleet_row<T: Real>(
 fn signal_applies<T: Real>(s: &Signal, cfg: &FleetConfig<T>, robot: Option<usize>) -> bool {
     let platform = robot.and_then(|i| cfg.robots().get(i)).map(|r| r.platform);
     s.when.holds(platform, cfg.trajectory.kind)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{ArmConfig, RobotConfig};
+    use std::string::{String, ToString};
+    use std::vec::Vec;
+
+    #[test]
+    fn names_in_fmu_order() {
+        let mut cfg = FleetConfig::<f64>::empty();
+        let arm = ArmConfig::new([0.0; 2], [0.1, 0.3, 0.3, 0.1], [0.0; 4]);
+        let _ = cfg.push_robot(RobotConfig::new(
+            Platform::Omnidirectional,
+            0.0,
+            [0.0; 3],
+            arm,
+        ));
+        let _ = cfg.push_robot(RobotConfig::new(Platform::CarLike, 0.0, [0.0; 3], arm));
+        let mut names: Vec<String> = Vec::new();
+        expand_signals(&cfg, |s| names.push(s.to_string()));
+        let pos = |n: &str| names.iter().position(|x| x == n).unwrap();
+        assert_eq!(
+            names.len(),
+            names
+                .iter()
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+        );
+        assert!(pos("robot[1].arm[1].q[4]") < pos("robot[2].x"));
+        assert!(pos("robot[1].u_lat") < pos("robot[2].u"));
+        assert!(names
+            .iter()
+            .all(|n| n != "robot[1].delta" && n != "robot[2].u_lat"));
+        assert_eq!(
+            pos("ee[1].z") + 1,
+            pos("ee[2].x"),
+            "end-effectors x, y, z each"
+        );
+        assert_eq!(pos("formation.zeta[6]") + 1, pos("formation.zeta_d[1]"));
+        assert!(
+            !names.iter().any(|n| n.starts_with("ref.")),
+            "no external reference"
+        );
+        assert_eq!(names.last().map(String::as_str), Some("status"));
+    }
 }

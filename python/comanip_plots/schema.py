@@ -90,7 +90,8 @@ def _fmt(pattern, **ix):
 
 def signal_names(fleet, keep=lambda s: True):
     """Concrete signal names of a resolved fleet in the core's order (consecutive
-    robot- and joint-scoped rows grouped robot by robot), for the rows `keep` accepts."""
+    robot- and joint-scoped rows grouped robot by robot, end-effector rows by
+    end-effector), for the rows `keep` accepts."""
     robots = fleet["robot"]
     m = sum(len(r["arm"]) for r in robots)
     kind = fleet["trajectory"]["kind"]
@@ -109,6 +110,14 @@ def signal_names(fleet, keep=lambda s: True):
                                   for a in range(1, len(r["arm"]) + 1) for k in range(1, 5)]
                     else:
                         names.append(_fmt(s["name"], i=n))
+            i = j
+            continue
+        if rows[i]["scope"] == "ee":
+            j = i
+            while j < len(rows) and rows[j]["scope"] == "ee":
+                j += 1
+            names += [_fmt(s["name"], e=e) for e in range(1, m + 1)
+                      for s in rows[i:j] if keep(s)]
             i = j
             continue
         s = rows[i]

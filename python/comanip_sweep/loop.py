@@ -85,7 +85,9 @@ class Unit:
         self.var = {v.name: v for v in self.md.modelVariables}
         self.vr = {n: v.valueReference for n, v in self.var.items()}
         self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
-        self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
+        # Real outputs only: the controller's Integer `status` flags are not recorded
+        self.outputs = [v.name for v in self.md.modelVariables
+                        if v.causality == "output" and v.type == "Real"]
 
     def fleet(self):
         """The fleet file the FMU was built from (`resources/fleet.toml`)."""
