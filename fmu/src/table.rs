@@ -164,7 +164,7 @@ fn exposed_params(kind: Kind, fleet: &Fleet, table: &mut Table) -> Vec<usize> {
                     (Kind::Controller, true) => Variability::Tunable,
                     _ => Variability::Fixed,
                 };
-                let v = Var::real(
+                let mut v = Var::real(
                     param_name(at),
                     Causality::Parameter,
                     variability,
@@ -172,12 +172,24 @@ fn exposed_params(kind: Kind, fleet: &Fleet, table: &mut Table) -> Vec<usize> {
                     Some(row.unit.of(index.unwrap_or(0))),
                     param_desc(at),
                 );
+                (v.min, v.max) = bounds(row.range_of(index.unwrap_or(0)));
                 vrs.push(table.push(v, Bind::Param(at)));
             }
             Ok(())
         });
     }
     vrs
+}
+
+/// FMI `min`/`max` of a range (FMI bounds are inclusive: an open bound is given as
+/// its limit, and the FMU still refuses the limit itself).
+fn bounds(r: &comanip_core::schema::Range) -> (Option<f64>, Option<f64>) {
+    use comanip_core::schema::Bound;
+    let b = |x: Bound| match x {
+        Bound::None => None,
+        Bound::Closed(v) | Bound::Open(v) => Some(v),
+    };
+    (b(r.min), b(r.max))
 }
 
 /// The value of a parameter component (component 0 for a broadcast row).
