@@ -46,7 +46,27 @@ pub fn header(root: &Path) -> Result<(), String> {
 
 /// The whole C API check (see the module documentation).
 pub fn test(root: &Path) -> Result<(), String> {
-    // 1. Committed generated files are up to date.
+    let header_text = generated_files_up_to_date(root)?;
+    let out = root.join("target/capi");
+    fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let include = root.join("c-api/include");
+    header_compiles(&out, &include)?;
+    let libs = build_libraries(root)?;
+    symbols(root, &libs.so)?;
+    c_test(root, &out, &include, &libs.release)?;
+    header_example(&header_text, &include, &libs.release, &out)?;
+    let [host, firmware_main] = build_examples(root, &out, &include, &libs.staticlib)?;
+    run_firmware_main(&firmware_main)?;
+    mcu_firmware(root, &include, &libs.target_dir, &out)?;
+    let c_csv = run_host(&host, &out)?;
+    host_loop_equals_native(root, &out, &c_csv)?;
+    println!("capi: all C API checks passed");
+    Ok(())
+}
+
+/// The committed generated files are up to date and every header item has a doc
+/// comment; returns the header's text.
+fn generated_files_up_to_date(root: &Path) -> Result<String, String> {
     for (path, text) in [
         (CONFIG_RS, crate::capi_gen::formatted_source()?),
         (HEADER, generate_header(root)?),
@@ -64,12 +84,11 @@ pub fn test(root: &Path) -> Result<(), String> {
         fs::read_to_string(root.join(HEADER)).map_err(|e| format!("{HEADER}: {e}"))?;
     let n_docs = documented(&header_text)?;
     println!("capi: every one of the header's {n_docs} items has a doc comment");
+    Ok(header_text)
+}
 
-    let out = root.join("target/capi");
-    fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let include = root.join("c-api/include");
-
-    // 2. The header alone compiles as C99 and C++17, warnings as errors.
+/// The header alone compiles as C99 and C++17, warnings as errors.
+fn header_compiles(out: &Path, include: &Path) -> Result<(), String> {
     let probe = out.join("header_probe.c");
     write(
         &probe,
@@ -85,7 +104,7 @@ pub fn test(root: &Path) -> Result<(), String> {
             .args(["-std=c99", "-fsyntax-only"])
             .args(CFLAGS)
             .arg("-I")
-            .arg(&include)
+            .arg(include)
             .arg(&probe),
     )?;
     run_output(
@@ -93,12 +112,27 @@ pub fn test(root: &Path) -> Result<(), String> {
             .args(["-std=c++17", "-fsyntax-only"])
             .args(CFLAGS)
             .arg("-I")
-            .arg(&include)
+            .arg(include)
             .arg(&probe_cpp),
     )?;
     println!("capi: header compiles as C99 and C++17 with -Wall -Wextra -Werror -pedantic");
+    Ok(())
+}
 
-    // 3. Libraries: host (release) and the MCU target (no_std).
+/// Where [`build_libraries`] put the C API libraries.
+struct Libraries {
+    /// Cargo's target directory (`CARGO_TARGET_DIR` or `target/`).
+    target_dir: PathBuf,
+    /// The host release directory, `<target_dir>/release`.
+    release: PathBuf,
+    /// The host shared library.
+    so: PathBuf,
+    /// The host static library.
+    staticlib: PathBuf,
+}
+
+/// Builds the library for the host (release) and the MCU target (no_std).
+fn build_libraries(root: &Path) -> Result<Libraries, String> {
     run_output(crate::cargo().current_dir(root).args([
         "build",
         "-p",
@@ -117,70 +151,88 @@ pub fn test(root: &Path) -> Result<(), String> {
     let target_dir = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let rel = target_dir.join("release");
-    let so = rel.join("libcomanip_capi.so");
-    let staticlib = rel.join("libcomanip_capi.a");
+    let release = target_dir.join("release");
+    let so = release.join("libcomanip_capi.so");
+    let staticlib = release.join("libcomanip_capi.a");
     println!(
         "capi: built {} and the thumbv7em-none-eabihf staticlib",
         so.display()
     );
+    Ok(Libraries {
+        target_dir,
+        release,
+        so,
+        staticlib,
+    })
+}
 
-    // 4. Symbols of the shared library.
-    symbols(root, &so)?;
-
-    // 5. The C test, against the shared library, plain and under valgrind.
+/// Builds the C test against the shared library in `release` and runs it, plain
+/// and under valgrind.
+fn c_test(root: &Path, out: &Path, include: &Path, release: &Path) -> Result<(), String> {
     let test_bin = out.join("test_capi");
     run_output(
         Command::new("gcc")
             .args(["-std=c99", "-g", "-O1"])
             .args(CFLAGS)
             .arg("-I")
-            .arg(&include)
+            .arg(include)
             .arg(root.join("c-api/ctest/test_capi.c"))
             .arg("-o")
             .arg(&test_bin)
             .arg("-L")
-            .arg(&rel)
-            .arg(format!("-Wl,-rpath,{}", rel.display()))
+            .arg(release)
+            .arg(format!("-Wl,-rpath,{}", release.display()))
             .args(["-lcomanip_capi", "-lm"]),
     )?;
     // Cargo's LD_LIBRARY_PATH (xtask's own target/debug/deps) must not shadow the
     // rpath: it may hold a stale debug build of the library.
     let o = run_output(Command::new(&test_bin).env_remove("LD_LIBRARY_PATH"))?;
     print!("{}", String::from_utf8_lossy(&o.stdout));
-    if which("valgrind") {
-        let log = out.join("valgrind.log");
-        let o = run_output(
-            Command::new("valgrind")
-                .env_remove("LD_LIBRARY_PATH")
-                .args([
-                    "--tool=memcheck",
-                    "--error-exitcode=99",
-                    "--leak-check=full",
-                    "--track-origins=yes",
-                ])
-                .arg(format!("--log-file={}", log.display()))
-                .arg(&test_bin),
-        );
-        let text = fs::read_to_string(&log).unwrap_or_default();
-        let summary = text
-            .lines()
-            .find(|l| l.contains("ERROR SUMMARY"))
-            .unwrap_or("no ERROR SUMMARY line")
-            .to_string();
-        o.map_err(|e| format!("valgrind: {e}\n{text}"))?;
-        if !summary.contains("ERROR SUMMARY: 0 errors") {
-            return Err(format!("valgrind: {summary}\n{text}"));
-        }
-        let summary = summary.split("== ").last().unwrap_or(&summary).trim();
-        println!("capi: valgrind memcheck of test_capi: {summary}");
-    } else {
+    memcheck(out, &test_bin)
+}
+
+/// If valgrind is installed: runs `test_bin` under memcheck, 0 errors required.
+fn memcheck(out: &Path, test_bin: &Path) -> Result<(), String> {
+    if !which("valgrind") {
         println!("capi: valgrind not installed; memcheck skipped");
+        return Ok(());
     }
+    let log = out.join("valgrind.log");
+    let o = run_output(
+        Command::new("valgrind")
+            .env_remove("LD_LIBRARY_PATH")
+            .args([
+                "--tool=memcheck",
+                "--error-exitcode=99",
+                "--leak-check=full",
+                "--track-origins=yes",
+            ])
+            .arg(format!("--log-file={}", log.display()))
+            .arg(test_bin),
+    );
+    let text = fs::read_to_string(&log).unwrap_or_default();
+    let summary = text
+        .lines()
+        .find(|l| l.contains("ERROR SUMMARY"))
+        .unwrap_or("no ERROR SUMMARY line")
+        .to_string();
+    o.map_err(|e| format!("valgrind: {e}\n{text}"))?;
+    if !summary.contains("ERROR SUMMARY: 0 errors") {
+        return Err(format!("valgrind: {summary}\n{text}"));
+    }
+    let summary = summary.split("== ").last().unwrap_or(&summary).trim();
+    println!("capi: valgrind memcheck of test_capi: {summary}");
+    Ok(())
+}
 
-    header_example(&header_text, &include, &rel, &out)?;
-
-    // 6. The C examples against the staticlib.
+/// Builds `examples/c/host.c` and `examples/c/firmware_main.c` against the host
+/// staticlib; returns their executables in that order.
+fn build_examples(
+    root: &Path,
+    out: &Path,
+    include: &Path,
+    staticlib: &Path,
+) -> Result<[PathBuf; 2], String> {
     let libs = [
         "-lgcc_s",
         "-lutil",
@@ -191,24 +243,27 @@ pub fn test(root: &Path) -> Result<(), String> {
         "-lc",
     ];
     let examples = root.join("examples/c");
-    let mut exe = Vec::new();
-    for name in ["host", "firmware_main"] {
-        let bin = out.join(name);
+    let names = ["host", "firmware_main"];
+    for name in names {
         run_output(
             Command::new("gcc")
                 .args(["-std=c99", "-O2"])
                 .args(CFLAGS)
                 .arg("-I")
-                .arg(&include)
+                .arg(include)
                 .arg(examples.join(format!("{name}.c")))
-                .arg(&staticlib)
+                .arg(staticlib)
                 .args(libs)
                 .arg("-o")
-                .arg(&bin),
+                .arg(out.join(name)),
         )?;
-        exe.push(bin);
     }
-    let fw = run_output(&mut Command::new(&exe[1]))?;
+    Ok(names.map(|name| out.join(name)))
+}
+
+/// Runs the host build of the C firmware example and prints its last line.
+fn run_firmware_main(exe: &Path) -> Result<(), String> {
+    let fw = run_output(&mut Command::new(exe))?;
     println!(
         "capi: firmware_main: {}",
         String::from_utf8_lossy(&fw.stdout)
@@ -216,12 +271,39 @@ pub fn test(root: &Path) -> Result<(), String> {
             .last()
             .unwrap_or("")
     );
-    mcu_firmware(root, &include, &target_dir, &out)?;
-    let host = run_output(&mut Command::new(&exe[0]))?;
+    Ok(())
+}
+
+/// Runs the C host example; returns its closed-loop CSV (also written to
+/// `host.csv` in `out`).
+fn run_host(exe: &Path, out: &Path) -> Result<String, String> {
+    let host = run_output(&mut Command::new(exe))?;
     let c_csv = String::from_utf8_lossy(&host.stdout).into_owned();
     write(&out.join("host.csv"), &c_csv)?;
+    Ok(c_csv)
+}
 
-    // 7. The same closed loop natively.
+/// Runs the same closed loop natively (`native.csv` in `out`) and requires the C
+/// host's CSV to agree with it to [`TOLERANCE`].
+fn host_loop_equals_native(root: &Path, out: &Path, c_csv: &str) -> Result<(), String> {
+    let (native, n_steps) = native_csv(root)?;
+    write(&out.join("native.csv"), &native)?;
+    let worst = compare_csv(c_csv, &native)?;
+    if worst.is_nan() || worst > TOLERANCE {
+        return Err(format!(
+            "C host loop differs from the native loop by {worst:e} (> {TOLERANCE:e}); see target/capi/{{host,native}}.csv"
+        ));
+    }
+    println!(
+        "capi: C host closed loop = native Rust loop over {n_steps} steps (max |diff| = {worst:e} <= {TOLERANCE:e})"
+    );
+    Ok(())
+}
+
+/// The paper-3 fleet's native closed loop (`comanip_fleet::simulate`) as the C
+/// host's CSV rows (t, V, per robot pose and joints, per robot commands, `{:e}`),
+/// and the number of samples.
+fn native_csv(root: &Path) -> Result<(String, usize), String> {
     let fleet = comanip_fleet::load(&root.join(FLEET_TOML)).map_err(|e| e.to_string())?;
     let samples = comanip_fleet::simulate(&fleet, fleet.step(), fleet.duration())
         .map_err(|e| format!("native loop: {e}"))?;
@@ -244,19 +326,7 @@ pub fn test(root: &Path) -> Result<(), String> {
         native.push_str(&line.join(","));
         native.push('\n');
     }
-    write(&out.join("native.csv"), &native)?;
-    let worst = compare_csv(&c_csv, &native)?;
-    if worst.is_nan() || worst > TOLERANCE {
-        return Err(format!(
-            "C host loop differs from the native loop by {worst:e} (> {TOLERANCE:e}); see target/capi/{{host,native}}.csv"
-        ));
-    }
-    println!(
-        "capi: C host closed loop = native Rust loop over {} steps (max |diff| = {worst:e} <= {TOLERANCE:e})",
-        samples.len()
-    );
-    println!("capi: all C API checks passed");
-    Ok(())
+    Ok((native, samples.len()))
 }
 
 /// If `arm-none-eabi-gcc` and `qemu-system-arm` are installed: links
