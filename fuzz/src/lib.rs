@@ -385,7 +385,10 @@ pub fn check_step<T: Real>(
             let cfg = ctl.config();
             for (i, (r, c)) in cfg.robots().iter().zip(out.commands.iter()).enumerate() {
                 if let Err(msg) = check_command(cfg, r, c) {
-                    panic!("robot {i} ({:?}, {:?}): {msg}", r.platform, cfg.control.mode);
+                    panic!(
+                        "robot {i} ({:?}, {:?}): {msg}",
+                        r.platform, cfg.control.mode
+                    );
                 }
             }
             for c in out.commands.iter().skip(cfg.n_robots) {
@@ -560,22 +563,48 @@ pub mod capi {
         run::<f32>(data);
     }
 
+    /// One case in flavour `T`: init from a decoded (maybe corrupted) fleet, then
+    /// 1–4 steps at drifting times.
     fn run<T: Flavour>(data: &[u8]) {
         let mut b = Bytes::new(data);
-        let cfg64 = fleet_config(&mut b);
+        let Some(mut case) = init::<T>(&mut b) else {
+            return;
+        };
+        let c: *mut T::Ctl = &mut *case.ctl;
+        // SAFETY: c is valid storage.
+        assert_eq!(unsafe { T::n_zeta(c) }, 3 * case.m);
+        let mut t = b.num(-10.0, 100.0);
+        for _ in 0..1 + b.pick(4) {
+            step_once(&mut b, &mut case, t);
+            t += b.num(-0.05, 0.2);
+        }
+    }
+
+    /// A controller after `comanip_init[_f]`, with what the step checks need.
+    struct Case<T: Flavour> {
+        /// The decoded configuration (f64), for decoding states.
+        cfg64: FleetConfig<f64>,
+        /// The configuration in `T`, as passed to init.
+        cfg: FleetConfig<T>,
+        /// The controller storage.
+        ctl: Box<T::Ctl>,
+        /// Whether init returned `COMANIP_OK`.
+        initialised: bool,
+        /// Number of robots decoded (at most `MAX_ROBOTS`).
+        n: usize,
+        /// Number of end-effectors M of the initialised controller (0 if not initialised).
+        m: usize,
+    }
+
+    /// Decodes a fleet, maybe corrupts one kind or count or passes NULL, and
+    /// initialises a controller; checks init's status against the core's
+    /// validation. `None` when a corruption happened to be valid (nothing to check).
+    fn init<T: Flavour>(b: &mut Bytes) -> Option<Case<T>> {
+        let cfg64 = fleet_config(b);
         let mut cfg: FleetConfig<T> = cfg64.cast();
         cfg.control.max_measurement_age = T::of(b.num(0.0, 1.0));
         let mut fleet = from_config(&cfg);
-        let mutation = b.pick(16);
-        match mutation {
-            0 => fleet.robots[0].platform = u32::from(b.u8()),
-            1 => fleet.trajectory.kind = u32::from(b.u8()),
-            2 => fleet.control.mode = u32::from(b.u8()),
-            3 => fleet.formation.weighting = u32::from(b.u8()),
-            4 => fleet.robots[0].n_arms = u32::from(b.u8()),
-            5 => fleet.n_robots = b.u64() as u32,
-            _ => {}
-        }
+        let mutated = mutate(b, &mut fleet);
         let mut ctl = T::storage();
         let c: *mut T::Ctl = &mut *ctl;
         // SAFETY: valid storage and fleet (or NULL, which must be refused).
@@ -592,9 +621,9 @@ pub mod capi {
         if null_fleet {
             assert_eq!(s, comanip_status::COMANIP_NULL_POINTER);
         }
-        if mutation <= 5 || null_fleet {
+        if mutated || null_fleet {
             if initialised {
-                return; // a mutated kind or count that happened to be valid
+                return None; // a mutated kind or count that happened to be valid
             }
         } else {
             assert_eq!(
@@ -603,150 +632,243 @@ pub mod capi {
                 "init {s:?} disagrees with the core's validation"
             );
         }
-        let n = cfg.n_robots.min(MAX_ROBOTS);
-        let m = if initialised { cfg.n_ee() } else { 0 };
-        // SAFETY: c is valid storage.
-        assert_eq!(unsafe { T::n_zeta(c) }, 3 * m);
-        let mut t = b.num(-10.0, 100.0);
-        for _ in 0..1 + b.pick(4) {
-            let st = states(&mut b, &cfg64);
-            let mut meas: Vec<comanip_measurement<T>> = st
-                .iter()
-                .map(|s| comanip_measurement {
-                    timestamp: T::of(t - b.num(0.0, 0.3)),
-                    pose: s.pose.map(T::of),
-                    q: s.q.map(|q| q.map(T::of)),
-                })
-                .collect();
-            meas.resize(
-                MAX_ROBOTS,
-                comanip_measurement {
-                    timestamp: T::ZERO,
-                    pose: [T::ZERO; 3],
-                    q: [[T::ZERO; 4]; 2],
-                },
-            );
-            let n_meas = if b.pick(16) == 0 {
-                b.pick(MAX_ROBOTS as u8 + 1) as usize
-            } else {
-                st.len()
-            };
-            let n_cmd = if b.pick(16) == 0 {
-                b.pick(MAX_ROBOTS as u8 + 1) as usize
-            } else {
-                n
-            };
-            let garbage = comanip_command {
-                u: T::of(9.0),
-                u_lat: T::of(9.0),
-                omega: T::of(9.0),
-                delta: T::of(9.0),
-                dq: [[T::of(9.0); 4]; 2],
-            };
-            let mut cmd = vec![garbage; MAX_ROBOTS];
-            let r = reference(&mut b, m.max(1));
-            let zd: Vec<T> = r.zeta_d.iter().map(|x| T::of(*x)).collect();
-            let zdd: Vec<T> = r.zeta_d_dot.iter().map(|x| T::of(*x)).collect();
-            let n_zeta = if b.pick(16) == 0 {
-                b.pick(49) as usize
-            } else {
-                3 * m
-            };
-            let null = b.pick(24);
-            let mp = if null == 1 {
-                core::ptr::null()
-            } else {
-                meas.as_ptr()
-            };
-            let cp = if null == 2 {
-                core::ptr::null_mut()
-            } else {
-                cmd.as_mut_ptr()
-            };
-            let cc = if null == 3 { core::ptr::null_mut() } else { c };
-            let halted_before = initialised && unsafe { T::halt_reason(c) } != OK;
-            let external = b.pick(2) == 0;
-            // SAFETY: every array holds MAX_ROBOTS (or MAX_ZETA) entries ≥ the lengths passed.
-            let s = unsafe {
-                if external {
-                    let zp = if null == 4 {
-                        core::ptr::null()
-                    } else {
-                        zd.as_ptr()
-                    };
-                    T::step_external(
-                        cc,
-                        T::of(t),
-                        mp,
-                        n_meas,
-                        zp,
-                        zdd.as_ptr(),
-                        n_zeta,
-                        cp,
-                        n_cmd,
-                    )
+        Some(Case {
+            cfg64,
+            cfg,
+            ctl,
+            initialised,
+            n: cfg.n_robots.min(MAX_ROBOTS),
+            m: if initialised { cfg.n_ee() } else { 0 },
+        })
+    }
+
+    /// With probability 6/16 overwrites one kind or count of `fleet` with an
+    /// arbitrary value; returns whether it did.
+    fn mutate<T: Real>(b: &mut Bytes, fleet: &mut comanip_fleet<T>) -> bool {
+        let mutation = b.pick(16);
+        match mutation {
+            0 => fleet.robots[0].platform = u32::from(b.u8()),
+            1 => fleet.trajectory.kind = u32::from(b.u8()),
+            2 => fleet.control.mode = u32::from(b.u8()),
+            3 => fleet.formation.weighting = u32::from(b.u8()),
+            4 => fleet.robots[0].n_arms = u32::from(b.u8()),
+            5 => fleet.n_robots = b.u64() as u32,
+            _ => {}
+        }
+        mutation <= 5
+    }
+
+    /// The arguments of one step call, decoded from the bytes.
+    struct StepArgs<T> {
+        /// Measurements (`MAX_ROBOTS` entries; the first `n_meas` are passed).
+        meas: Vec<comanip_measurement<T>>,
+        /// Number of measurements passed.
+        n_meas: usize,
+        /// Command buffer (`MAX_ROBOTS` entries, pre-filled with garbage).
+        cmd: Vec<comanip_command<T>>,
+        /// Number of commands passed.
+        n_cmd: usize,
+        /// External ζ_d (`MAX_ZETA` entries).
+        zd: Vec<T>,
+        /// External ζ̇_d (`MAX_ZETA` entries).
+        zdd: Vec<T>,
+        /// Length of ζ_d and ζ̇_d passed.
+        n_zeta: usize,
+        /// Which pointer is NULL: 1 measurements, 2 commands, 3 controller,
+        /// 4 ζ_d (external steps only); anything else none.
+        null: u8,
+    }
+
+    /// Decodes the measurements (states at timestamps up to 0.3 s before `t`),
+    /// lengths, external reference and NULL choice of one step.
+    fn step_args<T: Flavour>(b: &mut Bytes, case: &Case<T>, t: f64) -> StepArgs<T> {
+        let st = states(b, &case.cfg64);
+        let mut meas: Vec<comanip_measurement<T>> = st
+            .iter()
+            .map(|s| comanip_measurement {
+                timestamp: T::of(t - b.num(0.0, 0.3)),
+                pose: s.pose.map(T::of),
+                q: s.q.map(|q| q.map(T::of)),
+            })
+            .collect();
+        meas.resize(
+            MAX_ROBOTS,
+            comanip_measurement {
+                timestamp: T::ZERO,
+                pose: [T::ZERO; 3],
+                q: [[T::ZERO; 4]; 2],
+            },
+        );
+        let n_meas = if b.pick(16) == 0 {
+            b.pick(MAX_ROBOTS as u8 + 1) as usize
+        } else {
+            st.len()
+        };
+        let n_cmd = if b.pick(16) == 0 {
+            b.pick(MAX_ROBOTS as u8 + 1) as usize
+        } else {
+            case.n
+        };
+        let garbage = comanip_command {
+            u: T::of(9.0),
+            u_lat: T::of(9.0),
+            omega: T::of(9.0),
+            delta: T::of(9.0),
+            dq: [[T::of(9.0); 4]; 2],
+        };
+        let r = reference(b, case.m.max(1));
+        let n_zeta = if b.pick(16) == 0 {
+            b.pick(49) as usize
+        } else {
+            3 * case.m
+        };
+        StepArgs {
+            meas,
+            n_meas,
+            cmd: vec![garbage; MAX_ROBOTS],
+            n_cmd,
+            zd: r.zeta_d.iter().map(|x| T::of(*x)).collect(),
+            zdd: r.zeta_d_dot.iter().map(|x| T::of(*x)).collect(),
+            n_zeta,
+            null: b.pick(24),
+        }
+    }
+
+    /// One decoded step (plain or external) and the checks of its outcome.
+    fn step_once<T: Flavour>(b: &mut Bytes, case: &mut Case<T>, t: f64) {
+        let mut a = step_args(b, case, t);
+        let c: *mut T::Ctl = &mut *case.ctl;
+        let halted_before = case.initialised && unsafe { T::halt_reason(c) } != OK;
+        let external = b.pick(2) == 0;
+        let s = call_step(c, t, &mut a, external);
+        assert_ne!(s, comanip_status::COMANIP_PANIC, "step panicked");
+        if s == OK {
+            assert!(case.initialised && !halted_before);
+            check_accepted(&case.cfg, c, &a.cmd, case.m);
+        } else {
+            check_refused(b, s, c, case.initialised, &a);
+        }
+    }
+
+    /// `comanip_step[_external][_f]` on `c` with the arguments `a`, NULL where
+    /// `a.null` says.
+    fn call_step<T: Flavour>(
+        c: *mut T::Ctl,
+        t: f64,
+        a: &mut StepArgs<T>,
+        external: bool,
+    ) -> comanip_status {
+        let mp = if a.null == 1 {
+            core::ptr::null()
+        } else {
+            a.meas.as_ptr()
+        };
+        let cp = if a.null == 2 {
+            core::ptr::null_mut()
+        } else {
+            a.cmd.as_mut_ptr()
+        };
+        let cc = if a.null == 3 {
+            core::ptr::null_mut()
+        } else {
+            c
+        };
+        // SAFETY: every array holds MAX_ROBOTS (or MAX_ZETA) entries ≥ the lengths passed.
+        unsafe {
+            if external {
+                let zp = if a.null == 4 {
+                    core::ptr::null()
                 } else {
-                    T::step(cc, T::of(t), mp, n_meas, cp, n_cmd)
-                }
-            };
-            assert_ne!(s, comanip_status::COMANIP_PANIC, "step panicked");
-            if s == OK {
-                assert!(initialised && !halted_before);
-                for (i, (rc, cm)) in cfg.robots().iter().zip(cmd.iter()).enumerate() {
-                    let rcmd = RobotCommand {
-                        u: cm.u,
-                        u_lat: cm.u_lat,
-                        omega: cm.omega,
-                        delta: cm.delta,
-                        dq: cm.dq,
-                    };
-                    if let Err(msg) = check_command(&cfg, rc, &rcmd) {
-                        panic!("robot {i}: {msg}");
-                    }
-                }
-                let mut z = vec![T::ZERO; MAX_ZETA];
-                // SAFETY: z holds MAX_ZETA ≥ 3M values.
-                let g = unsafe { T::get_zeta(c, z.as_mut_ptr(), z.len()) };
-                assert_eq!(g, OK);
-                assert!(z.iter().take(3 * m).all(|x| Real::is_finite(*x)));
-                if m > 0 {
-                    let g = unsafe { T::get_zeta(c, z.as_mut_ptr(), 3 * m - 1) };
-                    assert_eq!(g, comanip_status::COMANIP_BUFFER_TOO_SMALL);
-                }
-                let mut v = T::ZERO;
-                assert_eq!(unsafe { T::get_lyapunov(c, &mut v) }, OK);
-                assert!(Real::is_finite(v) && v >= T::ZERO);
+                    a.zd.as_ptr()
+                };
+                T::step_external(
+                    cc,
+                    T::of(t),
+                    mp,
+                    a.n_meas,
+                    zp,
+                    a.zdd.as_ptr(),
+                    a.n_zeta,
+                    cp,
+                    a.n_cmd,
+                )
             } else {
-                if !cp.is_null() {
-                    let k = n_cmd.min(MAX_ROBOTS);
-                    for (i, cm) in cmd.iter().enumerate() {
-                        let zero = cm.u == T::ZERO
-                            && cm.u_lat == T::ZERO
-                            && cm.omega == T::ZERO
-                            && cm.delta == T::ZERO
-                            && cm.dq.iter().flatten().all(|x| *x == T::ZERO);
-                        if i < k {
-                            assert!(zero, "{s:?}: command {i} not zeroed");
-                        } else {
-                            assert!(!zero, "{s:?}: command {i} past n_cmd written");
-                        }
-                    }
-                }
-                if initialised && !cc.is_null() {
-                    // The error latches a halt: the next step is refused, until rearm.
-                    assert_ne!(unsafe { T::halt_reason(c) }, OK);
-                    let mut v = T::ZERO;
-                    assert_eq!(
-                        unsafe { T::get_lyapunov(c, &mut v) },
-                        comanip_status::COMANIP_NO_DATA
-                    );
-                    if b.pick(2) == 0 {
-                        assert_eq!(unsafe { T::rearm(c) }, OK);
-                        assert_eq!(unsafe { T::halt_reason(c) }, OK);
-                    }
+                T::step(cc, T::of(t), mp, a.n_meas, cp, a.n_cmd)
+            }
+        }
+    }
+
+    /// After an accepted step: every command within its bounds, ζ finite (and a
+    /// buffer one short refused), V finite and ≥ 0.
+    fn check_accepted<T: Flavour>(
+        cfg: &FleetConfig<T>,
+        c: *mut T::Ctl,
+        cmd: &[comanip_command<T>],
+        m: usize,
+    ) {
+        for (i, (rc, cm)) in cfg.robots().iter().zip(cmd.iter()).enumerate() {
+            let rcmd = RobotCommand {
+                u: cm.u,
+                u_lat: cm.u_lat,
+                omega: cm.omega,
+                delta: cm.delta,
+                dq: cm.dq,
+            };
+            if let Err(msg) = check_command(cfg, rc, &rcmd) {
+                panic!("robot {i}: {msg}");
+            }
+        }
+        let mut z = vec![T::ZERO; MAX_ZETA];
+        // SAFETY: z holds MAX_ZETA ≥ 3M values.
+        let g = unsafe { T::get_zeta(c, z.as_mut_ptr(), z.len()) };
+        assert_eq!(g, OK);
+        assert!(z.iter().take(3 * m).all(|x| Real::is_finite(*x)));
+        if m > 0 {
+            let g = unsafe { T::get_zeta(c, z.as_mut_ptr(), 3 * m - 1) };
+            assert_eq!(g, comanip_status::COMANIP_BUFFER_TOO_SMALL);
+        }
+        let mut v = T::ZERO;
+        assert_eq!(unsafe { T::get_lyapunov(c, &mut v) }, OK);
+        assert!(Real::is_finite(v) && v >= T::ZERO);
+    }
+
+    /// After a refused step (status `s`): the first `n_cmd` commands zeroed and the
+    /// rest untouched; on an initialised controller the error latches a halt (no
+    /// Lyapunov value) until rearm, which the bytes may ask for.
+    fn check_refused<T: Flavour>(
+        b: &mut Bytes,
+        s: comanip_status,
+        c: *mut T::Ctl,
+        initialised: bool,
+        a: &StepArgs<T>,
+    ) {
+        if a.null != 2 {
+            let k = a.n_cmd.min(MAX_ROBOTS);
+            for (i, cm) in a.cmd.iter().enumerate() {
+                let zero = cm.u == T::ZERO
+                    && cm.u_lat == T::ZERO
+                    && cm.omega == T::ZERO
+                    && cm.delta == T::ZERO
+                    && cm.dq.iter().flatten().all(|x| *x == T::ZERO);
+                if i < k {
+                    assert!(zero, "{s:?}: command {i} not zeroed");
+                } else {
+                    assert!(!zero, "{s:?}: command {i} past n_cmd written");
                 }
             }
-            t += b.num(-0.05, 0.2);
+        }
+        if initialised && a.null != 3 {
+            // The error latches a halt: the next step is refused, until rearm.
+            assert_ne!(unsafe { T::halt_reason(c) }, OK);
+            let mut v = T::ZERO;
+            assert_eq!(
+                unsafe { T::get_lyapunov(c, &mut v) },
+                comanip_status::COMANIP_NO_DATA
+            );
+            if b.pick(2) == 0 {
+                assert_eq!(unsafe { T::rearm(c) }, OK);
+                assert_eq!(unsafe { T::halt_reason(c) }, OK);
+            }
         }
     }
 }
