@@ -8,6 +8,7 @@
 //!
 //! The property ([`check_step`]): no panic, and every output is either finite and
 //! within the documented bounds or an error with zeroed commands.
+#![deny(missing_docs)]
 #![allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)]
 
 use comanip_core::formation::Vec3;
@@ -442,8 +443,14 @@ pub mod capi {
         /// Fresh zeroed storage.
         fn storage() -> Box<Self::Ctl>;
         /// `comanip_init[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn init(c: *mut Self::Ctl, f: *const comanip_fleet<Self>) -> comanip_status;
         /// `comanip_step[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn step(
             c: *mut Self::Ctl,
             t: Self,
@@ -453,6 +460,9 @@ pub mod capi {
             nc: usize,
         ) -> comanip_status;
         /// `comanip_step_external[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         #[allow(clippy::too_many_arguments)]
         unsafe fn step_external(
             c: *mut Self::Ctl,
@@ -466,14 +476,29 @@ pub mod capi {
             nc: usize,
         ) -> comanip_status;
         /// `comanip_rearm[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn rearm(c: *mut Self::Ctl) -> comanip_status;
         /// `comanip_halt_reason[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn halt_reason(c: *const Self::Ctl) -> comanip_status;
         /// `comanip_n_zeta[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn n_zeta(c: *const Self::Ctl) -> usize;
         /// `comanip_get_zeta[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn get_zeta(c: *const Self::Ctl, out: *mut Self, len: usize) -> comanip_status;
         /// `comanip_get_lyapunov[_f]`.
+        ///
+        /// # Safety
+        /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn get_lyapunov(c: *const Self::Ctl, v: *mut Self) -> comanip_status;
     }
 
