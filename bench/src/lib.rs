@@ -327,6 +327,111 @@ pub struct FmuStep {
     pub t: f64,
 }
 
+/// The value references of the fleet's state inputs (`robot[i].x`, `y`, `psi`,
+/// `robot[i].arm[j].q[k]`) in the FMU's `table`, and the values of `states` for them.
+fn state_inputs(
+    table: &[comanip_fmu::model::Var],
+    fleet: &Fleet,
+    states: &[RobotState<f64>],
+) -> (Vec<u32>, Vec<f64>) {
+    let vr_of = |n: &str| {
+        table
+            .iter()
+            .position(|v| v.name == n)
+            .unwrap_or_else(|| panic!("no variable {n}")) as u32
+    };
+    let mut in_vr = Vec::new();
+    let mut in_val = Vec::new();
+    for (i, (r, s)) in fleet.config.robots().iter().zip(states).enumerate() {
+        for (c, n) in ["x", "y", "psi"].iter().enumerate() {
+            in_vr.push(vr_of(&format!("robot[{}].{n}", i + 1)));
+            in_val.push(s.pose[c]);
+        }
+        for j in 0..r.n_arms {
+            for k in 0..4 {
+                in_vr.push(vr_of(&format!(
+                    "robot[{}].arm[{}].q[{}]",
+                    i + 1,
+                    j + 1,
+                    k + 1
+                )));
+                in_val.push(s.q[j][k]);
+            }
+        }
+    }
+    (in_vr, in_val)
+}
+
+/// The value references of the FMU's command outputs and of all its outputs.
+fn outputs(table: &[comanip_fmu::model::Var]) -> (Vec<u32>, Vec<u32>) {
+    let is_cmd = |n: &str| {
+        n.starts_with("robot[")
+            && [".u", ".omega", ".u_lat", ".delta"]
+                .iter()
+                .any(|s| n.ends_with(s))
+            || n.contains(".dq[")
+    };
+    let outputs: Vec<(u32, &str)> = table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == comanip_fmu::model::Causality::Output)
+        .map(|(i, v)| (i as u32, v.name.as_str()))
+        .collect();
+    let cmd_vr: Vec<u32> = outputs
+        .iter()
+        .filter(|(_, n)| is_cmd(n))
+        .map(|(i, _)| *i)
+        .collect();
+    let all_vr: Vec<u32> = outputs.iter().map(|(i, _)| *i).collect();
+    (cmd_vr, all_vr)
+}
+
+/// `fmi2Instantiate` (Co-Simulation, quiet logger) of the FMU with `guid` and the
+/// resources at `uri`, through initialisation mode; returns the component and the
+/// callbacks it keeps a pointer to.
+fn instantiate(guid: &str, uri: &str) -> (fmi2::Fmi2Component, Box<fmi2::Fmi2CallbackFunctions>) {
+    // SAFETY (all FMI calls below): FMI 2.0 calling conventions; the logger is
+    // called with the variadic signature, whose extra arguments a non-variadic
+    // x86-64/aarch64 SysV callee ignores.
+    let logger: fmi2::Fmi2CallbackLogger = unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(*mut c_void, *const c_char, u32, *const c_char, *const c_char),
+            fmi2::Fmi2CallbackLogger,
+        >(quiet_logger)
+    };
+    let cb = Box::new(fmi2::Fmi2CallbackFunctions {
+        logger,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    });
+    let iname = CString::new("bench").expect("name");
+    let cguid = CString::new(guid).expect("guid");
+    let curi = CString::new(uri).expect("uri");
+    let comp = unsafe {
+        fmi2::fmi2Instantiate(
+            iname.as_ptr(),
+            1, // fmi2CoSimulation
+            cguid.as_ptr(),
+            curi.as_ptr(),
+            &*cb,
+            0,
+            0,
+        )
+    };
+    assert!(!comp.is_null(), "fmi2Instantiate failed");
+    unsafe {
+        assert_eq!(
+            fmi2::fmi2SetupExperiment(comp, 0, 0.0, 0.0, 0, 0.0),
+            fmi2::OK
+        );
+        assert_eq!(fmi2::fmi2EnterInitializationMode(comp), fmi2::OK);
+        assert_eq!(fmi2::fmi2ExitInitializationMode(comp), fmi2::OK);
+    }
+    (comp, cb)
+}
+
 impl FmuStep {
     /// Instantiates the controller model of the fleet `text` from a resources
     /// directory written under `target/bench-fmu/<name>`, and initialises it.
@@ -339,89 +444,9 @@ impl FmuStep {
         std::fs::write(dir.join("resources/fleet.toml"), text).expect("write fleet");
         let uri = format!("file://{}", dir.join("resources").display());
         let table = model.table();
-        let vr_of = |n: &str| {
-            table
-                .iter()
-                .position(|v| v.name == n)
-                .unwrap_or_else(|| panic!("no variable {n}")) as u32
-        };
-        let mut in_vr = Vec::new();
-        let mut in_val = Vec::new();
-        for (i, (r, s)) in fleet.config.robots().iter().zip(states).enumerate() {
-            for (c, n) in ["x", "y", "psi"].iter().enumerate() {
-                in_vr.push(vr_of(&format!("robot[{}].{n}", i + 1)));
-                in_val.push(s.pose[c]);
-            }
-            for j in 0..r.n_arms {
-                for k in 0..4 {
-                    in_vr.push(vr_of(&format!(
-                        "robot[{}].arm[{}].q[{}]",
-                        i + 1,
-                        j + 1,
-                        k + 1
-                    )));
-                    in_val.push(s.q[j][k]);
-                }
-            }
-        }
-        let is_cmd = |n: &str| {
-            n.starts_with("robot[")
-                && [".u", ".omega", ".u_lat", ".delta"]
-                    .iter()
-                    .any(|s| n.ends_with(s))
-                || n.contains(".dq[")
-        };
-        let outputs: Vec<(u32, &str)> = table
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| v.causality == comanip_fmu::model::Causality::Output)
-            .map(|(i, v)| (i as u32, v.name.as_str()))
-            .collect();
-        let cmd_vr: Vec<u32> = outputs
-            .iter()
-            .filter(|(_, n)| is_cmd(n))
-            .map(|(i, _)| *i)
-            .collect();
-        let all_vr: Vec<u32> = outputs.iter().map(|(i, _)| *i).collect();
-        // SAFETY (all FMI calls below): FMI 2.0 calling conventions; the logger is
-        // called with the variadic signature, whose extra arguments a non-variadic
-        // x86-64/aarch64 SysV callee ignores.
-        let logger: fmi2::Fmi2CallbackLogger = unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(*mut c_void, *const c_char, u32, *const c_char, *const c_char),
-                fmi2::Fmi2CallbackLogger,
-            >(quiet_logger)
-        };
-        let cb = Box::new(fmi2::Fmi2CallbackFunctions {
-            logger,
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        });
-        let iname = CString::new("bench").expect("name");
-        let cguid = CString::new(guid).expect("guid");
-        let curi = CString::new(uri).expect("uri");
-        let comp = unsafe {
-            fmi2::fmi2Instantiate(
-                iname.as_ptr(),
-                1, // fmi2CoSimulation
-                cguid.as_ptr(),
-                curi.as_ptr(),
-                &*cb,
-                0,
-                0,
-            )
-        };
-        assert!(!comp.is_null(), "fmi2Instantiate failed");
-        unsafe {
-            assert_eq!(
-                fmi2::fmi2SetupExperiment(comp, 0, 0.0, 0.0, 0, 0.0),
-                fmi2::OK
-            );
-            assert_eq!(fmi2::fmi2EnterInitializationMode(comp), fmi2::OK);
-            assert_eq!(fmi2::fmi2ExitInitializationMode(comp), fmi2::OK);
-        }
+        let (in_vr, in_val) = state_inputs(table, &fleet, states);
+        let (cmd_vr, all_vr) = outputs(table);
+        let (comp, cb) = instantiate(&guid, &uri);
         let n_out = all_vr.len();
         FmuStep {
             comp,
