@@ -319,7 +319,7 @@ pub struct FmuStep {
     pub in_val: Vec<f64>,
     /// Value references of the command outputs (`robot[i].u`, `omega`, `u_lat`, `delta`, `dq`).
     pub cmd_vr: Vec<u32>,
-    /// Value references of every output (commands, `ee.*`, `formation.*`).
+    /// Value references of every Real output (commands, `ee.*`, `formation.*`).
     pub all_vr: Vec<u32>,
     /// Output buffer (length of `all_vr`).
     pub out: Vec<f64>,
@@ -362,7 +362,8 @@ fn state_inputs(
     (in_vr, in_val)
 }
 
-/// The value references of the FMU's command outputs and of all its outputs.
+/// The value references of the FMU's command outputs and of all its Real outputs
+/// (the Integer `status` output is not `fmi2GetReal`'s).
 fn outputs(table: &[comanip_fmu::model::Var]) -> (Vec<u32>, Vec<u32>) {
     let is_cmd = |n: &str| {
         n.starts_with("robot[")
@@ -374,7 +375,10 @@ fn outputs(table: &[comanip_fmu::model::Var]) -> (Vec<u32>, Vec<u32>) {
     let outputs: Vec<(u32, &str)> = table
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == comanip_fmu::model::Causality::Output)
+        .filter(|(_, v)| {
+            v.causality == comanip_fmu::model::Causality::Output
+                && v.ty == comanip_fmu::model::Ty::Real
+        })
         .map(|(i, v)| (i as u32, v.name.as_str()))
         .collect();
     let cmd_vr: Vec<u32> = outputs
