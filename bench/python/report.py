@@ -206,12 +206,26 @@ def machine():
 
 
 def render(np_t, pin_r, loop_r, rat=None):
-    L = []
-    L.append(f"Machine: {machine()}. Commands: `cargo bench -p comanip-bench` "
-             "(criterion, 60 samples × 3 s unless noted), then `python bench/python/report.py --write` "
-             "(both run by `cargo xtask bench`). Figures: median ± median absolute deviation.")
-    # kinematics
-    L.append("\n#### Robot layer: FK + Jacobian of one mobile manipulator\n")
+    """The benchmark report (Markdown): every section in turn."""
+    L = [f"Machine: {machine()}. Commands: `cargo bench -p comanip-bench` "
+         "(criterion, 60 samples × 3 s unless noted), then `python bench/python/report.py --write` "
+         "(both run by `cargo xtask bench`). Figures: median ± median absolute deviation."]
+    L += kinematics_section(pin_r)
+    L += formation_section()
+    L += step_section()
+    L += reference_section(np_t)
+    L += plant_loop_section()
+    L += wrappers_section()
+    if rat:
+        L += interleaved_section(rat)
+    L += fmpy_section(loop_r)
+    L += primitives_section()
+    return "\n".join(L) + "\n"
+
+
+def kinematics_section(pin_r):
+    """FK + Jacobian: the core versus Pinocchio (C++ and Python), and the cross-check."""
+    L = ["\n#### Robot layer: FK + Jacobian of one mobile manipulator\n"]
     k64, k32 = crit("kin/fk_jac/f64"), crit("kin/fk_jac/f32")
     rows = [["core f64 (`arm_kinematics` + `jacobian`, omni platform: 3 + 4 columns)", fmt_ns(k64), ""],
             ["core f32", fmt_ns(k32), ""]]
@@ -230,13 +244,19 @@ def render(np_t, pin_r, loop_r, rat=None):
                  f"model to {pin_r.get('cpp_model_vs_urdf', float('nan')):.1e}.")
     if "error" in pin_r:
         L.append(f"\nPinocchio: {pin_r['error']}")
-    # formation
-    L.append("\n#### Formation layer (f64)\n")
+    return L
+
+
+def formation_section():
+    """Formation map forward, inverse and J_F⁻¹ apply for M = 2, 4, 8, 16."""
     rows = [[m, fmt_ns(crit(f"formation/forward/{m}")), fmt_ns(crit(f"formation/inverse/{m}")),
              fmt_ns(crit(f"formation/jf_inv_apply/{m}"))] for m in (2, 4, 8, 16)]
-    L.append(table(rows, ["M", "forward ζ = f(h)", "inverse h = f⁻¹(ζ)", "J_F⁻¹ ζ̇ (O(M) apply)"]))
-    # step
-    L.append("\n#### One controller step (all layers), generated fleets\n")
+    return ["\n#### Formation layer (f64)\n",
+            table(rows, ["M", "forward ζ = f(h)", "inverse h = f⁻¹(ζ)", "J_F⁻¹ ζ̇ (O(M) apply)"])]
+
+
+def step_section():
+    """One controller step of the generated fleets, per scalar and mode."""
     rows = []
     for m in (2, 4, 8, 16):
         r = [m]
@@ -244,26 +264,35 @@ def render(np_t, pin_r, loop_r, rat=None):
             c = crit(f"step/{v}/{m}")
             r.append(fmt_ns(c) + (f" ({c[0] / m / 1e3:.2f} µs/EE)" if c and v == "f64-robust" else ""))
         rows.append(r)
-    L.append(table(rows, ["M", "f64 paper", "f64 robust", "f32 paper", "f32 robust",
-                          "f64 robust, dual-arm robots"]))
-    # reference fleets + numpy
-    L.append("\n#### Reference fleets: core versus the numpy reference (f64, robust mode)\n")
+    return ["\n#### One controller step (all layers), generated fleets\n",
+            table(rows, ["M", "f64 paper", "f64 robust", "f32 paper", "f32 robust",
+                         "f64 robust, dual-arm robots"])]
+
+
+def reference_section(np_t):
+    """The core step of the reference fleets versus the numpy reference step."""
     rows = []
     for name in ["paper-2", "paper-3", "paper-4", "dual-arm"]:
         c = crit(f"step-ref/{name}")
         n = np_t.get(name)
         rows.append([name, fmt_ns(c), fmt_ns(n), f"{n[0] / c[0]:.0f}×" if c and n else "—"])
-    L.append(table(rows, ["fleet", "core step", "numpy step (tests/numpy_ref.py)", "core faster by"]))
-    # plant, loop
-    L.append("\n#### Plant RK4 step and native closed loop\n")
+    return ["\n#### Reference fleets: core versus the numpy reference (f64, robust mode)\n",
+            table(rows, ["fleet", "core step", "numpy step (tests/numpy_ref.py)", "core faster by"])]
+
+
+def plant_loop_section():
+    """Plant RK4 step and 100 native closed-loop periods for M = 2, 4, 8, 16."""
     rows = []
     for m in (2, 4, 8, 16):
         p, lp = crit(f"plant/rk4/{m}"), crit(f"loop/native/{m}")
         rows.append([m, fmt_ns(p), fmt_ns(lp), f"{1e9 / lp[0]:.0f}" if lp else "—"])
-    L.append(table(rows, ["M", "plant RK4 step (10 ms)", "100 periods (1 s simulated)",
-                          "simulated s per wall s"]))
-    # wrappers
-    L.append("\n#### Wrappers: the same step through the C API and the controller FMU\n")
+    return ["\n#### Plant RK4 step and native closed loop\n",
+            table(rows, ["M", "plant RK4 step (10 ms)", "100 periods (1 s simulated)",
+                         "simulated s per wall s"])]
+
+
+def wrappers_section():
+    """Criterion times of the direct step, the C API and the controller FMU, with ratios."""
     rows = []
     for name in ["paper-2", "paper-4", "gen-16"]:
         d, c, f, fa = (crit(f"wrap/{w}/{name}") for w in ("direct", "capi", "fmu", "fmu-all"))
@@ -271,52 +300,61 @@ def render(np_t, pin_r, loop_r, rat=None):
         ratio = (lambda a, b: f"{a[0] / b[0]:.3f}" if a and b else "—")
         rows.append([name, fmt_ns(d), fmt_ns(c), ratio(c, d), fmt_ns(d32), fmt_ns(c32), ratio(c32, d32),
                      fmt_ns(f), ratio(f, d), fmt_ns(fa), ratio(fa, d)])
-    L.append(table(rows, ["fleet", "core f64", "C API f64", "ratio", "core f32", "C API f32", "ratio",
-                          "FMU set+get cmds+doStep", "ratio", "FMU, all outputs", "ratio"]))
-    if rat:
-        L.append("\nInterleaved (`target/release/ratios`: batches of 400 calls of each path in turn, "
-                 "ratio per round; median [quartiles] over 200 rounds — the figures to quote, since "
-                 "slow load changes cancel):\n")
-        q = lambda v: f"{v[1]:.3f} [{v[0]:.2f}–{v[2]:.2f}]"
-        rows = [[d["fleet"], d["m"], f"{d['direct_ns'][1] / 1e3:.2f} µs", q(d["capi_ratio"]),
-                 q(d["capi_f32_ratio"]), q(d["fmu_ratio"]), q(d["fmu_all_ratio"]),
-                 f"{d['capi_copies_ns']:.0f} ns",
-                 f"{d['fmu_set_ns']:.0f} ns / {d['n_inputs']}", f"{d['fmu_get_cached_ns']:.0f} ns / {d['n_cmd_outputs']}",
-                 f"{d['fmu_dostep_ns']:.0f} ns"] for d in rat]
-        L.append(table(rows, ["fleet", "M", "core f64 step", "C API / core (f64)", "C API / core (f32)",
-                              "FMU period / core", "FMU all outputs / core",
-                              "C API's per-step copies (config 6.2 KB + zeroed arrays)",
-                              "fmi2SetReal / inputs", "cached fmi2GetReal / commands", "fmi2DoStep"]))
-    # fmpy loop
-    L.append("\n#### Closed loop in fmpy versus native (paper-4)\n")
+    return ["\n#### Wrappers: the same step through the C API and the controller FMU\n",
+            table(rows, ["fleet", "core f64", "C API f64", "ratio", "core f32", "C API f32", "ratio",
+                         "FMU set+get cmds+doStep", "ratio", "FMU, all outputs", "ratio"])]
+
+
+def interleaved_section(rat):
+    """The interleaved ratios of `target/release/ratios` (one row per fleet of `rat`)."""
+    q = lambda v: f"{v[1]:.3f} [{v[0]:.2f}–{v[2]:.2f}]"
+    rows = [[d["fleet"], d["m"], f"{d['direct_ns'][1] / 1e3:.2f} µs", q(d["capi_ratio"]),
+             q(d["capi_f32_ratio"]), q(d["fmu_ratio"]), q(d["fmu_all_ratio"]),
+             f"{d['capi_copies_ns']:.0f} ns",
+             f"{d['fmu_set_ns']:.0f} ns / {d['n_inputs']}", f"{d['fmu_get_cached_ns']:.0f} ns / {d['n_cmd_outputs']}",
+             f"{d['fmu_dostep_ns']:.0f} ns"] for d in rat]
+    return ["\nInterleaved (`target/release/ratios`: batches of 400 calls of each path in turn, "
+            "ratio per round; median [quartiles] over 200 rounds — the figures to quote, since "
+            "slow load changes cancel):\n",
+            table(rows, ["fleet", "M", "core f64 step", "C API / core (f64)", "C API / core (f32)",
+                         "FMU period / core", "FMU all outputs / core",
+                         "C API's per-step copies (config 6.2 KB + zeroed arrays)",
+                         "fmi2SetReal / inputs", "cached fmi2GetReal / commands", "fmi2DoStep"])]
+
+
+def fmpy_section(loop_r):
+    """Where the time of the fmpy closed loop goes (per FMU call), versus the native loop."""
+    L = ["\n#### Closed loop in fmpy versus native (paper-4)\n"]
     if "error" in loop_r:
         L.append(loop_r["error"])
-    else:
-        tot = loop_r["total_s"]
-        calls = loop_r["calls"]
-        in_fmu = sum(calls.values())
-        nat = crit("loop/native-ref/paper-4")
-        per = tot / loop_r["periods"]
-        rows = [["total, per period", f"{per * 1e6:.0f} µs", "100 %"]]
-        for k in sorted(calls):
-            rows.append([f"fmpy `{k}` (Python wrapper + ctypes + FMU)",
-                         f"{calls[k] / loop_r['periods'] * 1e6:.1f} µs", f"{100 * calls[k] / tot:.0f} %"])
-        rows.append(["Python master (conftest.closed_loop) outside FMU calls",
-                     f"{(tot - in_fmu) / loop_r['periods'] * 1e6:.1f} µs", f"{100 * (tot - in_fmu) / tot:.0f} %"])
-        if nat:
-            rows.append(["native loop (controller + plant), per period", f"{nat[0] / 100 / 1e3:.1f} µs",
-                         f"fmpy is {per / (nat[0] / 100 / 1e9):.0f}× slower"])
-        L.append(table(rows, ["where", "time", "share"]))
-        L.append(f"\n{loop_r['duration']:.0f} s simulated in {tot:.2f} s wall: "
-                 f"{loop_r['duration'] / tot:.0f} simulated s per wall s in fmpy"
-                 + (f" versus {1e9 / nat[0]:.0f} natively." if nat else "."))
-    # primitives
-    L.append("\n#### Scalar primitives (f64, for the FLOP limit)\n")
+        return L
+    tot = loop_r["total_s"]
+    calls = loop_r["calls"]
+    in_fmu = sum(calls.values())
+    nat = crit("loop/native-ref/paper-4")
+    per = tot / loop_r["periods"]
+    rows = [["total, per period", f"{per * 1e6:.0f} µs", "100 %"]]
+    for k in sorted(calls):
+        rows.append([f"fmpy `{k}` (Python wrapper + ctypes + FMU)",
+                     f"{calls[k] / loop_r['periods'] * 1e6:.1f} µs", f"{100 * calls[k] / tot:.0f} %"])
+    rows.append(["Python master (conftest.closed_loop) outside FMU calls",
+                 f"{(tot - in_fmu) / loop_r['periods'] * 1e6:.1f} µs", f"{100 * (tot - in_fmu) / tot:.0f} %"])
+    if nat:
+        rows.append(["native loop (controller + plant), per period", f"{nat[0] / 100 / 1e3:.1f} µs",
+                     f"fmpy is {per / (nat[0] / 100 / 1e9):.0f}× slower"])
+    L.append(table(rows, ["where", "time", "share"]))
+    L.append(f"\n{loop_r['duration']:.0f} s simulated in {tot:.2f} s wall: "
+             f"{loop_r['duration'] / tot:.0f} simulated s per wall s in fmpy"
+             + (f" versus {1e9 / nat[0]:.0f} natively." if nat else "."))
+    return L
+
+
+def primitives_section():
+    """Scalar primitives (multiply-add throughput, transcendental functions)."""
     rows = [["4 independent multiply-add chains, 1000 rounds (8000 flops)", fmt_ns(crit("prim/madd8x1000"))]]
     for p in ("sin_cos", "atan2", "tanh", "hypot"):
         rows.append([f"64 × `{p}`", fmt_ns(crit(f"prim/{p}"))])
-    L.append(table(rows, ["what", "time"]))
-    return "\n".join(L) + "\n"
+    return ["\n#### Scalar primitives (f64, for the FLOP limit)\n", table(rows, ["what", "time"])]
 
 
 def main():
