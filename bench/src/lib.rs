@@ -9,6 +9,7 @@
 //! The benches are in `benches/layers.rs` (`cargo bench -p comanip-bench`); the
 //! no-allocation proof is `tests/no_alloc.rs`.
 
+#![deny(missing_docs)]
 #![allow(clippy::missing_safety_doc)]
 
 use comanip_capi as capi;

@@ -26,6 +26,8 @@
 //! # Ok::<(), comanip_fleet::FleetError>(())
 //! ```
 
+#![deny(missing_docs)]
+
 mod csv;
 mod load;
 mod reference;

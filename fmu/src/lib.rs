@@ -11,6 +11,7 @@
 //! - [`error`]: [`error::ModelError`], what the models refuse and why;
 //! - [`controller`], [`plant`]: the two models; [`resources`]: finding the fleet.
 
+#![deny(missing_docs)]
 // Index loops mirror the variable tables' structure (robot, arm, joint).
 #![allow(clippy::needless_range_loop)]
 
