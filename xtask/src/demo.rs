@@ -19,8 +19,8 @@ const GIF_FLEET: &str = "paper-3";
 /// comanip_sweep) and matplotlib's file backend.
 pub(crate) fn python(root: &Path) -> Result<Command, String> {
     let py = crate::fmu::venv_python(root)?;
-    let path = std::env::join_paths([root.join("python")])
-        .map_err(|e| format!("PYTHONPATH: {e}"))?;
+    let path =
+        std::env::join_paths([root.join("python")]).map_err(|e| format!("PYTHONPATH: {e}"))?;
     let mut cmd = Command::new(py);
     cmd.env("PYTHONPATH", path).env("MPLBACKEND", "Agg");
     Ok(cmd)
