@@ -46,7 +46,7 @@ fn formation(c: &mut Criterion) {
     for m in MS {
         let (f, _) = generated_fleet(m, false, "robust");
         let states = warm_states(&f.config, 100);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         ctl.step(1.0, &states, None, &mut out).unwrap();
         let fm = Formation {
@@ -87,7 +87,7 @@ fn step_gen<T: Real>(c: &mut Criterion, ty: &str, mode: &str) {
     for m in MS {
         let (f, _) = generated_fleet(m, false, mode);
         let states = cast_states::<T>(&warm_states(&f.config, 100));
-        let ctl = Controller::new(f.config.cast::<T>()).unwrap();
+        let mut ctl = Controller::new(f.config.cast::<T>()).unwrap();
         let mut out = Output::zero();
         let t = T::of(1.0);
         ctl.step(t, &states, None, &mut out).unwrap();
@@ -106,7 +106,7 @@ fn step_dual(c: &mut Criterion) {
     for m in [2, 4, 8, 16] {
         let (f, _) = generated_fleet(m, true, "robust");
         let states = warm_states(&f.config, 100);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         g.bench_with_input(BenchmarkId::new("f64-robust-dual", m), &m, |b, _| {
             b.iter(|| black_box(ctl.step(black_box(1.0), black_box(&states), None, &mut out)))
@@ -120,7 +120,7 @@ fn step_ref(c: &mut Criterion) {
     for name in comanip_fleet::REFERENCE_FLEETS {
         let (f, _) = reference_fleet(name);
         let states = warm_states(&f.config, 100);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         g.bench_function(name, |b| {
             b.iter(|| black_box(ctl.step(black_box(1.0), black_box(&states), None, &mut out)))
@@ -134,7 +134,7 @@ fn plant(c: &mut Criterion) {
     for m in MS {
         let (f, _) = generated_fleet(m, false, "robust");
         let states = warm_states(&f.config, 100);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         ctl.step(1.0, &states, None, &mut out).unwrap();
         let cmds: Vec<RobotCommand<f64>> = out.commands[..f.config.n_robots].to_vec();
@@ -158,12 +158,12 @@ fn closed_loop(c: &mut Criterion) {
     g.sample_size(30);
     for m in MS {
         let (f, _) = generated_fleet(m, false, "robust");
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let p0 = Plant::new(f.config, 1).unwrap();
         g.bench_with_input(BenchmarkId::new("native", m), &m, |b, _| {
             b.iter_batched_ref(
                 || p0,
-                |p| black_box(native_loop(&ctl, p, 100, 0.01)),
+                |p| black_box(native_loop(&mut ctl, p, 100, 0.01)),
                 criterion::BatchSize::SmallInput,
             )
         });
@@ -171,12 +171,12 @@ fn closed_loop(c: &mut Criterion) {
     // The reference fleet the fmpy loop runs, bare, and the fleet crate's
     // recording loop (what `cargo xtask demo` runs): 1 s each.
     let (f, _) = reference_fleet("paper-4");
-    let ctl = Controller::new(f.config).unwrap();
+    let mut ctl = Controller::new(f.config).unwrap();
     let p0 = Plant::new(f.config, 1).unwrap();
     g.bench_function(BenchmarkId::new("native-ref", "paper-4"), |b| {
         b.iter_batched_ref(
             || p0,
-            |p| black_box(native_loop(&ctl, p, 100, 0.01)),
+            |p| black_box(native_loop(&mut ctl, p, 100, 0.01)),
             criterion::BatchSize::SmallInput,
         )
     });
@@ -199,7 +199,7 @@ fn wrappers(c: &mut Criterion) {
     fleets.push(("gen-16".into(), f, t));
     for (name, f, text) in &fleets {
         let states = warm_states(&f.config, 100);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         g.bench_function(BenchmarkId::new("direct", name), |b| {
             let mut t = 0.0;
@@ -228,7 +228,7 @@ fn wrappers(c: &mut Criterion) {
             })
         });
         assert_eq!(capi_f.step(t), comanip_capi::comanip_status::COMANIP_OK);
-        let ctl32 = Controller::new(f.config.cast::<f32>()).unwrap();
+        let mut ctl32 = Controller::new(f.config.cast::<f32>()).unwrap();
         let st32 = cast_states::<f32>(&states);
         let mut out32 = Output::zero();
         g.bench_function(BenchmarkId::new("direct-f32", name), |b| {

@@ -177,7 +177,7 @@ pub fn initial_states<T: Real>(cfg: &FleetConfig<f64>) -> Vec<RobotState<T>> {
 /// States a short way into the closed loop (`steps` periods of 10 ms from the
 /// start), so the benchmarks see a typical, not a special, configuration.
 pub fn warm_states(cfg: &FleetConfig<f64>, steps: usize) -> Vec<RobotState<f64>> {
-    let ctl = Controller::new(*cfg).expect("controller");
+    let mut ctl = Controller::new(*cfg).expect("controller");
     let mut plant = Plant::new(*cfg, 1).expect("plant");
     let mut out = Output::zero();
     for k in 0..steps {
@@ -534,7 +534,7 @@ impl Drop for FmuStep {
 
 /// The bare native closed loop (controller + RK4 plant, no recording) over `n`
 /// periods of `dt`; returns the final time.
-pub fn native_loop<T: Real>(ctl: &Controller<T>, plant: &mut Plant<T>, n: usize, dt: T) -> T {
+pub fn native_loop<T: Real>(ctl: &mut Controller<T>, plant: &mut Plant<T>, n: usize, dt: T) -> T {
     let mut out = Output::zero();
     let nr = ctl.config().n_robots;
     let mut t = T::ZERO;

@@ -29,9 +29,9 @@ fn fleets() -> Vec<(String, comanip_fleet::Fleet, String)> {
 #[test]
 fn generated_fleets_converge_in_closed_loop() {
     for (name, f, _) in fleets() {
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut plant = Plant::new(f.config, 1).unwrap();
-        let t = native_loop(&ctl, &mut plant, 2000, 0.01);
+        let t = native_loop(&mut ctl, &mut plant, 2000, 0.01);
         assert!((t - 20.0).abs() < 1e-6, "{name} stopped at {t}");
         let mut out = Output::zero();
         ctl.step(t, plant.states(), None, &mut out).unwrap();
@@ -52,7 +52,7 @@ fn generated_fleets_converge_in_closed_loop() {
 fn capi_and_fmu_give_the_core_commands() {
     for (name, f, text) in fleets() {
         let states = warm_states(&f.config, 50);
-        let ctl = Controller::new(f.config).unwrap();
+        let mut ctl = Controller::new(f.config).unwrap();
         let mut out = Output::zero();
         ctl.step(0.0, &states, None, &mut out).unwrap();
         let n = f.config.n_robots;
@@ -159,7 +159,7 @@ fn jacobi_sweeps_used_by_robust_mode() {
     }
     let (f, _) = reference_fleet("paper-3");
     let states = warm_states(&f.config, 200);
-    let ctl = Controller::new(f.config).unwrap();
+    let mut ctl = Controller::new(f.config).unwrap();
     let mut out = Output::zero();
     ctl.step(2.0, &states, None, &mut out).unwrap();
     // J W⁻¹ Jᵀ of robot 1 (unicycle, W = diag(5, 5, 1, 1, 1, 1)).

@@ -43,7 +43,7 @@ fn allocations(f: impl FnOnce()) -> usize {
 
 fn check<T: Real + CapiReal>(name: &str, f: &comanip_fleet::Fleet) {
     let cfg = f.config.cast::<T>();
-    let ctl = Controller::new(cfg).unwrap();
+    let mut ctl = Controller::new(cfg).unwrap();
     let mut plant = Plant::new(cfg, 1).unwrap();
     let mut out = Output::zero();
     let mut capi = CapiStep::<T>::new(&f.config, plant.states());

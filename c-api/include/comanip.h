@@ -117,17 +117,17 @@
 /**
  * Size in 8-byte words of the storage of a `double` controller.
  */
-#define COMANIP_CONTROLLER_WORDS 1472
+#define COMANIP_CONTROLLER_WORDS 2368
 
 /**
  * Size in 8-byte words of the storage of a `float` controller.
  */
-#define COMANIP_CONTROLLER_F_WORDS 768
+#define COMANIP_CONTROLLER_F_WORDS 1264
 
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
  */
-#define COMANIP_N_STATUS 33
+#define COMANIP_N_STATUS 34
 
 /**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
@@ -148,6 +148,18 @@
  * Status flag: the measured formation is near a rank loss of the inverse formation Jacobian.
  */
 #define COMANIP_FLAG_NEAR_SINGULAR 8
+
+/**
+ * Status flag: some joint was held at its range bound (or braking bound) and the other
+ * inputs re-solved (robust mode).
+ */
+#define COMANIP_FLAG_JOINT_LIMITED 16
+
+/**
+ * Status flag: some command's change over the period was limited by an acceleration,
+ * yaw-acceleration, joint-acceleration or steering-rate limit (robust mode).
+ */
+#define COMANIP_FLAG_ACCEL_LIMITED 32
 
 /**
  * Result of every API call. `COMANIP_OK` is 0; every other value is an error.
@@ -292,6 +304,11 @@ enum comanip_status
      * step, that is not finite and > 0.
      */
     COMANIP_BAD_SIMULATION = 32,
+    /**
+     * Configuration: a limit out of range (negative speed or acceleration limit,
+     * `q_min > q_max`, a NaN bound) or an initial joint outside its range.
+     */
+    COMANIP_BAD_LIMITS = 33,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -463,6 +480,22 @@ typedef struct {
      */
     double q_nominal[4];
     /**
+     * Robust mode: lower bound of each joint q1..q4, rad (-inf: none). Fleet key `robot.arm.q_min`; default -inf.
+     */
+    double q_min[4];
+    /**
+     * Robust mode: upper bound of each joint q1..q4, rad (inf: none). Fleet key `robot.arm.q_max`; default inf.
+     */
+    double q_max[4];
+    /**
+     * Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+     */
+    double dq_max[4];
+    /**
+     * Robust mode: acceleration limit |d dq/dt| of each joint, rad/s^2 (inf: none). Fleet key `robot.arm.ddq_max`; default inf.
+     */
+    double ddq_max[4];
+    /**
      * Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m. Fleet key `robot.arm.reach`; default the reach at q_nominal.
      */
     double reach;
@@ -496,6 +529,26 @@ typedef struct {
      * Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
      */
     double max_steer;
+    /**
+     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+     */
+    double robot_max_speed;
+    /**
+     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+     */
+    double robot_max_yaw_rate;
+    /**
+     * Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
+     */
+    double max_accel;
+    /**
+     * Robust mode: yaw acceleration limit |d omega/dt| of the platform, rad/s^2 (inf: none). Fleet key `robot.max_yaw_accel`; default inf.
+     */
+    double max_yaw_accel;
+    /**
+     * Robust mode: steering-rate limit |d delta/dt| of a car-like platform, rad/s (inf: none). Fleet key `robot.max_steer_rate`; default inf.
+     */
+    double max_steer_rate;
     /**
      * Arms; entries past `n_arms` are ignored.
      */
@@ -608,6 +661,14 @@ typedef struct {
      * Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
      */
     double dual_arm_gain;
+    /**
+     * Robust mode: gain of the null-space term that moves a joint back from within limit_margin of a range bound, 1/s. Fleet key `control.limit_gain`; default 2.
+     */
+    double limit_gain;
+    /**
+     * Robust mode: distance from a joint's range bound within which the null-space term moves it back, rad. Fleet key `control.limit_margin`; default 0.1.
+     */
+    double limit_margin;
     /**
      * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */
@@ -772,6 +833,22 @@ typedef struct {
      */
     float q_nominal[4];
     /**
+     * Robust mode: lower bound of each joint q1..q4, rad (-inf: none). Fleet key `robot.arm.q_min`; default -inf.
+     */
+    float q_min[4];
+    /**
+     * Robust mode: upper bound of each joint q1..q4, rad (inf: none). Fleet key `robot.arm.q_max`; default inf.
+     */
+    float q_max[4];
+    /**
+     * Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+     */
+    float dq_max[4];
+    /**
+     * Robust mode: acceleration limit |d dq/dt| of each joint, rad/s^2 (inf: none). Fleet key `robot.arm.ddq_max`; default inf.
+     */
+    float ddq_max[4];
+    /**
      * Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m. Fleet key `robot.arm.reach`; default the reach at q_nominal.
      */
     float reach;
@@ -805,6 +882,26 @@ typedef struct {
      * Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
      */
     float max_steer;
+    /**
+     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+     */
+    float robot_max_speed;
+    /**
+     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+     */
+    float robot_max_yaw_rate;
+    /**
+     * Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
+     */
+    float max_accel;
+    /**
+     * Robust mode: yaw acceleration limit |d omega/dt| of the platform, rad/s^2 (inf: none). Fleet key `robot.max_yaw_accel`; default inf.
+     */
+    float max_yaw_accel;
+    /**
+     * Robust mode: steering-rate limit |d delta/dt| of a car-like platform, rad/s (inf: none). Fleet key `robot.max_steer_rate`; default inf.
+     */
+    float max_steer_rate;
     /**
      * Arms; entries past `n_arms` are ignored.
      */
@@ -917,6 +1014,14 @@ typedef struct {
      * Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
      */
     float dual_arm_gain;
+    /**
+     * Robust mode: gain of the null-space term that moves a joint back from within limit_margin of a range bound, 1/s. Fleet key `control.limit_gain`; default 2.
+     */
+    float limit_gain;
+    /**
+     * Robust mode: distance from a joint's range bound within which the null-space term moves it back, rad. Fleet key `control.limit_margin`; default 0.1.
+     */
+    float limit_margin;
     /**
      * Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
      */
@@ -1266,6 +1371,14 @@ comanip_status comanip_get_lyapunov(const comanip_controller_t *ctl, double *v);
 comanip_status comanip_get_flags(const comanip_controller_t *ctl, uint32_t *flags);
 
 /**
+ * Writes each robot's `COMANIP_FLAG_*` conditions of the last successful step to
+ * `flags[0..n_robots]` (double flavour): which limits its command met. 0 and
+ * `COMANIP_NO_DATA` if there is no successful step; `COMANIP_BUFFER_TOO_SMALL` (after
+ * writing `n` entries) if `n` is below the fleet's robot count.
+ */
+comanip_status comanip_get_robot_flags(const comanip_controller_t *ctl, uint32_t *flags, size_t n);
+
+/**
  * Fills `*fleet` with the defaults (float flavour): no robots, robust mode,
  * midpoint weighting, tangent theta, hold at the origin, k1 = 0.5, k2 = 1,
  * k3 = 0.5, k4 = 1, the robust parameters' defaults and a 0.1 s watchdog.
@@ -1401,6 +1514,16 @@ comanip_status comanip_get_lyapunov_f(const comanip_controller_f_t *ctl, float *
  * `*flags` (float flavour); `COMANIP_NO_DATA` (and 0) if there is none.
  */
 comanip_status comanip_get_flags_f(const comanip_controller_f_t *ctl, uint32_t *flags);
+
+/**
+ * Writes each robot's `COMANIP_FLAG_*` conditions of the last successful step to
+ * `flags[0..n_robots]` (float flavour): which limits its command met. 0 and
+ * `COMANIP_NO_DATA` if there is no successful step; `COMANIP_BUFFER_TOO_SMALL` (after
+ * writing `n` entries) if `n` is below the fleet's robot count.
+ */
+comanip_status comanip_get_robot_flags_f(const comanip_controller_f_t *ctl,
+                                         uint32_t *flags,
+                                         size_t n);
 
 #ifdef __cplusplus
 }  // extern "C"

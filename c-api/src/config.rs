@@ -133,6 +133,10 @@ pub struct comanip_control<T> {
     pub base_reach_gain: T,
     /// Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s. Fleet key `control.dual_arm_gain`; default = base_heading_gain.
     pub dual_arm_gain: T,
+    /// Robust mode: gain of the null-space term that moves a joint back from within limit_margin of a range bound, 1/s. Fleet key `control.limit_gain`; default 2.
+    pub limit_gain: T,
+    /// Robust mode: distance from a joint's range bound within which the null-space term moves it back, rad. Fleet key `control.limit_margin`; default 0.1.
+    pub limit_margin: T,
     /// Robust mode: platform speed limit |u|, |u_lat|, m/s. Fleet key `control.max_speed`; default 1.5.
     pub max_speed: T,
     /// Robust mode: platform yaw-rate limit |omega|, rad/s. Fleet key `control.max_yaw_rate`; default 3.
@@ -169,6 +173,16 @@ pub struct comanip_robot<T> {
     pub wheelbase: T,
     /// Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
     pub max_steer: T,
+    /// Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+    pub robot_max_speed: T,
+    /// Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+    pub robot_max_yaw_rate: T,
+    /// Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
+    pub max_accel: T,
+    /// Robust mode: yaw acceleration limit |d omega/dt| of the platform, rad/s^2 (inf: none). Fleet key `robot.max_yaw_accel`; default inf.
+    pub max_yaw_accel: T,
+    /// Robust mode: steering-rate limit |d delta/dt| of a car-like platform, rad/s (inf: none). Fleet key `robot.max_steer_rate`; default inf.
+    pub max_steer_rate: T,
     /// Arms; entries past `n_arms` are ignored.
     pub arms: [comanip_arm<T>; COMANIP_MAX_ARMS],
 }
@@ -185,6 +199,14 @@ pub struct comanip_arm<T> {
     pub q0: [T; 4],
     /// Robust mode: nominal posture of the joint-centring term, rad. Fleet key `robot.arm.q_nominal`; default = q.
     pub q_nominal: [T; 4],
+    /// Robust mode: lower bound of each joint q1..q4, rad (-inf: none). Fleet key `robot.arm.q_min`; default -inf.
+    pub q_min: [T; 4],
+    /// Robust mode: upper bound of each joint q1..q4, rad (inf: none). Fleet key `robot.arm.q_max`; default inf.
+    pub q_max: [T; 4],
+    /// Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+    pub dq_max: [T; 4],
+    /// Robust mode: acceleration limit |d dq/dt| of each joint, rad/s^2 (inf: none). Fleet key `robot.arm.ddq_max`; default inf.
+    pub ddq_max: [T; 4],
     /// Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m. Fleet key `robot.arm.reach`; default the reach at q_nominal.
     pub reach: T,
 }
@@ -322,6 +344,8 @@ fn control_to_core<T: Real>(
     r.base_heading_gain = c.base_heading_gain;
     r.base_reach_gain = c.base_reach_gain;
     r.dual_arm_gain = c.dual_arm_gain;
+    r.limit_gain = c.limit_gain;
+    r.limit_margin = c.limit_margin;
     r.max_speed = c.max_speed;
     r.max_yaw_rate = c.max_yaw_rate;
     r.max_joint_rate = c.max_joint_rate;
@@ -340,6 +364,8 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
         base_heading_gain: r.base_heading_gain,
         base_reach_gain: r.base_reach_gain,
         dual_arm_gain: r.dual_arm_gain,
+        limit_gain: r.limit_gain,
+        limit_margin: r.limit_margin,
         max_speed: r.max_speed,
         max_yaw_rate: r.max_yaw_rate,
         max_joint_rate: r.max_joint_rate,
@@ -372,6 +398,11 @@ fn robot_to_core<T: Real>(
     r.pose0 = c.pose0;
     r.wheelbase = c.wheelbase;
     r.max_steer = c.max_steer;
+    r.robot_max_speed = c.robot_max_speed;
+    r.robot_max_yaw_rate = c.robot_max_yaw_rate;
+    r.max_accel = c.max_accel;
+    r.max_yaw_accel = c.max_yaw_accel;
+    r.max_steer_rate = c.max_steer_rate;
     r.n_arms = c.n_arms as usize;
     for (ra, ca) in r.arms.iter_mut().zip(&c.arms) {
         robot_arm_to_core(ca, ra)?;
@@ -386,6 +417,11 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
         pose0: r.pose0,
         wheelbase: r.wheelbase,
         max_steer: r.max_steer,
+        robot_max_speed: r.robot_max_speed,
+        robot_max_yaw_rate: r.robot_max_yaw_rate,
+        max_accel: r.max_accel,
+        max_yaw_accel: r.max_yaw_accel,
+        max_steer_rate: r.max_steer_rate,
         n_arms: r.n_arms as u32,
         arms: r.arms.each_ref().map(robot_arm_from_core),
     }
@@ -399,6 +435,10 @@ fn robot_arm_to_core<T: Real>(
     r.links = c.links;
     r.q0 = c.q0;
     r.q_nominal = c.q_nominal;
+    r.q_min = c.q_min;
+    r.q_max = c.q_max;
+    r.dq_max = c.dq_max;
+    r.ddq_max = c.ddq_max;
     r.reach = c.reach;
     Ok(())
 }
@@ -409,6 +449,10 @@ fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
         links: r.links,
         q0: r.q0,
         q_nominal: r.q_nominal,
+        q_min: r.q_min,
+        q_max: r.q_max,
+        dq_max: r.dq_max,
+        ddq_max: r.ddq_max,
         reach: r.reach,
     }
 }

@@ -207,6 +207,20 @@ pub unsafe extern "C" fn comanip_get_flags(
     unsafe { get_scalars(ctl.cast::<State<f64>>(), ptr::null_mut(), flags) }
 }
 
+/// Writes each robot's `COMANIP_FLAG_*` conditions of the last successful step to
+/// `flags[0..n_robots]` (double flavour): which limits its command met. 0 and
+/// `COMANIP_NO_DATA` if there is no successful step; `COMANIP_BUFFER_TOO_SMALL` (after
+/// writing `n` entries) if `n` is below the fleet's robot count.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_get_robot_flags(
+    ctl: *const comanip_controller_t,
+    flags: *mut u32,
+    n: usize,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { get_robot_flags(ctl.cast::<State<f64>>(), flags, n) }
+}
+
 /// Fills `*fleet` with the defaults (float flavour): no robots, robust mode,
 /// midpoint weighting, tangent theta, hold at the origin, k1 = 0.5, k2 = 1,
 /// k3 = 0.5, k4 = 1, the robust parameters' defaults and a 0.1 s watchdog.
@@ -408,4 +422,18 @@ pub unsafe extern "C" fn comanip_get_flags_f(
 ) -> comanip_status {
     // SAFETY: see the module documentation.
     unsafe { get_scalars(ctl.cast::<State<f32>>(), ptr::null_mut(), flags) }
+}
+
+/// Writes each robot's `COMANIP_FLAG_*` conditions of the last successful step to
+/// `flags[0..n_robots]` (float flavour): which limits its command met. 0 and
+/// `COMANIP_NO_DATA` if there is no successful step; `COMANIP_BUFFER_TOO_SMALL` (after
+/// writing `n` entries) if `n` is below the fleet's robot count.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_get_robot_flags_f(
+    ctl: *const comanip_controller_f_t,
+    flags: *mut u32,
+    n: usize,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { get_robot_flags(ctl.cast::<State<f32>>(), flags, n) }
 }

@@ -47,12 +47,12 @@ pub const COMANIP_MAX_ZETA: usize = 48;
 /// Maximum number of formation shape triples (M - 1).
 pub const COMANIP_MAX_SHAPES: usize = 15;
 /// Size in 8-byte words of the storage of a `double` controller.
-pub const COMANIP_CONTROLLER_WORDS: usize = 1472;
+pub const COMANIP_CONTROLLER_WORDS: usize = 2368;
 /// Size in 8-byte words of the storage of a `float` controller.
-pub const COMANIP_CONTROLLER_F_WORDS: usize = 768;
+pub const COMANIP_CONTROLLER_F_WORDS: usize = 1264;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
-pub const COMANIP_N_STATUS: i32 = 33;
+pub const COMANIP_N_STATUS: i32 = 34;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
 pub const COMANIP_FLAG_DAMPED: u32 = 1;
@@ -62,6 +62,12 @@ pub const COMANIP_FLAG_STEER_CLAMPED: u32 = 2;
 pub const COMANIP_FLAG_LIMITED: u32 = 4;
 /// Status flag: the measured formation is near a rank loss of the inverse formation Jacobian.
 pub const COMANIP_FLAG_NEAR_SINGULAR: u32 = 8;
+/// Status flag: some joint was held at its range bound (or braking bound) and the other
+/// inputs re-solved (robust mode).
+pub const COMANIP_FLAG_JOINT_LIMITED: u32 = 16;
+/// Status flag: some command's change over the period was limited by an acceleration,
+/// yaw-acceleration, joint-acceleration or steering-rate limit (robust mode).
+pub const COMANIP_FLAG_ACCEL_LIMITED: u32 = 32;
 
 const _: () = {
     assert!(COMANIP_MAX_ROBOTS == comanip_core::MAX_ROBOTS);
@@ -74,6 +80,8 @@ const _: () = {
     assert!(COMANIP_FLAG_STEER_CLAMPED == comanip_core::Status::STEER_CLAMPED as u32);
     assert!(COMANIP_FLAG_LIMITED == comanip_core::Status::LIMITED as u32);
     assert!(COMANIP_FLAG_NEAR_SINGULAR == comanip_core::Status::NEAR_SINGULAR as u32);
+    assert!(COMANIP_FLAG_JOINT_LIMITED == comanip_core::Status::JOINT_LIMITED as u32);
+    assert!(COMANIP_FLAG_ACCEL_LIMITED == comanip_core::Status::ACCEL_LIMITED as u32);
     // The caller-provided storage must hold the controller state.
     assert!(size_of::<State<f64>>() <= size_of::<comanip_controller_t>());
     assert!(align_of::<State<f64>>() <= align_of::<comanip_controller_t>());
@@ -154,6 +162,9 @@ pub enum comanip_status {
     /// Configuration: a `simulation` value (control period, duration), or a time
     /// step, that is not finite and > 0.
     COMANIP_BAD_SIMULATION = 32,
+    /// Configuration: a limit out of range (negative speed or acceleration limit,
+    /// `q_min > q_max`, a NaN bound) or an initial joint outside its range.
+    COMANIP_BAD_LIMITS = 33,
 }
 
 use comanip_status as S;
@@ -281,12 +292,25 @@ fn config_error(e: ConfigError) -> comanip_status {
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
         E::NoReach { .. } => S::COMANIP_BAD_LINKS,
+        E::JointRange { .. } | E::InitialJoint { .. } => S::COMANIP_BAD_LIMITS,
         E::Value { at, .. } => match (at.param, at.param.row().section) {
             (ParamId::MaxMeasurementAge, _) => S::COMANIP_BAD_WATCHDOG,
             (ParamId::Links, _) => S::COMANIP_BAD_LINKS,
             (ParamId::Wheelbase, _) => S::COMANIP_BAD_WHEELBASE,
             (ParamId::MaxSteer, _) => S::COMANIP_BAD_MAX_STEER,
             (ParamId::FormationShape, _) => S::COMANIP_BAD_SHAPE,
+            (
+                ParamId::RobotMaxSpeed
+                | ParamId::RobotMaxYawRate
+                | ParamId::MaxAccel
+                | ParamId::MaxYawAccel
+                | ParamId::MaxSteerRate
+                | ParamId::QMin
+                | ParamId::QMax
+                | ParamId::DqMax
+                | ParamId::DdqMax,
+                _,
+            ) => S::COMANIP_BAD_LIMITS,
             (_, Section::Gains) => S::COMANIP_BAD_GAIN,
             (_, Section::Trajectory) => S::COMANIP_BAD_TRAJECTORY,
             (_, Section::Control) => S::COMANIP_BAD_ROBUST,
@@ -616,6 +640,8 @@ pub(crate) unsafe fn rearm<T: Flavour>(ctl: *mut State<T>) -> comanip_status {
             st.halt = S::COMANIP_OK;
             st.have_t = false;
             st.have_output = false;
+            // The robots were stopped: the acceleration limits start again from rest.
+            st.ctl.reset();
             S::COMANIP_OK
         }
         Err(s) => s,
@@ -730,6 +756,39 @@ pub(crate) unsafe fn get_scalars<T: Flavour>(
     }
 }
 
+/// # Safety
+/// `ctl` NULL or valid storage; `flags` NULL or valid for `n` writes.
+pub(crate) unsafe fn get_robot_flags<T: Flavour>(
+    ctl: *const State<T>,
+    flags: *mut u32,
+    n: usize,
+) -> comanip_status {
+    if flags.is_null() {
+        return S::COMANIP_NULL_POINTER;
+    }
+    // SAFETY: contract.
+    let st = match unsafe { state(ctl.cast_mut()) } {
+        Ok(st) => st,
+        Err(s) => return s,
+    };
+    let nr = st.ctl.config().n_robots;
+    for i in 0..n.min(nr) {
+        let f = match (st.have_output, st.out.robot_status.get(i)) {
+            (true, Some(s)) => u32::from(s.0),
+            _ => 0,
+        };
+        // SAFETY: i < n, the caller declared n writable entries.
+        unsafe { flags.add(i).write(f) };
+    }
+    if n < nr {
+        S::COMANIP_BUFFER_TOO_SMALL
+    } else if !st.have_output {
+        S::COMANIP_NO_DATA
+    } else {
+        S::COMANIP_OK
+    }
+}
+
 /// The text of a status code.
 pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
     match s {
@@ -766,6 +825,7 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         30 => c"max_measurement_age must be > 0 (INFINITY disables the watchdog)",
         31 => c"internal error (panic caught at the API boundary)",
         32 => c"simulation step and duration (and time steps) must be finite and > 0",
+        33 => c"limits: bounds in order, limits > 0, initial joints within their range",
         _ => c"unknown status code",
     }
 }
@@ -821,6 +881,11 @@ mod tests {
 
     #[test]
     fn storage_sizes() {
+        std::println!(
+            "State<f64> {} B, State<f32> {} B",
+            size_of::<State<f64>>(),
+            size_of::<State<f32>>()
+        );
         // Keep the slack reasonable: the header's sizes should not waste much RAM.
         assert!(size_of::<State<f64>>() + 1200 > size_of::<comanip_controller_t>());
         assert!(size_of::<State<f32>>() + 1200 > size_of::<comanip_controller_f_t>());

@@ -89,7 +89,7 @@ fn same_loop<T: Real + std::fmt::Debug>(
     let mut storage = vec![0u64; COMANIP_CONTROLLER_WORDS];
     let ctl = storage.as_mut_ptr();
     assert_eq!(init(ctl, &desc), comanip_status::COMANIP_OK);
-    let core = Controller::new(cfg_t).unwrap();
+    let mut core = Controller::new(cfg_t).unwrap();
     let mut plant = Plant::new(cfg_t, 1).unwrap();
     let mut out = Output::zero();
     let n = cfg.n_robots;

@@ -36,6 +36,7 @@ const PLANNED: When = When::Trajectory(&[
 const CAR: When = When::Platform(Platform::CarLike);
 const POS: &[Range] = &[Range::POSITIVE];
 const NON_NEG: &[Range] = &[Range::NON_NEGATIVE];
+const LIMIT: &[Range] = &[Range::POSITIVE_OR_INF];
 const SHAPE_RANGES: &[Range] = &[Range::POSITIVE, Range::FINITE, Range::ELEVATION];
 
 schema! {
@@ -149,6 +150,14 @@ schema! {
             key: "dual_arm_gain", desc: "Robust mode: gain of the dual-arm term that keeps the end-effector pair parallel to the mount pair, 1/s",
             unit: Unit::One("1/s"), default: DefaultRule::Same("base_heading_gain"), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
         },
+        limit_gain: T => LimitGain {
+            key: "limit_gain", desc: "Robust mode: gain of the null-space term that moves a joint back from within limit_margin of a range bound, 1/s",
+            unit: Unit::One("1/s"), default: DefaultRule::Num(2.0), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
+        limit_margin: T => LimitMargin {
+            key: "limit_margin", desc: "Robust mode: distance from a joint's range bound within which the null-space term moves it back, rad",
+            unit: Unit::One("rad"), default: DefaultRule::Num(0.1), range: NON_NEG, tunable: true, fmu: Fmu::Controller,
+        },
         max_speed: T => MaxSpeed {
             key: "max_speed", desc: "Robust mode: platform speed limit |u|, |u_lat|, m/s",
             unit: Unit::One("m/s"), default: DefaultRule::Num(1.5), range: POS, tunable: true, fmu: Fmu::Controller,
@@ -204,6 +213,26 @@ schema! {
             key: "max_steer", desc: "Car-like steering limit delta_max, rad, in (0, pi/2)",
             unit: Unit::One("rad"), range: &[Range::STEER], when: CAR, fmu: Fmu::Plant,
         },
+        robot_max_speed: T => RobotMaxSpeed {
+            key: "max_speed", desc: "Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies)",
+            unit: Unit::One("m/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
+        },
+        robot_max_yaw_rate: T => RobotMaxYawRate {
+            key: "max_yaw_rate", desc: "Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies)",
+            unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
+        },
+        max_accel: T => MaxAccel {
+            key: "max_accel", desc: "Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none)",
+            unit: Unit::One("m/s2"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
+        },
+        max_yaw_accel: T => MaxYawAccel {
+            key: "max_yaw_accel", desc: "Robust mode: yaw acceleration limit |d omega/dt| of the platform, rad/s^2 (inf: none)",
+            unit: Unit::One("rad/s2"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
+        },
+        max_steer_rate: T => MaxSteerRate {
+            key: "max_steer_rate", desc: "Robust mode: steering-rate limit |d delta/dt| of a car-like platform, rad/s (inf: none)",
+            unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, when: CAR, fmu: Fmu::Controller,
+        },
     }
     extra {
         /// Number of arms (1 or 2).
@@ -230,6 +259,26 @@ schema! {
         q_nominal: [T; 4] => QNominal {
             key: "q_nominal", desc: "Robust mode: nominal posture of the joint-centring term, rad",
             shape: Shape::Array(4), unit: Unit::One("rad"), default: DefaultRule::Same("q"),
+        },
+        q_min: [T; 4] => QMin {
+            key: "q_min", desc: "Robust mode: lower bound of each joint q1..q4, rad (-inf: none)",
+            shape: Shape::Array(4), unit: Unit::One("rad"), default: DefaultRule::Num(f64::NEG_INFINITY),
+            range: &[Range::BOUND], tunable: true, fmu: Fmu::Controller,
+        },
+        q_max: [T; 4] => QMax {
+            key: "q_max", desc: "Robust mode: upper bound of each joint q1..q4, rad (inf: none)",
+            shape: Shape::Array(4), unit: Unit::One("rad"), default: DefaultRule::Num(f64::INFINITY),
+            range: &[Range::BOUND], tunable: true, fmu: Fmu::Controller,
+        },
+        dq_max: [T; 4] => DqMax {
+            key: "dq_max", desc: "Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies)",
+            shape: Shape::Array(4), unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY),
+            range: LIMIT, tunable: true, fmu: Fmu::Controller,
+        },
+        ddq_max: [T; 4] => DdqMax {
+            key: "ddq_max", desc: "Robust mode: acceleration limit |d dq/dt| of each joint, rad/s^2 (inf: none)",
+            shape: Shape::Array(4), unit: Unit::One("rad/s2"), default: DefaultRule::Num(f64::INFINITY),
+            range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },
         reach: T => Reach {
             key: "reach", desc: "Robust mode: nominal horizontal reach from the mount point of the base-follows-end-effector term, m",
@@ -344,6 +393,26 @@ pub enum ConfigError {
         /// The value refused.
         value: f64,
     },
+    /// A joint whose lower bound is above its upper bound (`q_min[k] > q_max[k]`).
+    JointRange {
+        /// 0-based robot index.
+        robot: usize,
+        /// 0-based arm index.
+        arm: usize,
+        /// 0-based joint index.
+        joint: usize,
+    },
+    /// An initial joint (`q`) outside its range `[q_min, q_max]`.
+    InitialJoint {
+        /// 0-based robot index.
+        robot: usize,
+        /// 0-based arm index.
+        arm: usize,
+        /// 0-based joint index.
+        joint: usize,
+        /// The initial value, rad.
+        value: f64,
+    },
     /// An arm whose links l2 + l3 + l4 have no length: no horizontal reach at all.
     NoReach {
         /// 0-based robot index.
@@ -383,6 +452,12 @@ impl fmt::Display for Key<'_> {
             E::ArmCount { robot } => write!(f, "robot[{}].arm", robot + 1),
             E::Value { at, .. } => write!(f, "{at}"),
             E::NoReach { robot, arm } => write!(f, "robot[{}].arm[{}].links", robot + 1, arm + 1),
+            E::JointRange { robot, arm, .. } => {
+                write!(f, "robot[{}].arm[{}].q_min", robot + 1, arm + 1)
+            }
+            E::InitialJoint {
+                robot, arm, joint, ..
+            } => write!(f, "robot[{}].arm[{}].q[{}]", robot + 1, arm + 1, joint + 1),
             E::NoRobots | E::TooManyRobots | E::TooFewEndEffectors | E::TooManyEndEffectors => {
                 write!(f, "robot")
             }
@@ -409,6 +484,14 @@ impl fmt::Display for Problem<'_> {
                 }
             }
             E::NoReach { .. } => write!(f, "l2 + l3 + l4 must be > 0"),
+            E::JointRange { joint, .. } => {
+                write!(f, "q_min[{0}] > q_max[{0}]", joint + 1)
+            }
+            E::InitialJoint { joint, value, .. } => write!(
+                f,
+                "initial q[{}] = {value} is outside [q_min, q_max]",
+                joint + 1
+            ),
         }
     }
 }
@@ -666,10 +749,7 @@ impl<T: Real> FleetConfig<T> {
         }
         for (i, r) in self.robots().iter().enumerate() {
             for (j, a) in r.arms().iter().enumerate() {
-                let [_, l2, l3, l4] = a.links;
-                if !(l2 + l3 + l4 > T::ZERO) {
-                    return Err(ConfigError::NoReach { robot: i, arm: j });
-                }
+                check_arm(a, i, j)?;
             }
         }
         Ok(())
@@ -716,6 +796,29 @@ impl<T: Real> FleetConfig<T> {
         }
         Ok(())
     }
+}
+
+/// The checks of one arm that involve several of its rows: some horizontal reach,
+/// joint bounds in order, initial joints within them.
+fn check_arm<T: Real>(a: &ArmConfig<T>, robot: usize, arm: usize) -> Result<(), ConfigError> {
+    let [_, l2, l3, l4] = a.links;
+    if !(l2 + l3 + l4 > T::ZERO) {
+        return Err(ConfigError::NoReach { robot, arm });
+    }
+    for (joint, ((lo, hi), q)) in a.q_min.iter().zip(&a.q_max).zip(&a.q0).enumerate() {
+        if lo > hi {
+            return Err(ConfigError::JointRange { robot, arm, joint });
+        }
+        if q < lo || q > hi {
+            return Err(ConfigError::InitialJoint {
+                robot,
+                arm,
+                joint,
+                value: q.to_f64(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Calls `visit` for every place of parameter `id` in a fleet of `n_robots` robots

@@ -53,8 +53,11 @@ pub struct Output<T> {
     pub error: Zeta<T>,
     /// Lyapunov function V = ½ ζ̃ᵀζ̃ (paper eq. 6).
     pub lyapunov: T,
-    /// Conditions met in the step.
+    /// Conditions met in the step (every robot's, and the formation's).
     pub status: Status,
+    /// Conditions met by each robot's command (DAMPED, STEER_CLAMPED, LIMITED,
+    /// JOINT_LIMITED, ACCEL_LIMITED).
+    pub robot_status: [Status; MAX_ROBOTS],
 }
 
 impl<T: Real> Output<T> {
@@ -70,12 +73,35 @@ impl<T: Real> Output<T> {
             error: [T::ZERO; MAX_ZETA],
             lyapunov: T::ZERO,
             status: Status::default(),
+            robot_status: [Status::default(); MAX_ROBOTS],
+        }
+    }
+}
+
+/// What the controller remembers between periods (DESIGN §4.7): the commands it
+/// last issued and when. The acceleration limits act on the change from them; after
+/// construction, [`Controller::reset`] or an error the robots are taken to be at rest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct History<T> {
+    /// The last commands (zero: at rest).
+    pub commands: [RobotCommand<T>; MAX_ROBOTS],
+    /// When they were issued, s (`None`: never; the first period is `[simulation] step`).
+    pub t: Option<T>,
+}
+
+impl<T: Real> History<T> {
+    /// Robots at rest, no command issued yet.
+    pub fn rest() -> Self {
+        History {
+            commands: [RobotCommand::zero(); MAX_ROBOTS],
+            t: None,
         }
     }
 }
 
 /// The multi-layer controller: planning → formation law → kinematic law.
-/// Stateless between steps: `step` depends only on its arguments and the configuration.
+/// Between steps it remembers only its last commands and their time ([`History`]),
+/// which the robust mode's acceleration limits need.
 ///
 /// ```
 /// use comanip_core::{ArmConfig, Controller, FleetConfig, Output, Platform, RobotConfig, RobotState};
@@ -87,7 +113,7 @@ impl<T: Real> Output<T> {
 /// cfg.push_robot(RobotConfig::new(Platform::Omnidirectional, 0.3, [0.0, 0.6, 1.57], arm))?;
 /// cfg.formation.shape[0] = [1.2, 1.5708, 0.0];
 /// cfg.trajectory.center = [0.2, 0.0, 0.55];
-/// let ctl = Controller::new(cfg)?;
+/// let mut ctl = Controller::new(cfg)?;
 ///
 /// let states: Vec<RobotState<f64>> = cfg.robots().iter().map(RobotState::initial).collect();
 /// let mut out = Output::zero();
@@ -99,6 +125,7 @@ impl<T: Real> Output<T> {
 pub struct Controller<T> {
     cfg: FleetConfig<T>,
     formation: Formation,
+    history: History<T>,
 }
 
 impl<T: Real> Controller<T> {
@@ -111,7 +138,24 @@ impl<T: Real> Controller<T> {
                 weighting: cfg.formation.weighting,
             },
             cfg,
+            history: History::rest(),
         })
+    }
+
+    /// What the controller remembers from the last step.
+    pub fn history(&self) -> &History<T> {
+        &self.history
+    }
+
+    /// Replaces what the controller remembers (an FMU state being restored, or a
+    /// master that evaluates one period twice).
+    pub fn set_history(&mut self, h: History<T>) {
+        self.history = h;
+    }
+
+    /// Forgets the last commands: the robots are taken to be at rest.
+    pub fn reset(&mut self) {
+        self.history = History::rest();
     }
 
     /// The configuration.
@@ -213,24 +257,40 @@ impl<T: Real> Controller<T> {
 
     /// One control period at time `t` (s) with the measured robot `states`
     /// (at least `n_robots` entries) and, for trajectory `external`, the reference.
-    /// On error every command in `out` is zero and the error says why.
+    /// The commands hold until the next step; the controller remembers them.
+    /// On error every command in `out` is zero (remembered as such) and the error
+    /// says why.
     pub fn step(
-        &self,
+        &mut self,
         t: T,
         states: &[RobotState<T>],
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
-        match self.step_inner(t, states, reference, out) {
-            Ok(s) => {
-                out.status = s;
-                Ok(s)
-            }
-            Err(e) => {
+        let r = self.step_inner(t, states, reference, out);
+        match r {
+            Ok(s) => out.status = s,
+            Err(_) => {
                 out.commands = [RobotCommand::zero(); MAX_ROBOTS];
                 out.status = Status::default();
-                Err(e)
+                out.robot_status = [Status::default(); MAX_ROBOTS];
             }
+        }
+        if Real::is_finite(t) {
+            self.history = History {
+                commands: out.commands,
+                t: Some(t),
+            };
+        }
+        r
+    }
+
+    /// The period a step at `t` holds for: the time since the last step, or
+    /// `[simulation] step` for the first one (or when time did not advance).
+    fn period(&self, t: T) -> T {
+        match self.history.t {
+            Some(tp) if t > tp => t - tp,
+            _ => self.cfg.simulation.step,
         }
     }
 
@@ -265,13 +325,22 @@ impl<T: Real> Controller<T> {
         let mut xdot_ref = [[T::ZERO; 3]; MAX_EE];
         let ee = out.ee;
         let mut status = self.formation_law(t, &ee, reference, out, &mut xdot_ref)?;
+        let dt = self.period(t);
         let mut e = 0;
         for (i, (rc, st)) in robots.iter().zip(states).enumerate() {
+            let prev = self
+                .history
+                .commands
+                .get(i)
+                .copied()
+                .unwrap_or(RobotCommand::zero());
             let mut task = RobotTask {
                 config: rc,
                 state: st,
                 kins: [None; MAX_ARMS],
                 target: [[T::ZERO; 3]; MAX_ARMS],
+                prev: &prev,
+                dt,
             };
             for a in 0..rc.n_arms {
                 let (Some(Some(k)), Some(hd), Some(xr)) =
@@ -285,9 +354,12 @@ impl<T: Real> Controller<T> {
                 }
                 e += 1;
             }
-            let cmd = robot_command(&self.cfg.control, i, &task, &mut status)?;
-            if let Some(c) = out.commands.get_mut(i) {
+            let mut robot_status = Status::default();
+            let cmd = robot_command(&self.cfg.control, i, &task, &mut robot_status)?;
+            status.merge(robot_status);
+            if let (Some(c), Some(s)) = (out.commands.get_mut(i), out.robot_status.get_mut(i)) {
                 *c = cmd;
+                *s = robot_status;
             }
         }
         for c in out.commands.iter_mut().skip(robots.len()) {

@@ -20,6 +20,7 @@ impl<T: Real> ArmConfig<T> {
             q0,
             q_nominal: q0,
             reach: arm_reach(&links, &q0),
+            ..Default::default()
         }
     }
 }

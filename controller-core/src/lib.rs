@@ -58,7 +58,7 @@ pub use config::{
     RobotConfig, SimulationConfig, Trajectory, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_SHAPES,
     MAX_ZETA, PARAMS,
 };
-pub use control::{Controller, Output, Reference};
+pub use control::{Controller, History, Output, Reference};
 pub use error::Error;
 pub use kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
 pub use plant::Plant;

@@ -203,6 +203,13 @@ impl Range {
         infinite: true,
         text: "must be > 0 (inf: off)",
     };
+    /// Any number or ±∞ (a joint bound that is off), never NaN.
+    pub const BOUND: Range = Range {
+        min: Bound::None,
+        max: Bound::None,
+        infinite: true,
+        text: "must be a number (-inf/inf: no bound)",
+    };
     /// A steering limit in (0, π/2).
     pub const STEER: Range = Range {
         min: Bound::Open(0.0),

@@ -84,6 +84,8 @@ pub enum SignalId {
     Delta,
     /// Joint-rate command.
     Dq,
+    /// Status flags of one robot's command.
+    RobotStatus,
     /// End-effector x.
     EeX,
     /// End-effector y.
@@ -182,6 +184,7 @@ pub const SIGNALS: &[Signal] = &[
     Signal { id: SignalId::ULat, name: "robot[{i}].u_lat", when: When::Platform(Platform::Omnidirectional), unit: Unit::One("m/s"), desc: "lateral speed command of robot {i} (to its left)", ..COMMAND },
     Signal { id: SignalId::Delta, name: "robot[{i}].delta", when: When::Platform(Platform::CarLike), unit: Unit::One("rad"), desc: "steering angle command of robot {i} (positive turns left)", ..COMMAND },
     Signal { id: SignalId::Dq, name: "robot[{i}].arm[{j}].dq[{k}]", scope: Scope::Joint, unit: Unit::One("rad/s"), desc: "joint-rate command of q{k} of arm {j} of robot {i}", ..COMMAND },
+    Signal { id: SignalId::RobotStatus, name: "robot[{i}].status", controller: Role::Output, deps: Deps::Inputs, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of robot {i}'s command: 1 damped, 2 steering clamped, 4 velocity-limited, 16 joint held at a range bound, 32 change limited (acceleration)", ..SIG },
     Signal { id: SignalId::EeX, name: "ee[{e}].x", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position x (forward kinematics)", ..COMMAND },
     Signal { id: SignalId::EeY, name: "ee[{e}].y", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position y (forward kinematics)", ..COMMAND },
     Signal { id: SignalId::EeZ, name: "ee[{e}].z", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position z (forward kinematics)", ..COMMAND },
@@ -189,7 +192,7 @@ pub const SIGNALS: &[Signal] = &[
     Signal { id: SignalId::ZetaD, name: "formation.zeta_d[{m}]", deps: Deps::Reference, desc: "desired formation: {zeta}", ..FORMATION },
     Signal { id: SignalId::Error, name: "formation.error[{m}]", desc: "formation error zeta_d - zeta (angles wrapped): {zeta}", ..FORMATION },
     Signal { id: SignalId::V, name: "formation.V", scope: Scope::Fleet, unit: Unit::One("1"), desc: "Lyapunov function V = 1/2 |zeta_d - zeta|^2 (a sum of m^2 and rad^2 terms: no single unit)", ..FORMATION },
-    Signal { id: SignalId::Status, name: "status", scope: Scope::Fleet, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of the step: 1 damped, 2 steering clamped, 4 limited, 8 near-singular formation", ..FORMATION },
+    Signal { id: SignalId::Status, name: "status", scope: Scope::Fleet, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of the step (every robot's and the formation's): 1 damped, 2 steering clamped, 4 velocity-limited, 8 near-singular formation, 16 joint held at a range bound, 32 change limited (acceleration)", ..FORMATION },
 ];
 
 /// One concrete signal of a fleet: the row and its indices (0-based).

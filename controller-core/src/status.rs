@@ -13,6 +13,12 @@ impl Status {
     pub const LIMITED: u8 = 4;
     /// The measured formation is near rank loss of J_F⁻¹ (d_k or |cos φ_k| < 1e-3).
     pub const NEAR_SINGULAR: u8 = 8;
+    /// Robust mode: some joint was held at its range bound (or braking bound) and the
+    /// other inputs re-solved.
+    pub const JOINT_LIMITED: u8 = 16;
+    /// Robust mode: some command's change over the period was limited (acceleration,
+    /// yaw acceleration, joint acceleration or steering-rate limit).
+    pub const ACCEL_LIMITED: u8 = 32;
 
     /// True when flag `bit` is set.
     pub fn has(self, bit: u8) -> bool {
@@ -21,5 +27,9 @@ impl Status {
     /// Sets flag `bit`.
     pub fn set(&mut self, bit: u8) {
         self.0 |= bit;
+    }
+    /// Sets every flag set in `other`.
+    pub fn merge(&mut self, other: Status) {
+        self.0 |= other.0;
     }
 }

@@ -56,7 +56,7 @@ fn paper_mode_realises_eq8_exactly_including_dual_arm() {
     cfg.formation.shape[1] = [0.7, 0.3, 0.05];
     cfg.trajectory = Trajectory::circle([0.0, 0.0, 0.55], 1.5, 40.0);
     cfg.control.mode = ControlMode::Paper;
-    let ctl = Controller::new(cfg).unwrap();
+    let mut ctl = Controller::new(cfg).unwrap();
     let states = states_of(&cfg);
     let mut out = Output::zero();
     let t = 3.0;
@@ -99,7 +99,7 @@ fn lyapunov_never_increases_on_hold_with_exact_velocity_tracking() {
     cfg.formation.shape[1] = [0.8, -1.0, -0.1];
     cfg.trajectory = Trajectory::hold([0.5, 1.0, 0.6]);
     cfg.gains = Gains::uniform(0.5, 1.0, 0.0, 1.0);
-    let ctl = Controller::new(cfg).unwrap();
+    let mut ctl = Controller::new(cfg).unwrap();
     let m = cfg.n_ee();
     let mut h = [[0.0; 3]; MAX_EE];
     let mut out = Output::zero();
@@ -179,7 +179,7 @@ fn stretched_arm_singularity_fails_in_paper_mode_and_is_damped_in_robust_mode() 
 fn folded_arm_and_vertical_pair_stay_finite_in_robust_mode() {
     let mut cfg = two_robot_fleet();
     cfg.robots[1].arms[0].q0 = [0.0, 1.2, -2.9, 2.8]; // folded
-    let ctl = Controller::new(cfg).unwrap();
+    let mut ctl = Controller::new(cfg).unwrap();
     let mut out = Output::zero();
     let s = ctl.step(0.0, &states_of(&cfg), None, &mut out);
     assert!(s.is_ok(), "{s:?}");
@@ -204,7 +204,7 @@ fn car_like_at_standstill_asked_to_turn_is_clamped_and_bounded() {
     cfg.control.platform_weight = 0.05;
     for mode in [ControlMode::Paper, ControlMode::Robust] {
         cfg.control.mode = mode;
-        let ctl = Controller::new(cfg).unwrap();
+        let mut ctl = Controller::new(cfg).unwrap();
         let mut out = Output::zero();
         let st = ctl.step(0.0, &states_of(&cfg), None, &mut out).unwrap();
         let c = out.commands[0];
@@ -225,7 +225,7 @@ fn car_like_at_standstill_asked_to_turn_is_clamped_and_bounded() {
 #[test]
 fn bad_inputs_are_typed_errors_with_zero_commands() {
     let cfg = two_robot_fleet();
-    let ctl = Controller::new(cfg).unwrap();
+    let mut ctl = Controller::new(cfg).unwrap();
     let good = states_of(&cfg);
     let mut out = Output::zero();
     let check = |r: Result<Status, Error>, want: Error, out: &Output<f64>| {
@@ -255,7 +255,7 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
     let mut stacked = cfg;
     stacked.robots[1] = stacked.robots[0];
     stacked.robots[1].height = 0.8;
-    let c2 = Controller::new(stacked).unwrap();
+    let mut c2 = Controller::new(stacked).unwrap();
     check(
         c2.step(0.0, &states_of(&stacked), None, &mut out),
         Error::FormationUndefined { k: 0 },
@@ -264,7 +264,7 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
     // External reference: missing, non-finite.
     let mut ext = cfg;
     ext.trajectory = Trajectory::external();
-    let c3 = Controller::new(ext).unwrap();
+    let mut c3 = Controller::new(ext).unwrap();
     check(c3.step(0.0, &good, None, &mut out), Error::Reference, &out);
     let mut r = Reference::zero();
     r.zeta_d[2] = 0.55;
@@ -282,10 +282,10 @@ fn bad_inputs_are_typed_errors_with_zero_commands() {
 fn external_reference_equals_planner_reference() {
     let mut cfg = two_robot_fleet();
     cfg.trajectory = Trajectory::circle([0.0, 0.0, 0.55], 2.0, 60.0);
-    let planned = Controller::new(cfg).unwrap();
+    let mut planned = Controller::new(cfg).unwrap();
     let mut ext = cfg;
     ext.trajectory = Trajectory::external();
-    let external = Controller::new(ext).unwrap();
+    let mut external = Controller::new(ext).unwrap();
     let t = 7.3;
     let mut r = Reference::zero();
     comanip_core::planning::desired(

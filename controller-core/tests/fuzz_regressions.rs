@@ -15,7 +15,7 @@ fn overflowing_measurements_are_refused() {
         for mode in [ControlMode::Robust, ControlMode::Paper] {
             let mut c = cfg;
             c.control.mode = mode;
-            let ctl = Controller::new(c).unwrap();
+            let mut ctl = Controller::new(c).unwrap();
             let mut st: Vec<RobotState<T>> = c.robots().iter().map(RobotState::initial).collect();
             st[0].pose[1] = T::of(big);
             let mut out = Output::zero();

@@ -6,6 +6,8 @@
 //!   a platform does not have, and the formation layer's cap
 //!   `|ẋ_ref,e| ≤ |ξ_P| + Σ_k (|ξ_d| + d_k(|ξ_θ| + |ξ_φ|))` with `|ξ_i| ≤ |ζ̇_d,i| + K1_i`.
 //! - **round trip**: f(f⁻¹(ζ)) = ζ (angles modulo 2π) and f⁻¹(f(x)) = x.
+//! - **limits**: random limits on random fleets, a closed loop from rest: no
+//!   velocity, acceleration, steering-rate limit or joint range is ever exceeded.
 //! - **Jacobian identities**: J_F(f⁻¹(ζ)) J_F⁻¹(ζ) ζ̇ = ζ̇, and J_F⁻¹ against central
 //!   differences of f⁻¹.
 //!
@@ -268,7 +270,7 @@ fn check_step<T: Real>(
     r64: &Reference<f64>,
 ) -> Result<(), TestCaseError> {
     let cfg: FleetConfig<T> = cfg64.cast();
-    let ctl = Controller::new(cfg).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
+    let mut ctl = Controller::new(cfg).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
     let st: Vec<RobotState<T>> = st64
         .iter()
         .map(|s| RobotState {
@@ -444,5 +446,135 @@ proptest! {
                 prop_assert!((fd - xdot[e][ax]).abs() < 1e-6 * (1.0 + xdot[e][ax].abs()), "J_F^-1 vs FD at ee {} axis {}", e, ax);
             }
         }
+    }
+}
+
+// ---- limits ----
+
+/// Random limits on a robust-mode fleet: joint ranges around the initial joints
+/// (`margin` each side), joint rate and acceleration limits, platform speed,
+/// yaw-rate, acceleration and steering-rate limits (each maybe off).
+fn with_limits(mut cfg: FleetConfig<f64>, v: &[f64]) -> FleetConfig<f64> {
+    let mut it = v.iter().copied().cycle();
+    let mut next = || it.next().unwrap_or(0.5);
+    cfg.control.mode = ControlMode::Robust;
+    for r in cfg.robots.iter_mut() {
+        r.robot_max_speed = 0.05 + next();
+        r.robot_max_yaw_rate = 0.1 + next();
+        r.max_accel = if next() < 0.2 {
+            f64::INFINITY
+        } else {
+            0.05 + 2.0 * next()
+        };
+        r.max_yaw_accel = 0.1 + 3.0 * next();
+        r.max_steer_rate = 0.1 + 2.0 * next();
+        let n_arms = r.n_arms;
+        for a in r.arms.iter_mut().take(n_arms) {
+            for k in 0..JOINTS {
+                let margin = 0.01 + 0.4 * next();
+                a.q_min[k] = a.q0[k] - margin * next();
+                a.q_max[k] = a.q0[k] + margin * next();
+                a.dq_max[k] = 0.05 + next();
+                a.ddq_max[k] = 0.2 + 5.0 * next();
+            }
+        }
+    }
+    cfg
+}
+
+/// A short closed loop from rest with an exact plant; every step's commands and the
+/// plant's joints are checked against the limits, independently of the core's code:
+/// velocity limits, change per period ≤ limit × period, joints within their ranges,
+/// car-like steering within its limit and rate. Stops at the first controller error.
+fn check_limits_loop(cfg: &FleetConfig<f64>, steps: usize) -> Result<(), TestCaseError> {
+    let dt = cfg.simulation.step;
+    let mut ctl = Controller::new(*cfg).map_err(|e| TestCaseError::reject(format!("{e}")))?;
+    let mut plant = Plant::new(*cfg, 1).unwrap();
+    let mut out = Output::zero();
+    let mut prev = [RobotCommand::zero(); MAX_ROBOTS];
+    let ok = |x: f64, lo: f64, hi: f64| {
+        x >= lo - 1e-9 * (1.0 + x.abs()) && x <= hi + 1e-9 * (1.0 + x.abs())
+    };
+    for k in 0..steps {
+        if ctl
+            .step(k as f64 * dt, plant.states(), None, &mut out)
+            .is_err()
+        {
+            return Ok(());
+        }
+        for (i, r) in cfg.robots().iter().enumerate() {
+            let (c, p) = (&out.commands[i], &prev[i]);
+            let s = r.robot_max_speed;
+            let a = r.max_accel * dt;
+            prop_assert!(
+                ok(c.u, -s, s) && ok(c.u - p.u, -a, a),
+                "robot {i} u {} prev {} (step {k})",
+                c.u,
+                p.u
+            );
+            prop_assert!(
+                ok(c.u_lat, -s, s) && ok(c.u_lat - p.u_lat, -a, a),
+                "robot {i} u_lat"
+            );
+            if r.platform == Platform::CarLike {
+                let d = r.max_steer_rate * dt;
+                prop_assert!(
+                    ok(c.delta, -r.max_steer, r.max_steer) && ok(c.delta - p.delta, -d, d),
+                    "robot {i} delta"
+                );
+            } else {
+                let (w, wa) = (r.robot_max_yaw_rate, r.max_yaw_accel * dt);
+                prop_assert!(
+                    ok(c.omega, -w, w) && ok(c.omega - p.omega, -wa, wa),
+                    "robot {i} omega {} prev {}",
+                    c.omega,
+                    p.omega
+                );
+            }
+            for (j, arm) in r.arms().iter().enumerate() {
+                for q in 0..JOINTS {
+                    let (x, px) = (c.dq[j][q], p.dq[j][q]);
+                    let aa = arm.ddq_max[q] * dt;
+                    prop_assert!(
+                        ok(x, -arm.dq_max[q], arm.dq_max[q]) && ok(x - px, -aa, aa),
+                        "robot {i} arm {j} dq{q}: {x} prev {px}"
+                    );
+                    let qv = plant.states()[i].q[j][q];
+                    prop_assert!(
+                        ok(qv, arm.q_min[q], arm.q_max[q]),
+                        "robot {i} arm {j} q{q} = {qv} outside [{}, {}] (step {k})",
+                        arm.q_min[q],
+                        arm.q_max[q]
+                    );
+                }
+            }
+        }
+        prev = out.commands;
+        plant.step(&out.commands, dt).unwrap();
+    }
+    for (i, r) in cfg.robots().iter().enumerate() {
+        for (j, arm) in r.arms().iter().enumerate() {
+            for q in 0..JOINTS {
+                let qv = plant.states()[i].q[j][q];
+                prop_assert!(
+                    ok(qv, arm.q_min[q], arm.q_max[q]),
+                    "final robot {i} arm {j} q{q}"
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(cases(64))]
+
+    /// Random fleets with random limits: over 200 periods from rest, no limit is
+    /// ever exceeded, whatever the formation asks for.
+    #[test]
+    fn limits_are_never_exceeded(cfg in fleet(), v in prop::collection::vec(0.0..1.0f64, 64)) {
+        let cfg = with_limits(cfg, &v);
+        prop_assume!(cfg.validate().is_ok());
+        check_limits_loop(&cfg, 200)?;
     }
 }

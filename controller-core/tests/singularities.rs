@@ -73,7 +73,7 @@ fn cast_states<T: Real>(st: &[RobotState<f64>]) -> Vec<RobotState<T>> {
 /// limits and the steering limit, and returns the status.
 fn step<T: Real>(cfg: &FleetConfig<f64>, st: &[RobotState<f64>]) -> Result<Status, Error> {
     let c: FleetConfig<T> = cfg.cast();
-    let ctl = Controller::new(c).unwrap();
+    let mut ctl = Controller::new(c).unwrap();
     let mut out = Output::zero();
     out.commands[0].u = T::of(3.0); // must be overwritten or zeroed
     let r = ctl.step(T::ZERO, &cast_states::<T>(st), None, &mut out);
@@ -319,7 +319,7 @@ fn car_like_at_zero_speed_asked_to_turn() {
                 let _ = s; // bounds checked in `step`
             }
             // and the f64 command realises its yaw rate with the clamped steering
-            let ctl = Controller::new(cfg).unwrap();
+            let mut ctl = Controller::new(cfg).unwrap();
             let mut out = Output::zero();
             let s = ctl.step(0.0, &st, None, &mut out).unwrap();
             let c = out.commands[0];

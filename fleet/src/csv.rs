@@ -52,6 +52,7 @@ pub fn signal_value(sample: &Sample, s: &SignalAt) -> f64 {
         SignalId::Error => z(&o.error),
         SignalId::V => Some(o.lyapunov),
         SignalId::Status => Some(f64::from(o.status.0)),
+        SignalId::RobotStatus => o.robot_status.get(s.robot).map(|x| f64::from(x.0)),
     };
     x.unwrap_or(0.0)
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 /// is the file `examples/fleets/<name>.toml` ([`reference_fleet_path`]). They are
 /// exactly the `.toml` files of that directory (checked by a test), so the Python
 /// suite lists the directory instead of repeating the names.
-pub const REFERENCE_FLEETS: [&str; 4] = ["paper-2", "paper-3", "paper-4", "dual-arm"];
+pub const REFERENCE_FLEETS: [&str; 5] = ["paper-2", "paper-3", "paper-4", "dual-arm", "limits"];
 
 /// The fleet file `examples/fleets/<name>.toml` of the source tree at `root` (any
 /// name, reference fleet or not; the file need not exist). The root is an argument

@@ -76,7 +76,7 @@ pub fn simulate_config<T: Real>(
         return Err(SimError::Timing { step, duration });
     }
     let cfg_t: FleetConfig<T> = cfg.cast();
-    let ctl = Controller::new(cfg_t).map_err(SimError::Config)?;
+    let mut ctl = Controller::new(cfg_t).map_err(SimError::Config)?;
     let mut plant = Plant::new(cfg_t, 1).map_err(SimError::Config)?;
     let fail = |t: f64, error| SimError::Step { t, error };
     let n = (duration / step).round() as usize;

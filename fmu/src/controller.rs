@@ -7,7 +7,10 @@ use crate::model::{pack, unpack, Causality as C, Model, Var};
 use crate::table::{self, param_value, Bind, Table};
 use crate::Kind;
 use comanip_core::signals::{SignalAt, SignalId as S};
-use comanip_core::{Controller, FleetConfig, Output, Reference, RobotState, TrajectoryKind};
+use comanip_core::{
+    Controller, FleetConfig, History, Output, Reference, RobotState, TrajectoryKind, JOINTS,
+    MAX_ARMS, MAX_ROBOTS,
+};
 use comanip_fleet::Fleet;
 
 /// The controller FMU's model.
@@ -21,6 +24,10 @@ pub struct ControllerModel {
     out: Output<f64>,
     /// `Some((t, result))` while `out` is valid for the current inputs at time `t`.
     cache: Option<(f64, Result<(), ModelError>)>,
+    /// The controller's memory at the start of the current communication step (the
+    /// last step's commands): every evaluation at this point starts from it, `doStep`
+    /// commits the evaluation it ends with.
+    committed: History<f64>,
 }
 
 impl ControllerModel {
@@ -48,6 +55,7 @@ impl ControllerModel {
             initial_reference,
             out: Output::zero(),
             cache: None,
+            committed: History::rest(),
         })
     }
 
@@ -61,6 +69,7 @@ impl ControllerModel {
             TrajectoryKind::External => Some(&self.reference),
             _ => None,
         };
+        self.ctl.set_history(self.committed);
         let r = self
             .ctl
             .step(t, &self.states, reference, &mut self.out)
@@ -147,6 +156,7 @@ impl ControllerModel {
             S::Error => z(&o.error),
             S::V => Some(o.lyapunov),
             S::Status => Some(f64::from(o.status.0)),
+            S::RobotStatus => o.robot_status.get(s.robot).map(|x| f64::from(x.0)),
             _ => None,
         };
         x.unwrap_or(0.0)
@@ -160,6 +170,35 @@ impl ControllerModel {
             .filter(|(_, v)| v.causality != C::Output)
             .map(|(i, _)| i)
     }
+}
+
+/// Numbers in a saved [`History`]: per robot u, u_lat, ω, δ and the joint rates,
+/// then the time (NaN: none).
+const HISTORY_VALUES: usize = MAX_ROBOTS * (4 + MAX_ARMS * JOINTS) + 1;
+
+fn history_values(h: &History<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(HISTORY_VALUES);
+    for c in &h.commands {
+        v.extend([c.u, c.u_lat, c.omega, c.delta]);
+        v.extend(c.dq.iter().flatten());
+    }
+    v.push(h.t.unwrap_or(f64::NAN));
+    v
+}
+
+fn history_of(v: &[f64]) -> History<f64> {
+    let mut h = History::rest();
+    let mut it = v.iter().copied();
+    for c in h.commands.iter_mut() {
+        for x in [&mut c.u, &mut c.u_lat, &mut c.omega, &mut c.delta]
+            .into_iter()
+            .chain(c.dq.iter_mut().flatten())
+        {
+            *x = it.next().unwrap_or(0.0);
+        }
+    }
+    h.t = it.next().filter(|t| !t.is_nan());
+    h
 }
 
 impl Model for ControllerModel {
@@ -205,7 +244,7 @@ impl Model for ControllerModel {
 
     fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError> {
         match self.table.binds[vr] {
-            Bind::Signal(s) if s.signal.id == S::Status => {
+            Bind::Signal(s) if matches!(s.signal.id, S::Status | S::RobotStatus) => {
                 self.compute(t)?;
                 Ok(self.output(&s, true) as i32)
             }
@@ -222,9 +261,11 @@ impl Model for ControllerModel {
         Ok(())
     }
 
-    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ModelError> {
-        // Stateless between steps: the outputs at the next point are computed
-        // from the inputs set there.
+    fn do_step(&mut self, t: f64, _h: f64) -> Result<(), ModelError> {
+        // The commands of this communication point hold over the step: the next
+        // point's limits act on their change (an error here already set them to 0).
+        let _ = self.compute(t);
+        self.committed = *self.ctl.history();
         self.cache = None;
         Ok(())
     }
@@ -242,26 +283,29 @@ impl Model for ControllerModel {
             .collect();
         self.reference = self.initial_reference;
         self.cache = None;
+        self.committed = History::rest();
     }
 
     fn save(&self) -> Vec<u8> {
-        let vals: Vec<f64> = self
+        let mut vals: Vec<f64> = self
             .stored_vrs()
             .map(|vr| self.stored(self.table.binds[vr]).unwrap_or(0.0))
             .collect();
+        vals.extend(history_values(&self.committed));
         pack(&vals)
     }
 
     fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs: Vec<usize> = self.stored_vrs().collect();
-        let vals = unpack(bytes, vrs.len()).ok_or(ModelError::StateSize)?;
+        let vals = unpack(bytes, vrs.len() + HISTORY_VALUES).ok_or(ModelError::StateSize)?;
         let backup = (self.ctl, self.states.clone(), self.reference);
-        for (vr, v) in vrs.into_iter().zip(vals) {
-            if let Err(e) = self.store(self.table.binds[vr], v) {
+        for (vr, v) in vrs.iter().zip(&vals) {
+            if let Err(e) = self.store(self.table.binds[*vr], *v) {
                 (self.ctl, self.states, self.reference) = backup;
                 return Err(e);
             }
         }
+        self.committed = history_of(vals.get(vrs.len()..).unwrap_or(&[]));
         self.cache = None;
         Ok(())
     }

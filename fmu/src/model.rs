@@ -116,6 +116,8 @@ pub const UNITS: &[(&str, &str)] = &[
     ("1/m", r#"<BaseUnit m="-1"/>"#),
     ("1/rad", r#"<BaseUnit rad="-1"/>"#),
     ("1/s", r#"<BaseUnit s="-1"/>"#),
+    ("m/s2", r#"<BaseUnit m="1" s="-2"/>"#),
+    ("rad/s2", r#"<BaseUnit s="-2" rad="1"/>"#),
 ];
 
 /// `TypeDefinitions` (name, quantity, unit, display unit): the Modelica SI names
@@ -236,8 +238,12 @@ pub fn esc(s: &str) -> String {
 
 /// Shortest round-trip formatting of a real start value.
 fn num(v: f64) -> String {
-    let s = format!("{v:?}");
-    s
+    // xs:double spells the infinities INF and -INF (limits that are off).
+    match v {
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        _ => format!("{v:?}"),
+    }
 }
 
 /// `declaredType`, `unit`, `min` and `max` of a real variable, as attributes.

@@ -22,7 +22,7 @@ fn main() {
     let n: usize = n.parse().unwrap_or(1000);
     let (f, text) = reference_fleet(fleet);
     let states = warm_states(&f.config, 100);
-    let ctl = Controller::new(f.config).expect("controller");
+    let mut ctl = Controller::new(f.config).expect("controller");
     let mut out = Output::zero();
     let mut capi = CapiStep::<f64>::new(&f.config, &states);
     let mut fmu = FmuStep::new("instructions", &text, &states);

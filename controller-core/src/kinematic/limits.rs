@@ -1,31 +1,223 @@
-//! The robust mode's velocity limits (DESIGN §4.5): one common scale factor per
-//! robot, so that the direction of its velocity vector is kept.
+//! The robust mode's limits (DESIGN §4.5.5): joint ranges, velocity and
+//! acceleration limits of one robot for one control period.
+//!
+//! 1. **Joint ranges** ([`joint_ranges`]): a joint whose rate would carry it past a
+//!    bound within the period — or faster than it can brake before the bound, given
+//!    its acceleration limit — is held at the largest admissible rate and the other
+//!    inputs are re-solved for what that refuses (like the car-like yaw clamp).
+//! 2. **Velocity limits** ([`scale_to_limits`]): one common factor per robot scales
+//!    `v` so that every input is within its limit, keeping the direction of `v`.
+//! 3. **Acceleration limits** ([`limit_change`]): one common factor per robot scales
+//!    the change from the previous command, so that no input changes by more than its
+//!    limit times the period, keeping the direction of the change.
+//! 4. A last clamp ([`clamp_to_window`]) keeps every input within all its bounds to
+//!    the last bit.
 
-use crate::config::ControlConfig;
-use crate::linalg::at;
+use super::solve::Problem;
+use crate::config::{ControlConfig, RobotConfig, JOINTS};
+use crate::linalg::{at, put};
+use crate::robot::{RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
 use crate::status::Status;
 use nalgebra::SVector;
 
-/// Scales `v = [v_p; q̇]` (with `platform_inputs` platform inputs, ω last of them) by
-/// the largest factor ≤ 1 that keeps |u|, |u_lat| ≤ max_speed, |ω| ≤ max_yaw_rate and
-/// every |q̇| ≤ max_joint_rate; sets [`Status::LIMITED`] when it scaled.
-pub fn scale_to_limits<T: Real, const C: usize>(
-    control: &ControlConfig<T>,
+/// One period's bounds on each input of a robot's velocity vector
+/// `v = [v_p; q̇_arm1; q̇_arm2]` (m/s, rad/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window<T> {
+    /// Velocity limit: `|v_c| ≤ speed[c]`.
+    pub speed: [T; MAX_INPUTS],
+    /// Joint-range bounds: `range_lo[c] ≤ v_c ≤ range_hi[c]` (±∞ for platform inputs).
+    pub range_lo: [T; MAX_INPUTS],
+    /// See `range_lo`.
+    pub range_hi: [T; MAX_INPUTS],
+    /// The previous command, as a velocity vector.
+    pub prev: [T; MAX_INPUTS],
+    /// Largest change from `prev` in one period: acceleration limit × period (∞: none).
+    pub change: [T; MAX_INPUTS],
+}
+
+/// The velocity vector `[u, (u_lat,) ω, q̇…]` of a robot's command.
+pub fn vector_of<T: Real>(rc: &RobotConfig<T>, cmd: &RobotCommand<T>) -> [T; MAX_INPUTS] {
+    let mut v = [T::ZERO; MAX_INPUTS];
+    let p = rc.platform.inputs();
+    let platform = [cmd.u, cmd.u_lat, cmd.omega];
+    let platform = if p == 3 {
+        platform
+    } else {
+        [cmd.u, cmd.omega, T::ZERO]
+    };
+    for (x, y) in v.iter_mut().zip(platform.iter().take(p)) {
+        *x = *y;
+    }
+    for (a, dq) in cmd.dq.iter().enumerate().take(rc.n_arms) {
+        for (k, q) in dq.iter().enumerate() {
+            if let Some(x) = v.get_mut(p + JOINTS * a + k) {
+                *x = *q;
+            }
+        }
+    }
+    v
+}
+
+/// The largest speed towards a bound `d` away (m or rad) from which braking by `a·dt`
+/// each period of `dt` still stops before it (∞ `a`: `d/dt`, no overshoot within the
+/// period). Braking from `v` covers `dt·Σ_{j=0..n} (v − j·a·dt)`, `n = ⌊v/(a·dt)⌋`;
+/// the speed whose braking distance is exactly `d` is found in closed form, so that
+/// a joint commanded at this bound can always decelerate at its limit and stop on
+/// the bound: one period later the bound is exactly `a·dt` lower.
+fn braking_speed<T: Real>(d: T, a: T, dt: T) -> T {
+    if !Real::is_finite(a) || !Real::is_finite(d) {
+        return d / dt;
+    }
+    let ad = a * dt;
+    // distance in units of a·dt²; n(n+1)/2 ≤ big_d < (n+1)(n+2)/2
+    let big_d = d / (ad * dt);
+    let n = ((Real::sqrt(T::of(8.0) * big_d + T::ONE) - T::ONE) * T::HALF).floor();
+    ad * (big_d / (n + T::ONE) + T::HALF * n)
+}
+
+/// The rate bounds `[lo, hi]` of a joint at `q` with range `[q_min, q_max]` and
+/// acceleration limit `a` for one period `dt`: no rate it cannot brake from before the
+/// bound (which includes no overshoot within the period); outside its range, no rate
+/// outwards.
+fn joint_rate_bounds<T: Real>(q: T, q_min: T, q_max: T, a: T, dt: T) -> (T, T) {
+    let bound = |d: T| {
+        if d > T::ZERO {
+            braking_speed(d, a, dt)
+        } else {
+            T::ZERO
+        }
+    };
+    (-bound(q - q_min), bound(q_max - q))
+}
+
+/// The platform's speed limit (|u|, |u_lat|, m/s) and yaw-rate limit (|ω|, rad/s):
+/// the robot's own, else the fleet's `[control]` ones.
+pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> (T, T) {
+    let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
+    (
+        or(rc.robot_max_speed, control.max_speed),
+        or(rc.robot_max_yaw_rate, control.max_yaw_rate),
+    )
+}
+
+impl<T: Real> Window<T> {
+    /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`.
+    pub fn new(
+        control: &ControlConfig<T>,
+        rc: &RobotConfig<T>,
+        st: &RobotState<T>,
+        prev: &RobotCommand<T>,
+        dt: T,
+    ) -> Self {
+        let inf = T::of(f64::INFINITY);
+        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
+        let p = rc.platform.inputs();
+        let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
+        let mut w = Window {
+            speed: [inf; MAX_INPUTS],
+            range_lo: [-inf; MAX_INPUTS],
+            range_hi: [inf; MAX_INPUTS],
+            prev: vector_of(rc, prev),
+            change: [inf; MAX_INPUTS],
+        };
+        for c in 0..p {
+            let yaw = c == p - 1;
+            let (speed, accel) = if yaw {
+                (max_yaw_rate, rc.max_yaw_accel)
+            } else {
+                (max_speed, rc.max_accel)
+            };
+            put_at(&mut w.speed, c, speed);
+            put_at(&mut w.change, c, accel * dt);
+        }
+        for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
+            for k in 0..JOINTS {
+                let c = p + JOINTS * a + k;
+                let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
+                let accel = g(&arm.ddq_max);
+                let (lo, hi) = joint_rate_bounds(g(q), g(&arm.q_min), g(&arm.q_max), accel, dt);
+                put_at(&mut w.speed, c, or(g(&arm.dq_max), control.max_joint_rate));
+                put_at(&mut w.range_lo, c, lo);
+                put_at(&mut w.range_hi, c, hi);
+                put_at(&mut w.change, c, accel * dt);
+            }
+        }
+        w
+    }
+
+    fn get(v: &[T; MAX_INPUTS], c: usize) -> T {
+        v.get(c).copied().unwrap_or(T::ZERO)
+    }
+
+    /// The tightest bounds on input `c`: velocity, range and change limits together.
+    /// When they do not overlap (a state outside the braking envelope), the range wins
+    /// over the change limit: a joint never moves past its range.
+    pub fn bounds(&self, c: usize) -> (T, T) {
+        let s = Self::get(&self.speed, c);
+        let (rl, rh) = (Self::get(&self.range_lo, c), Self::get(&self.range_hi, c));
+        let (pv, dc) = (Self::get(&self.prev, c), Self::get(&self.change, c));
+        let lo = (-s).max_of(rl).max_of(pv - dc);
+        let hi = s.min_of(rh).min_of(pv + dc);
+        if lo <= hi {
+            (lo, hi)
+        } else {
+            ((-s).max_of(rl), s.min_of(rh))
+        }
+    }
+}
+
+fn put_at<T: Copy>(v: &mut [T], c: usize, x: T) {
+    if let Some(y) = v.get_mut(c) {
+        *y = x;
+    }
+}
+
+/// Joint ranges: holds every joint whose rate leaves its range bounds at the nearest
+/// bound, re-solves the other inputs for what that refuses, and repeats until no free
+/// joint leaves its bounds. Sets [`Status::JOINT_LIMITED`] when a joint was held.
+/// `None` if a re-solve fails.
+pub fn joint_ranges<T: Real, const R: usize, const C: usize>(
+    window: &Window<T>,
     platform_inputs: usize,
+    problem: &mut Problem<T, R, C>,
+    mut v: SVector<T, C>,
+    status: &mut Status,
+) -> Option<SVector<T, C>> {
+    for _ in platform_inputs..C {
+        let mut held = false;
+        for c in platform_inputs..C {
+            if problem.fixed.get(c).is_some_and(Option::is_some) {
+                continue;
+            }
+            let lo = Window::get(&window.range_lo, c);
+            let hi = Window::get(&window.range_hi, c);
+            let x = at(&v, c, 0);
+            if x < lo || x > hi {
+                problem.fix(c, x.max_of(lo).min_of(hi));
+                held = true;
+            }
+        }
+        if !held {
+            break;
+        }
+        status.set(Status::JOINT_LIMITED);
+        v = problem.solve()?.0;
+    }
+    Some(v)
+}
+
+/// Velocity limits: scales `v` by the largest factor ≤ 1 that keeps every input
+/// within its velocity limit (`window.speed`); sets [`Status::LIMITED`] when it scaled.
+pub fn scale_to_limits<T: Real, const C: usize>(
+    window: &Window<T>,
     v: &mut SVector<T, C>,
     status: &mut Status,
 ) {
-    let omega_idx = platform_inputs - 1;
     let mut s = T::ONE;
     for c in 0..C {
-        let lim = if c == omega_idx {
-            control.max_yaw_rate
-        } else if c < platform_inputs {
-            control.max_speed
-        } else {
-            control.max_joint_rate
-        };
+        let lim = Window::get(&window.speed, c);
         let x = at(v, c, 0).abs();
         if x * s > lim {
             s = lim / x;
@@ -37,31 +229,172 @@ pub fn scale_to_limits<T: Real, const C: usize>(
     }
 }
 
+/// Acceleration limits: `v ← prev + s (v − prev)` with the largest `s ≤ 1` that keeps
+/// every input's change within `window.change`; sets [`Status::ACCEL_LIMITED`].
+pub fn limit_change<T: Real, const C: usize>(
+    window: &Window<T>,
+    v: &mut SVector<T, C>,
+    status: &mut Status,
+) {
+    let mut s = T::ONE;
+    for c in 0..C {
+        let lim = Window::get(&window.change, c);
+        let d = (at(v, c, 0) - Window::get(&window.prev, c)).abs();
+        if d * s > lim {
+            s = lim / d;
+        }
+    }
+    if s < T::ONE {
+        status.set(Status::ACCEL_LIMITED);
+        for c in 0..C {
+            let pv = Window::get(&window.prev, c);
+            put(v, c, 0, pv + s * (at(v, c, 0) - pv));
+        }
+    }
+}
+
+/// The last clamp: every input within all its bounds ([`Window::bounds`]), which the
+/// scalings above meet up to rounding (and the range also when the change limit
+/// cannot: a state outside the braking envelope). Sets the flag of the limit that
+/// moved a value beyond rounding.
+pub fn clamp_to_window<T: Real, const C: usize>(
+    window: &Window<T>,
+    v: &mut SVector<T, C>,
+    status: &mut Status,
+) {
+    for c in 0..C {
+        let (lo, hi) = window.bounds(c);
+        let x = at(v, c, 0);
+        let y = x.max_of(lo).min_of(hi);
+        if y != x {
+            let tol = T::of(64.0) * T::EPSILON * (T::ONE + x.abs());
+            if (y - x).abs() > tol {
+                let on_range =
+                    y == Window::get(&window.range_lo, c) || y == Window::get(&window.range_hi, c);
+                status.set(if on_range {
+                    Status::JOINT_LIMITED
+                } else if y.abs() == Window::get(&window.speed, c) {
+                    Status::LIMITED
+                } else {
+                    Status::ACCEL_LIMITED
+                });
+            }
+            put(v, c, 0, y);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::ArmConfig;
+    use crate::kinds::Platform;
+
+    fn robot() -> RobotConfig<f64> {
+        RobotConfig::new(
+            Platform::Unicycle,
+            0.3,
+            [0.0; 3],
+            ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]),
+        )
+    }
 
     #[test]
     fn one_factor_keeps_the_direction() {
         let c = ControlConfig::<f64>::default(); // 1.5 m/s, 3 rad/s, 3 rad/s
+        let rc = robot();
+        let w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
         let mut st = Status::default();
         let mut v = SVector::<f64, 6>::from_column_slice(&[3.0, 1.0, 0.5, 6.0, 0.0, -1.0]);
         let before = v;
-        scale_to_limits(&c, 2, &mut v, &mut st);
+        scale_to_limits(&w, &mut v, &mut st);
         assert!(st.has(Status::LIMITED));
         // u = 3 needs 0.5, dq1 = 6 needs 0.5: the common factor is 0.5.
         assert!((v - before * 0.5).norm() < 1e-15);
         let mut st = Status::default();
-        let mut w = SVector::<f64, 6>::from_column_slice(&[1.5, 3.0, 0.0, 3.0, 0.0, 0.0]);
-        scale_to_limits(&c, 2, &mut w, &mut st);
+        let mut at_limits = SVector::<f64, 6>::from_column_slice(&[1.5, 3.0, 0.0, 3.0, 0.0, 0.0]);
+        scale_to_limits(&w, &mut at_limits, &mut st);
         assert!(
             !st.has(Status::LIMITED),
             "at the limits exactly: no scaling"
         );
-        // omni: index 2 is ω (limit 3), index 1 is u_lat (limit 1.5).
+    }
+
+    #[test]
+    fn per_robot_and_per_joint_limits_override_the_fleet_ones() {
+        let c = ControlConfig::<f64>::default();
+        let mut rc = robot();
+        rc.robot_max_speed = 0.5;
+        rc.arms[0].dq_max = [1.0, 2.0, 4.0, 8.0];
+        let w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        assert_eq!(&w.speed[..6], &[0.5, 3.0, 1.0, 2.0, 4.0, 8.0]);
+    }
+
+    #[test]
+    fn braking_speed_stops_exactly_at_the_bound() {
+        // Command v, then brake by a·dt each period until stopped: the distance covered
+        // equals d (to rounding), and one period later the bound is a·dt lower.
+        let (a, dt) = (4.0, 0.01);
+        for d in [1e-6, 0.0004, 0.001, 0.05, 0.3, 2.0] {
+            let v0 = braking_speed(d, a, dt);
+            assert!(v0 <= d / dt + 1e-12, "no overshoot within one period");
+            let (mut v, mut x) = (v0, 0.0);
+            while v > 0.0 {
+                x += v * dt;
+                v -= a * dt;
+            }
+            assert!((x - d).abs() <= 1e-12 * (1.0 + d), "d = {d}: travelled {x}");
+            let next = braking_speed(d - v0 * dt, a, dt);
+            assert!(
+                v0 < a * dt || (next - (v0 - a * dt)).abs() < 1e-9,
+                "d = {d}"
+            );
+        }
+        assert_eq!(braking_speed(0.1, f64::INFINITY, dt), 0.1 / dt);
+    }
+
+    #[test]
+    fn joint_bounds_stop_at_the_range() {
+        let (lo, hi) = joint_rate_bounds(0.9, -1.0, 1.0, f64::INFINITY, 0.01);
+        assert!((hi - 10.0).abs() < 1e-9 && (lo + 190.0).abs() < 1e-9);
+        // outside the range: no rate further out, any rate back in
+        let (lo, hi) = joint_rate_bounds(1.2, -1.0, 1.0, 2.0, 0.01);
+        assert_eq!(hi, 0.0);
+        assert!(lo < 0.0);
+        // infinite range: unbounded
+        let (lo, hi) = joint_rate_bounds(0.0, f64::NEG_INFINITY, f64::INFINITY, 2.0, 0.01);
+        assert!(lo.is_infinite() && hi.is_infinite());
+    }
+
+    #[test]
+    fn change_is_limited_by_one_factor() {
+        let c = ControlConfig::<f64>::default();
+        let mut rc = robot();
+        rc.max_accel = 1.0; // 0.01 m/s per 10 ms
+        let mut prev = RobotCommand::zero();
+        prev.u = 0.2;
+        let w = Window::new(&c, &rc, &RobotState::initial(&rc), &prev, 0.01);
+        let mut v = SVector::<f64, 6>::from_column_slice(&[0.3, 0.05, 0.0, 0.0, 0.0, 0.0]);
         let mut st = Status::default();
-        let mut o = SVector::<f64, 7>::from_column_slice(&[0.0, 2.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
-        scale_to_limits(&c, 3, &mut o, &mut st);
-        assert!((o[1] - 1.5).abs() < 1e-15 && (o[2] - 1.5).abs() < 1e-15);
+        limit_change(&w, &mut v, &mut st);
+        assert!(st.has(Status::ACCEL_LIMITED));
+        // Δu = 0.1 needs s = 0.1; ω follows with the same factor.
+        assert!((v[0] - 0.21).abs() < 1e-15 && (v[1] - 0.005).abs() < 1e-15);
+        let mut st = Status::default();
+        let mut slow = SVector::<f64, 6>::from_column_slice(&[0.205, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        limit_change(&w, &mut slow, &mut st);
+        assert!(!st.has(Status::ACCEL_LIMITED) && slow[0] == 0.205);
     }
 }

@@ -36,6 +36,10 @@ pub struct RobotTask<'a, T> {
     pub kins: [Option<ArmKinematics<T>>; MAX_ARMS],
     /// Task velocity of each arm's end-effector, `ḣ_ref + k3 tanh(k4 (h_d − h))`, m/s.
     pub target: [Vec3<T>; MAX_ARMS],
+    /// The robot's previous command (the acceleration limits act on the change).
+    pub prev: &'a RobotCommand<T>,
+    /// The control period this command holds for, s.
+    pub dt: T,
 }
 
 /// The task velocity of one end-effector (eq. 8's bracket): `ḣ_ref + k3 tanh(k4 h̃)`
@@ -72,7 +76,12 @@ pub fn robot_command<T: Real>(
         _ => None,
     }
     .ok_or(Error::Singular { robot: i })?;
-    Ok(command_of(rc, &v, status))
+    let mut cmd = command_of(rc, &v, status);
+    if control.mode == ControlMode::Robust && rc.platform == Platform::CarLike {
+        let (_, yaw_limit) = limits::platform_speed_limits(control, rc);
+        steering::limit_steer_rate(rc, task.prev, task.dt, yaw_limit, &mut cmd, status);
+    }
+    Ok(cmd)
 }
 
 /// The robot's command from its velocity vector `v = [v_p; q̇_arm1; q̇_arm2]`; a
@@ -155,7 +164,8 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
 }
 
 /// The robust mode's solve (DESIGN §4.5): weights, damping and null-space objective,
-/// the car-like yaw clamp with re-solve, then the velocity limits.
+/// the car-like yaw clamp with re-solve, the joint ranges with re-solve, then the
+/// velocity and acceleration limits.
 fn robust_solve<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
@@ -164,20 +174,25 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
     let rc = task.config;
-    let problem = solve::Problem {
-        j: *j,
-        rhs: *rhs,
-        w_inv: weights::w_inv::<T, C>(rc.platform.inputs(), control),
-        nu: null_space::objective::<T, C>(control, rc, task.state, &task.kins),
-        damping: Some((control.damping_threshold, control.damping_max)),
-    };
+    let p = rc.platform.inputs();
+    let mut problem = solve::Problem::new(
+        *j,
+        *rhs,
+        weights::w_inv::<T, C>(p, control),
+        null_space::objective::<T, C>(control, rc, task.state, &task.kins),
+        Some((control.damping_threshold, control.damping_max)),
+    );
     let (mut v, damped) = problem.solve()?;
     if damped {
         status.set(Status::DAMPED);
     }
     if rc.platform == Platform::CarLike {
-        v = steering::clamp_yaw(rc, &problem, v, status)?;
+        v = steering::clamp_yaw(rc, &mut problem, v, status)?;
     }
-    limits::scale_to_limits(control, rc.platform.inputs(), &mut v, status);
+    let window = limits::Window::new(control, rc, task.state, task.prev, task.dt);
+    v = limits::joint_ranges(&window, p, &mut problem, v, status)?;
+    limits::scale_to_limits(&window, &mut v, status);
+    limits::limit_change(&window, &mut v, status);
+    limits::clamp_to_window(&window, &mut v, status);
     Some(v)
 }

@@ -9,7 +9,24 @@ use crate::robot::{ArmKinematics, RobotState};
 use crate::scalar::Real;
 use nalgebra::SVector;
 
+/// The joint-range term of ν for a joint at `q` with range `[lo, hi]`: within
+/// `limit_margin` of a bound it moves the joint back at `limit_gain` times the depth
+/// into the margin (rad/s), so that joints keep away from their bounds before the
+/// range limit has to hold them; 0 elsewhere and for an infinite range.
+pub fn bound_repulsion<T: Real>(rp: &ControlConfig<T>, q: T, lo: T, hi: T) -> T {
+    let m = rp.limit_margin;
+    if q > hi - m {
+        -rp.limit_gain * (q - (hi - m))
+    } else if q < lo + m {
+        rp.limit_gain * ((lo + m) - q)
+    } else {
+        T::ZERO
+    }
+}
+
 /// The robust mode's null-space objective ν (DESIGN §4.5).
+///
+/// - Joint ranges: [`bound_repulsion`] for every joint near a bound.
 ///
 /// - Joint centring of q2..q4: `ν_q = k_p (q_nom − q)`.
 /// - Base follows its end-effector (replacing q1 centring). The robot's arms are
@@ -49,6 +66,13 @@ pub fn objective<T: Real, const C: usize>(
                 0,
                 rp.posture_gain * Real::wrap_angle(qn - qk),
             );
+        }
+        for k in 0..JOINTS {
+            let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
+            let push = bound_repulsion(rp, g(q), g(&arm.q_min), g(&arm.q_max));
+            if push != T::ZERO {
+                add_at(&mut nu, p + JOINTS * a + k, 0, push);
+            }
         }
         if let Some(Some(kin)) = kins.get(a) {
             hx += kin.h[0] * inv_n;

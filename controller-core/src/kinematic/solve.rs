@@ -2,7 +2,7 @@
 //! `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`.
 
 use super::damping;
-use crate::linalg::{add_at, at, cholesky, cholesky_solve, mul_abt, mul_atv, mul_av};
+use crate::linalg::{add_at, at, cholesky, cholesky_solve, mul_abt, mul_atv, mul_av, put};
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
 
@@ -20,12 +20,59 @@ pub struct Problem<T, const R: usize, const C: usize> {
     pub nu: SVector<T, C>,
     /// `Some((ε, λ_max))`: variable damping.
     pub damping: Option<(T, T)>,
+    /// Inputs held at a value (a clamp or a limit refused the solve's value): their
+    /// columns are out of `j`, their effect is in `rhs`.
+    pub fixed: [Option<T>; C],
 }
 
 impl<T: Real, const R: usize, const C: usize> Problem<T, R, C> {
-    /// [`weighted_solve`] of this problem.
+    /// A problem with no input fixed.
+    pub fn new(
+        j: SMatrix<T, R, C>,
+        rhs: SVector<T, R>,
+        w_inv: SVector<T, C>,
+        nu: SVector<T, C>,
+        damping: Option<(T, T)>,
+    ) -> Self {
+        Problem {
+            j,
+            rhs,
+            w_inv,
+            nu,
+            damping,
+            fixed: [None; C],
+        }
+    }
+
+    /// [`weighted_solve`] of this problem, the fixed inputs at their values.
     pub fn solve(&self) -> Option<(SVector<T, C>, bool)> {
-        weighted_solve(&self.j, &self.w_inv, &self.rhs, &self.nu, self.damping)
+        let (mut v, damped) =
+            weighted_solve(&self.j, &self.w_inv, &self.rhs, &self.nu, self.damping)?;
+        for (c, x) in self.fixed.iter().enumerate() {
+            if let Some(x) = x {
+                put(&mut v, c, 0, *x);
+            }
+        }
+        Some((v, damped))
+    }
+
+    /// Holds input `c` at `x`: its column times `x` moves to the right-hand side, the
+    /// column and its ν entry are zeroed, and later solves re-solve the other inputs
+    /// for what the new value refuses.
+    pub fn fix(&mut self, c: usize, x: T) {
+        for r in 0..R {
+            let jr = at(&self.j, r, c);
+            if let Some(b) = self.rhs.get_mut(r) {
+                *b -= jr * x;
+            }
+            put(&mut self.j, r, c, T::ZERO);
+        }
+        if let Some(n) = self.nu.get_mut(c) {
+            *n = T::ZERO;
+        }
+        if let Some(f) = self.fixed.get_mut(c) {
+            *f = Some(x);
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 use super::solve::Problem;
 use crate::config::RobotConfig;
 use crate::linalg::{at, put};
+use crate::robot::RobotCommand;
 use crate::scalar::Real;
 use crate::status::Status;
 use nalgebra::SVector;
@@ -31,13 +32,13 @@ pub fn steer<T: Real>(rc: &RobotConfig<T>, u: T, omega: T, status: &mut Status) 
 }
 
 /// The robust mode's yaw clamp: if the solution `v` of `problem` asks for more yaw
-/// rate than the steering realises at its speed, ω is clamped, removed from the
-/// problem (its Jacobian column times the clamped ω moved to the right-hand side, its
-/// ν entry zeroed) and the other inputs are re-solved; the clamped ω is then bounded
-/// again by the re-solved speed. `None` if the re-solve fails.
+/// rate than the steering realises at its speed, ω is clamped and fixed in the
+/// problem ([`Problem::fix`]: its Jacobian column times the clamped ω moved to the
+/// right-hand side, its ν entry zeroed), the other inputs are re-solved, and the
+/// clamped ω is bounded again by the re-solved speed. `None` if the re-solve fails.
 pub fn clamp_yaw<T: Real, const R: usize, const C: usize>(
     rc: &RobotConfig<T>,
-    problem: &Problem<T, R, C>,
+    problem: &mut Problem<T, R, C>,
     v: SVector<T, C>,
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
@@ -49,22 +50,46 @@ pub fn clamp_yaw<T: Real, const R: usize, const C: usize>(
     }
     status.set(Status::STEER_CLAMPED);
     let omega_c = omega.clamp_abs(lim);
-    let mut p2 = *problem;
-    for r in 0..R {
-        let jr = at(&problem.j, r, OMEGA);
-        if let Some(x) = p2.rhs.get_mut(r) {
-            *x -= jr * omega_c;
-        }
-        put(&mut p2.j, r, OMEGA, T::ZERO);
-    }
-    if let Some(x) = p2.nu.get_mut(OMEGA) {
-        *x = T::ZERO;
-    }
-    let (mut v2, damped) = p2.solve()?;
+    problem.fix(OMEGA, omega_c);
+    let (mut v2, damped) = problem.solve()?;
     if damped {
         status.set(Status::DAMPED);
     }
-    let lim2 = bound(at(&v2, 0, 0));
-    put(&mut v2, OMEGA, 0, omega_c.clamp_abs(lim2));
+    let omega2 = omega_c.clamp_abs(bound(at(&v2, 0, 0)));
+    put(&mut v2, OMEGA, 0, omega2);
+    if let Some(f) = problem.fixed.get_mut(OMEGA) {
+        *f = Some(omega2);
+    }
     Some(v2)
+}
+
+/// The robust mode's steering-rate limit: `|δ − δ_prev| ≤ max_steer_rate · dt`,
+/// keeping `|δ| ≤ δmax` and, where that window allows, the realised yaw rate
+/// `ω = u tan δ / L` within the yaw-rate limit `yaw_limit`; ω then follows the
+/// limited δ. Sets [`Status::ACCEL_LIMITED`] when it changed δ.
+pub fn limit_steer_rate<T: Real>(
+    rc: &RobotConfig<T>,
+    prev: &RobotCommand<T>,
+    dt: T,
+    yaw_limit: T,
+    cmd: &mut RobotCommand<T>,
+    status: &mut Status,
+) {
+    let step = rc.max_steer_rate * dt;
+    let (mut lo, mut hi) = (
+        (prev.delta - step).max_of(-rc.max_steer),
+        (prev.delta + step).min_of(rc.max_steer),
+    );
+    if cmd.u != T::ZERO {
+        let dy = Real::atan(rc.wheelbase * yaw_limit / cmd.u.abs());
+        if lo.max_of(-dy) <= hi.min_of(dy) {
+            (lo, hi) = (lo.max_of(-dy), hi.min_of(dy));
+        }
+    }
+    let delta = cmd.delta.max_of(lo).min_of(hi);
+    if delta != cmd.delta {
+        status.set(Status::ACCEL_LIMITED);
+        cmd.delta = delta;
+        cmd.omega = cmd.u * Real::tan(delta) / rc.wheelbase;
+    }
 }

@@ -179,7 +179,7 @@ pub fn run(
     } else {
         *cfg
     };
-    let ctl = Controller::new(model).unwrap();
+    let mut ctl = Controller::new(model).unwrap();
     let truth = Controller::new(*cfg).unwrap();
     let mut plant = Plant::new(*cfg, 1).unwrap();
     let n = (duration / step).round() as usize;
