@@ -69,7 +69,7 @@ def test_csv_rows_columns_and_values(run):
     M = sum(len(r["arm"]) for r in robots)
     expect = ["time"]
     for i, r in enumerate(robots, 1):
-        expect += [f"robot[{i}].{v}" for v in ("x", "y", "psi", "u", "omega")]
+        expect += [f"robot[{i}].{v}" for v in ("x", "y", "psi", "u", "omega", "status")]
         expect += [f"robot[{i}].u_lat"] if r["platform"] == "omnidirectional" else []
         expect += [f"robot[{i}].delta"] if r["platform"] == "car-like" else []
         for j in range(1, len(r["arm"]) + 1):

@@ -26,7 +26,7 @@ def circle_reference(t):
 
 
 def outputs(unit, s):
-    names = [n for n in unit.outputs if n.startswith("robot[")]
+    names = [n for n in unit.outputs if n.startswith("robot[") and unit.var[n].type == "Real"]
     return names, np.array(s.getReal([unit.vr[n] for n in names]))
 
 

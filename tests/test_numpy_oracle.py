@@ -21,6 +21,11 @@ import pytest
 import numpy_ref
 from conftest import FLEETS, ROOT, STEP, Unit, fmu_path, start
 
+# The numpy reference implements eqs. 7-8 and the robust mode's solve, not the limits
+# (DESIGN §4.5.5: joint ranges, acceleration limits), which the fleet `limits` binds;
+# the limits are checked independently in fleet/tests/limits.rs and test_fmu_limits.py.
+ORACLE_FLEETS = [f for f in FLEETS if f != "limits"]
+
 RTOL = ATOL = 1e-9
 SAMPLES = 60
 
@@ -114,7 +119,7 @@ def compare(path, text, tmp, seed):
     return worst
 
 
-@pytest.mark.parametrize("fleet", FLEETS)
+@pytest.mark.parametrize("fleet", ORACLE_FLEETS)
 def test_numpy_equals_core_robust(fleet, tmpdir_path):
     path = fmu_path(fleet, "controller")
     text = (ROOT / "examples" / "fleets" / f"{fleet}.toml").read_text()
@@ -122,7 +127,7 @@ def test_numpy_equals_core_robust(fleet, tmpdir_path):
     print(f"{fleet} robust: max |numpy − core| = {worst:.2e}")
 
 
-@pytest.mark.parametrize("fleet", FLEETS)
+@pytest.mark.parametrize("fleet", ORACLE_FLEETS)
 def test_numpy_equals_core_paper(fleet, tmpdir_path):
     path, text = paper_fmu(fleet, tmpdir_path)
     worst = compare(path, text, tmpdir_path, seed=2)

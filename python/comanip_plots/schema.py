@@ -32,8 +32,8 @@ def _default(row, resolved, trajectory):
     rule = d["rule"]
     if rule == "num":
         # one number for a scalar or a broadcast row (per ζ component, per axis)
-        shape = row["shape"]
-        return [d["value"]] * shape["len"] if shape["kind"] == "array" else d["value"]
+        shape, v = row["shape"], float(d["value"])  # "inf"/"-inf": a limit that is off
+        return [v] * shape["len"] if shape["kind"] == "array" else v
     if rule == "choice":
         return d["value"]
     if rule == "same":

@@ -24,6 +24,16 @@ fn section_scope(s: Section) -> &'static str {
     }
 }
 
+/// A JSON number, or the strings "inf" / "-inf" that JSON has no number for
+/// (Python: `float(value)` reads both).
+fn number(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        json!(if x > 0.0 { "inf" } else { "-inf" })
+    }
+}
+
 fn shape_json(s: Shape) -> Value {
     match s {
         Shape::Scalar => json!({"kind": "scalar"}),
@@ -51,7 +61,7 @@ fn unit_json(u: Unit) -> Value {
 fn default_json(p: &Param) -> Value {
     match p.default {
         DefaultRule::Required => json!({"rule": "required"}),
-        DefaultRule::Num(x) => json!({"rule": "num", "value": x}),
+        DefaultRule::Num(x) => json!({"rule": "num", "value": number(x)}),
         DefaultRule::Choice(i) => json!({"rule": "choice", "value": p.choices().get(i)}),
         DefaultRule::Same(k) => json!({"rule": "same", "key": k}),
         DefaultRule::Reach => json!({"rule": "reach"}),
@@ -62,8 +72,8 @@ fn default_json(p: &Param) -> Value {
 fn bound_json(b: Bound) -> Value {
     match b {
         Bound::None => Value::Null,
-        Bound::Closed(x) => json!({"value": x, "open": false}),
-        Bound::Open(x) => json!({"value": x, "open": true}),
+        Bound::Closed(x) => json!({"value": number(x), "open": false}),
+        Bound::Open(x) => json!({"value": number(x), "open": true}),
     }
 }
 
