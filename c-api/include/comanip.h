@@ -532,11 +532,11 @@ typedef struct {
     /**
      * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
      */
-    double robot_max_speed;
+    double max_speed;
     /**
      * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
      */
-    double robot_max_yaw_rate;
+    double max_yaw_rate;
     /**
      * Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
      */
@@ -885,11 +885,11 @@ typedef struct {
     /**
      * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
      */
-    float robot_max_speed;
+    float max_speed;
     /**
      * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
      */
-    float robot_max_yaw_rate;
+    float max_yaw_rate;
     /**
      * Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
      */

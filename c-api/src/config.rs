@@ -174,9 +174,9 @@ pub struct comanip_robot<T> {
     /// Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
     pub max_steer: T,
     /// Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
-    pub robot_max_speed: T,
+    pub max_speed: T,
     /// Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
-    pub robot_max_yaw_rate: T,
+    pub max_yaw_rate: T,
     /// Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
     pub max_accel: T,
     /// Robust mode: yaw acceleration limit |d omega/dt| of the platform, rad/s^2 (inf: none). Fleet key `robot.max_yaw_accel`; default inf.
@@ -398,8 +398,8 @@ fn robot_to_core<T: Real>(
     r.pose0 = c.pose0;
     r.wheelbase = c.wheelbase;
     r.max_steer = c.max_steer;
-    r.robot_max_speed = c.robot_max_speed;
-    r.robot_max_yaw_rate = c.robot_max_yaw_rate;
+    r.max_speed = c.max_speed;
+    r.max_yaw_rate = c.max_yaw_rate;
     r.max_accel = c.max_accel;
     r.max_yaw_accel = c.max_yaw_accel;
     r.max_steer_rate = c.max_steer_rate;
@@ -417,8 +417,8 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
         pose0: r.pose0,
         wheelbase: r.wheelbase,
         max_steer: r.max_steer,
-        robot_max_speed: r.robot_max_speed,
-        robot_max_yaw_rate: r.robot_max_yaw_rate,
+        max_speed: r.max_speed,
+        max_yaw_rate: r.max_yaw_rate,
         max_accel: r.max_accel,
         max_yaw_accel: r.max_yaw_accel,
         max_steer_rate: r.max_steer_rate,

@@ -213,11 +213,11 @@ schema! {
             key: "max_steer", desc: "Car-like steering limit delta_max, rad, in (0, pi/2)",
             unit: Unit::One("rad"), range: &[Range::STEER], when: CAR, fmu: Fmu::Plant,
         },
-        robot_max_speed: T => RobotMaxSpeed {
+        max_speed: T => RobotMaxSpeed {
             key: "max_speed", desc: "Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies)",
             unit: Unit::One("m/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },
-        robot_max_yaw_rate: T => RobotMaxYawRate {
+        max_yaw_rate: T => RobotMaxYawRate {
             key: "max_yaw_rate", desc: "Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies)",
             unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },

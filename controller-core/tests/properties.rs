@@ -459,8 +459,8 @@ fn with_limits(mut cfg: FleetConfig<f64>, v: &[f64]) -> FleetConfig<f64> {
     let mut next = || it.next().unwrap_or(0.5);
     cfg.control.mode = ControlMode::Robust;
     for r in cfg.robots.iter_mut() {
-        r.robot_max_speed = 0.05 + next();
-        r.robot_max_yaw_rate = 0.1 + next();
+        r.max_speed = 0.05 + next();
+        r.max_yaw_rate = 0.1 + next();
         r.max_accel = if next() < 0.2 {
             f64::INFINITY
         } else {
@@ -504,7 +504,7 @@ fn check_limits_loop(cfg: &FleetConfig<f64>, steps: usize) -> Result<(), TestCas
         }
         for (i, r) in cfg.robots().iter().enumerate() {
             let (c, p) = (&out.commands[i], &prev[i]);
-            let s = r.robot_max_speed;
+            let s = r.max_speed;
             let a = r.max_accel * dt;
             prop_assert!(
                 ok(c.u, -s, s) && ok(c.u - p.u, -a, a),
@@ -523,7 +523,7 @@ fn check_limits_loop(cfg: &FleetConfig<f64>, steps: usize) -> Result<(), TestCas
                     "robot {i} delta"
                 );
             } else {
-                let (w, wa) = (r.robot_max_yaw_rate, r.max_yaw_accel * dt);
+                let (w, wa) = (r.max_yaw_rate, r.max_yaw_accel * dt);
                 prop_assert!(
                     ok(c.omega, -w, w) && ok(c.omega - p.omega, -wa, wa),
                     "robot {i} omega {} prev {}",

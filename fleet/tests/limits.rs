@@ -51,8 +51,8 @@ fn check(
 ) -> Result<(), String> {
     let r = &cfg.robots[i];
     let k = &cfg.control;
-    let speed = or(r.robot_max_speed, k.max_speed);
-    let yaw = or(r.robot_max_yaw_rate, k.max_yaw_rate);
+    let speed = or(r.max_speed, k.max_speed);
+    let yaw = or(r.max_yaw_rate, k.max_yaw_rate);
     let fail = |what: &str, x: f64| Err(format!("robot {}: {what} = {x}", i + 1));
     for (name, x, p, lim, acc) in [
         ("u", c.u, prev.u, speed, r.max_accel),
@@ -200,7 +200,7 @@ fn infeasible_limits_degrade_gracefully_and_recover() {
     let f = fleet("limits");
     let mut tight = f.config;
     for r in tight.robots.iter_mut() {
-        r.robot_max_speed = 0.12;
+        r.max_speed = 0.12;
         r.max_accel = 0.1;
     }
     let mut tf = f.clone();

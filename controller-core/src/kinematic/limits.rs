@@ -97,8 +97,8 @@ fn joint_rate_bounds<T: Real>(q: T, q_min: T, q_max: T, a: T, dt: T) -> (T, T) {
 pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> (T, T) {
     let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
     (
-        or(rc.robot_max_speed, control.max_speed),
-        or(rc.robot_max_yaw_rate, control.max_yaw_rate),
+        or(rc.max_speed, control.max_speed),
+        or(rc.max_yaw_rate, control.max_yaw_rate),
     )
 }
 
@@ -330,7 +330,7 @@ mod tests {
     fn per_robot_and_per_joint_limits_override_the_fleet_ones() {
         let c = ControlConfig::<f64>::default();
         let mut rc = robot();
-        rc.robot_max_speed = 0.5;
+        rc.max_speed = 0.5;
         rc.arms[0].dq_max = [1.0, 2.0, 4.0, 8.0];
         let w = Window::new(
             &c,
