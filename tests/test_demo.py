@@ -233,3 +233,25 @@ def test_replot_from_the_csv_alone(run, tmp_path):
     for name, size in PNG_PIXELS.items():
         with Image.open(tmp_path / name) as im:
             assert im.size == size
+
+
+def test_limits_figure_and_ratios(tmp_path):
+    """The limits fleet's native run (target/fmu-test/limits/native.csv) plotted with
+    its limits: every ratio ≤ 1 (an independent check of the limits from the CSV), and
+    the figure written."""
+    from conftest import FMU_DIR
+    from comanip_plots import data as D
+    from comanip_plots import figures as F
+    from comanip_plots.fleet import load
+
+    fleet = load(ROOT / "examples" / "fleets" / "limits.toml")
+    cols = D.read_csv(FMU_DIR / "limits" / "native.csv")
+    assert F.has_limits(fleet) and not F.has_limits(load(ROOT / "examples" / "fleets" / "paper-2.toml"))
+    r = F.limit_ratios(fleet, cols)
+    assert r["range"] and r["velocity"] and r["change"]
+    for kind, ratios in r.items():
+        for name, v in ratios.items():
+            assert np.max(v) <= 1 + 1e-9, (kind, name, float(np.max(v)))
+    assert max(float(np.max(v)) for v in r["change"].values()) > 0.999, "a change limit binds"
+    F.limits(fleet, cols, tmp_path / "limits.png")
+    assert (tmp_path / "limits.png").stat().st_size > 10_000

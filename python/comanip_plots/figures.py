@@ -26,6 +26,7 @@ SIZES = {
     "position_errors.png": (8.0, 6.0),
     "shape_errors.png": (8.0, 8.0),
     "commands.png": (8.0, 8.0),
+    "limits.png": (8.0, 8.0),
 }
 GIF_SIZE, GIF_DPI, GIF_FRAMES, GIF_FPS = (6.0, 4.5), 60, 120, 12
 
@@ -361,3 +362,80 @@ def animation(fleet, cols, path, frames=GIF_FRAMES, fps=GIF_FPS, dpi=GIF_DPI):
     anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
     plt.close(fig)
     return len(idx)
+
+
+# ---------------------------------------------------------------- limits
+
+def _or(own, fleet_wide):
+    return own if math.isfinite(own) else fleet_wide
+
+
+def limit_ratios(fleet, cols):
+    """Each limit of the fleet (DESIGN §4.5.5) against the run, as ratios that must stay
+    ≤ 1: `{"range": {name: r}, "velocity": {...}, "change": {...}}`, with r the joint's
+    distance-normalised position (0 at mid-range, 1 on a bound), |command| / limit, and
+    |command change over a period| / (acceleration limit × period). Only finite limits."""
+    res = fleet.resolved
+    ctl, dt = res["control"], fleet.step
+    out = {"range": {}, "velocity": {}, "change": {}}
+
+    def add(kind, name, values, lim):
+        if math.isfinite(lim) and lim > 0 and name in cols:
+            out[kind][name] = np.abs(values(cols[name])) / lim
+
+    step = lambda x: np.diff(x, prepend=0.0)  # the robots start at rest
+    for i, r in enumerate(res["robot"], 1):
+        speed = _or(r["max_speed"], ctl["max_speed"])
+        yaw = _or(r["max_yaw_rate"], ctl["max_yaw_rate"])
+        for v in ("u", "u_lat"):
+            add("velocity", f"robot[{i}].{v}", lambda x: x, speed)
+            add("change", f"robot[{i}].{v}", step, r["max_accel"] * dt)
+        if r["platform"] == "car-like":
+            add("change", f"robot[{i}].delta", step, (r["max_steer_rate"] or math.inf) * dt)
+        else:
+            add("velocity", f"robot[{i}].omega", lambda x: x, yaw)
+            add("change", f"robot[{i}].omega", step, r["max_yaw_accel"] * dt)
+        for j, a in enumerate(r["arm"], 1):
+            for k in range(1, 5):
+                lo, hi = a["q_min"][k - 1], a["q_max"][k - 1]
+                q = f"robot[{i}].arm[{j}].q[{k}]"
+                if math.isfinite(lo) and math.isfinite(hi) and hi > lo and q in cols:
+                    out["range"][q] = np.abs(cols[q] - (lo + hi) / 2) / ((hi - lo) / 2)
+                dq = f"robot[{i}].arm[{j}].dq[{k}]"
+                add("velocity", dq, lambda x: x, _or(a["dq_max"][k - 1], ctl["max_joint_rate"]))
+                add("change", dq, step, a["ddq_max"][k - 1] * dt)
+    return out
+
+
+def has_limits(fleet):
+    """True when the fleet sets any finite limit of its own (robot or arm keys)."""
+    keys = ("max_speed", "max_yaw_rate", "max_accel", "max_yaw_accel", "max_steer_rate")
+    return any(math.isfinite(r[k] or math.inf) for r in fleet.resolved["robot"] for k in keys) or \
+        any(math.isfinite(x) for r in fleet.resolved["robot"] for a in r["arm"]
+            for k in ("q_min", "q_max", "dq_max", "ddq_max") for x in a[k])
+
+
+def limits(fleet, cols, path, dpi=DPI):
+    """limits.png: joint positions within their ranges, commands against their velocity
+    limits and their changes against their acceleration limits, all as ratios (1 = on
+    the limit), for every finite limit of the fleet."""
+    t = cols["time"]
+    r = limit_ratios(fleet, cols)
+    fig, axes = plt.subplots(3, 1, figsize=SIZES["limits.png"], dpi=dpi, sharex=True)
+    titles = {"range": "joint position in its range (|q − mid| / half-range)",
+              "velocity": "|command| / velocity limit",
+              "change": "|change per period| / (acceleration limit × period)"}
+    for ax, kind in zip(axes, ("range", "velocity", "change")):
+        for name, v in r[kind].items():
+            ax.plot(t, v, lw=0.8, label=name)
+        ax.axhline(1.0, color="red", lw=1.2, ls="--")
+        ax.set_ylim(0, 1.15)
+        ax.set_ylabel(titles[kind], fontsize=7)
+        ax.grid(alpha=0.3)
+        if r[kind] and len(r[kind]) <= 12:
+            ax.legend(loc="lower right", fontsize=6, ncol=3)
+    axes[0].set_title(f"{fleet.name}: every limit of the fleet (red: the limit)", fontsize=10)
+    axes[-1].set_xlabel("time (s)")
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.95, bottom=0.06, hspace=0.12)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)

@@ -38,6 +38,9 @@ def plot_all(csv, fleet_path=None, out=None, gif=False, frames=F.GIF_FRAMES, dpi
     s = S.compute(cols, fleet)
     (out / "summary.md").write_text(S.markdown(fleet.name, s, fleet.step))
     written = [out / p for p in PNGS] + [out / "summary.md"]
+    if F.has_limits(fleet):
+        F.limits(fleet, cols, out / "limits.png", dpi=dpi)
+        written.append(out / "limits.png")
     if gif:
         F.animation(fleet, cols, out / "animation.gif", frames=frames)
         written.append(out / "animation.gif")
