@@ -682,6 +682,10 @@ typedef struct {
      */
     double max_joint_rate;
     /**
+     * Decentralized: a robot controller whose newest formation reference is older than this brings its robot to a stop until a fresh one arrives, s (inf: never). Fleet key `control.reference_timeout`; default 0.25.
+     */
+    double reference_timeout;
+    /**
      * C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off). Fleet key `control.max_measurement_age`; default 0.1.
      */
     double max_measurement_age;
@@ -1034,6 +1038,10 @@ typedef struct {
      * Robust mode: joint-rate limit |dq|, rad/s. Fleet key `control.max_joint_rate`; default 3.
      */
     float max_joint_rate;
+    /**
+     * Decentralized: a robot controller whose newest formation reference is older than this brings its robot to a stop until a fresh one arrives, s (inf: never). Fleet key `control.reference_timeout`; default 0.25.
+     */
+    float reference_timeout;
     /**
      * C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off). Fleet key `control.max_measurement_age`; default 0.1.
      */

@@ -143,6 +143,8 @@ pub struct comanip_control<T> {
     pub max_yaw_rate: T,
     /// Robust mode: joint-rate limit |dq|, rad/s. Fleet key `control.max_joint_rate`; default 3.
     pub max_joint_rate: T,
+    /// Decentralized: a robot controller whose newest formation reference is older than this brings its robot to a stop until a fresh one arrives, s (inf: never). Fleet key `control.reference_timeout`; default 0.25.
+    pub reference_timeout: T,
     /// C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off). Fleet key `control.max_measurement_age`; default 0.1.
     pub max_measurement_age: T,
 }
@@ -349,6 +351,7 @@ fn control_to_core<T: Real>(
     r.max_speed = c.max_speed;
     r.max_yaw_rate = c.max_yaw_rate;
     r.max_joint_rate = c.max_joint_rate;
+    r.reference_timeout = c.reference_timeout;
     r.max_measurement_age = c.max_measurement_age;
     Ok(())
 }
@@ -369,6 +372,7 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
         max_speed: r.max_speed,
         max_yaw_rate: r.max_yaw_rate,
         max_joint_rate: r.max_joint_rate,
+        reference_timeout: r.reference_timeout,
         max_measurement_age: r.max_measurement_age,
     }
 }

@@ -170,6 +170,10 @@ schema! {
             key: "max_joint_rate", desc: "Robust mode: joint-rate limit |dq|, rad/s",
             unit: Unit::One("rad/s"), default: DefaultRule::Num(3.0), range: POS, tunable: true, fmu: Fmu::Controller,
         },
+        reference_timeout: T => ReferenceTimeout {
+            key: "reference_timeout", desc: "Decentralized: a robot controller whose newest formation reference is older than this brings its robot to a stop until a fresh one arrives, s (inf: never)",
+            unit: Unit::One("s"), default: DefaultRule::Num(0.25), range: &[Range::POSITIVE_OR_INF], tunable: true, fmu: Fmu::Controller,
+        },
         max_measurement_age: T => MaxMeasurementAge {
             key: "max_measurement_age", desc: "C API watchdog: a measurement older than this (step time minus its timestamp) halts the controller, s (inf: off)",
             unit: Unit::One("s"), default: DefaultRule::Num(0.1), range: &[Range::POSITIVE_OR_INF],
@@ -753,6 +757,36 @@ impl<T: Real> FleetConfig<T> {
             }
         }
         Ok(())
+    }
+
+    /// [`FleetConfig::validate`] restricted to what one robot's own controller uses
+    /// (DESIGN §12): robot `robot`'s rows and arms, and the gains, control and
+    /// simulation sections; the fleet's robot and end-effector counts are not
+    /// checked (a robot's controller may know only its own robot).
+    pub fn validate_robot(&self, robot: usize) -> Result<(), ConfigError> {
+        let r = self.robots.get(robot).ok_or(ConfigError::TooManyRobots)?;
+        if r.n_arms == 0 || r.n_arms > MAX_ARMS {
+            return Err(ConfigError::ArmCount { robot });
+        }
+        for &id in ParamId::ALL {
+            let section = id.row().section;
+            match section {
+                Section::Robot => self.check_values(At::of(id, robot, 0))?,
+                Section::Arm => {
+                    (0..r.n_arms).try_for_each(|j| self.check_values(At::of(id, robot, j)))?
+                }
+                Section::Control | Section::Simulation | Section::Gains
+                    if id != ParamId::K1 && id != ParamId::K2 =>
+                {
+                    self.check_values(At::fleet(id))?
+                }
+                _ => {}
+            }
+        }
+        r.arms()
+            .iter()
+            .enumerate()
+            .try_for_each(|(j, a)| check_arm(a, robot, j))
     }
 
     fn check_counts(&self) -> Result<(), ConfigError> {

@@ -1,82 +1,18 @@
-//! The controller step: the layers composed (DESIGN §4) — task planning
-//! ([`crate::planning`]) gives ζ_d, ζ̇_d; the robot layer ([`crate::robot`]) the
-//! measured end-effectors; the formation law ([`crate::formation`], eq. 7) the
-//! end-effector references; the kinematic law ([`crate::kinematic`], eq. 8) each
-//! robot's command.
+//! The centralized controller (DESIGN §4): the coordinator ([`crate::coordinator`]:
+//! task planning and the formation law, eq. 7) composed with every robot's kinematic
+//! law ([`crate::kinematic`], eq. 8) at the same instant, from the fleet's measured
+//! states (the robot layer, [`crate::robot`], gives the end-effectors).
 
-use crate::config::{ConfigError, FleetConfig, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_ZETA};
+use crate::config::{ConfigError, FleetConfig, MAX_ARMS, MAX_EE, MAX_ROBOTS};
+use crate::coordinator::Coordinator;
 use crate::error::Error;
-use crate::formation::{formation_law, Formation, LawOutput, Points, Vec3, Zeta};
-use crate::kinds::TrajectoryKind;
-use crate::kinematic::{robot_command, task_velocity, RobotTask};
-use crate::planning;
+use crate::formation::{Formation, Points, Vec3};
+use crate::kinematic::{robot_command, RobotTask};
 use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState};
 use crate::scalar::Real;
 use crate::status::Status;
 
-/// An external reference: ζ_d and ζ̇_d (first 3M entries), for trajectory `external`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reference<T> {
-    /// Desired formation ζ_d (m, rad).
-    pub zeta_d: Zeta<T>,
-    /// Its derivative ζ̇_d (m/s, rad/s).
-    pub zeta_d_dot: Zeta<T>,
-}
-
-impl<T: Real> Reference<T> {
-    /// All zeros.
-    pub fn zero() -> Self {
-        Reference {
-            zeta_d: [T::ZERO; MAX_ZETA],
-            zeta_d_dot: [T::ZERO; MAX_ZETA],
-        }
-    }
-}
-
-/// Everything one controller step produces. After an error only `commands` is
-/// meaningful (all zero: a stopped fleet).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output<T> {
-    /// Velocity commands per robot.
-    pub commands: [RobotCommand<T>; MAX_ROBOTS],
-    /// Measured end-effector positions h (forward kinematics of the state), m.
-    pub ee: Points<T>,
-    /// Desired end-effector positions h_d = f⁻¹(ζ_d), m.
-    pub ee_d: Points<T>,
-    /// Measured formation ζ = f(h).
-    pub zeta: Zeta<T>,
-    /// Desired formation ζ_d.
-    pub zeta_d: Zeta<T>,
-    /// Its derivative ζ̇_d.
-    pub zeta_d_dot: Zeta<T>,
-    /// Formation error ζ̃ = ζ_d − ζ, angles wrapped to (−π, π].
-    pub error: Zeta<T>,
-    /// Lyapunov function V = ½ ζ̃ᵀζ̃ (paper eq. 6).
-    pub lyapunov: T,
-    /// Conditions met in the step (every robot's, and the formation's).
-    pub status: Status,
-    /// Conditions met by each robot's command (DAMPED, STEER_CLAMPED, LIMITED,
-    /// JOINT_LIMITED, ACCEL_LIMITED).
-    pub robot_status: [Status; MAX_ROBOTS],
-}
-
-impl<T: Real> Output<T> {
-    /// All zeros.
-    pub fn zero() -> Self {
-        Output {
-            commands: [RobotCommand::zero(); MAX_ROBOTS],
-            ee: [[T::ZERO; 3]; MAX_EE],
-            ee_d: [[T::ZERO; 3]; MAX_EE],
-            zeta: [T::ZERO; MAX_ZETA],
-            zeta_d: [T::ZERO; MAX_ZETA],
-            zeta_d_dot: [T::ZERO; MAX_ZETA],
-            error: [T::ZERO; MAX_ZETA],
-            lyapunov: T::ZERO,
-            status: Status::default(),
-            robot_status: [Status::default(); MAX_ROBOTS],
-        }
-    }
-}
+pub use crate::output::{Output, Reference};
 
 /// What the controller remembers between periods (DESIGN §4.7): the commands it
 /// last issued and when. The acceleration limits act on the change from them; after
@@ -123,21 +59,15 @@ impl<T: Real> History<T> {
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller<T> {
-    cfg: FleetConfig<T>,
-    formation: Formation,
+    coordinator: Coordinator<T>,
     history: History<T>,
 }
 
 impl<T: Real> Controller<T> {
     /// A controller for a validated configuration.
     pub fn new(cfg: FleetConfig<T>) -> Result<Self, ConfigError> {
-        cfg.validate()?;
         Ok(Controller {
-            formation: Formation {
-                m: cfg.n_ee(),
-                weighting: cfg.formation.weighting,
-            },
-            cfg,
+            coordinator: Coordinator::new(cfg)?,
             history: History::rest(),
         })
     }
@@ -160,12 +90,17 @@ impl<T: Real> Controller<T> {
 
     /// The configuration.
     pub fn config(&self) -> &FleetConfig<T> {
-        &self.cfg
+        self.coordinator.config()
     }
 
     /// The formation chain.
     pub fn formation(&self) -> &Formation {
-        &self.formation
+        self.coordinator.formation()
+    }
+
+    /// The coordinator (task planning and the formation law) of this controller.
+    pub fn coordinator(&self) -> &Coordinator<T> {
+        &self.coordinator
     }
 
     /// Replaces the tunable parameters (the schema's tunable rows: gains, trajectory
@@ -173,50 +108,11 @@ impl<T: Real> Controller<T> {
     /// `cfg` after validating; the geometry, mode and trajectory kind stay.
     /// On error the controller is unchanged.
     pub fn retune(&mut self, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
-        let mut next = self.cfg;
-        next.copy_tunable(cfg);
-        next.validate()?;
-        self.cfg = next;
-        Ok(())
-    }
-
-    /// ζ_d and ζ̇_d at time `t`: from the planner, or from `reference` for `external`.
-    fn desired(
-        &self,
-        t: T,
-        reference: Option<&Reference<T>>,
-        out: &mut Output<T>,
-    ) -> Result<(), Error> {
-        let n = self.cfg.n_zeta();
-        match (self.cfg.trajectory.kind, reference) {
-            (TrajectoryKind::External, Some(r)) => {
-                let zd = r.zeta_d.get(..n).ok_or(Error::Reference)?;
-                let zdd = r.zeta_d_dot.get(..n).ok_or(Error::Reference)?;
-                if !zd.iter().chain(zdd).all(|x| Real::is_finite(*x)) {
-                    return Err(Error::NonFinite);
-                }
-                out.zeta_d = r.zeta_d;
-                out.zeta_d_dot = r.zeta_d_dot;
-                Ok(())
-            }
-            (TrajectoryKind::External, None) => Err(Error::Reference),
-            _ => {
-                planning::desired(
-                    &self.cfg.trajectory,
-                    &self.cfg.formation,
-                    self.formation.m,
-                    t,
-                    &mut out.zeta_d,
-                    &mut out.zeta_d_dot,
-                );
-                Ok(())
-            }
-        }
+        self.coordinator.retune(cfg)
     }
 
     /// Task planning and the formation law (eq. 7) at measured end-effector positions
-    /// `h`: fills ζ, ζ_d, ζ̇_d, ζ̃, V and h_d = f⁻¹(ζ_d) in `out`, and writes
-    /// `ẋ_ref = J_F⁻¹(ζ) (ζ̇_d + K1 tanh(K2 ζ̃))` into `xdot_ref[..M]`.
+    /// `h`: [`Coordinator::step`] of this controller's coordinator.
     pub fn formation_law(
         &self,
         t: T,
@@ -225,34 +121,7 @@ impl<T: Real> Controller<T> {
         out: &mut Output<T>,
         xdot_ref: &mut Points<T>,
     ) -> Result<Status, Error> {
-        let m = self.formation.m;
-        if !Real::is_finite(t) {
-            return Err(Error::NonFinite);
-        }
-        if h.len() < m || !h.iter().take(m).flatten().all(|x| Real::is_finite(*x)) {
-            return Err(Error::NonFinite);
-        }
-        self.desired(t, reference, out)?;
-        let law = LawOutput {
-            zeta: &mut out.zeta,
-            error: &mut out.error,
-            lyapunov: &mut out.lyapunov,
-            ee_d: &mut out.ee_d,
-            xdot_ref,
-        };
-        let cond = formation_law(
-            &self.formation,
-            &self.cfg.gains,
-            h,
-            &out.zeta_d,
-            &out.zeta_d_dot,
-            law,
-        )?;
-        let mut status = Status::default();
-        if cond.near_singular {
-            status.set(Status::NEAR_SINGULAR);
-        }
-        Ok(status)
+        self.coordinator.step(t, h, reference, out, xdot_ref)
     }
 
     /// One control period at time `t` (s) with the measured robot `states`
@@ -290,7 +159,7 @@ impl<T: Real> Controller<T> {
     fn period(&self, t: T) -> T {
         match self.history.t {
             Some(tp) if t > tp => t - tp,
-            _ => self.cfg.simulation.step,
+            _ => self.config().simulation.step,
         }
     }
 
@@ -301,7 +170,8 @@ impl<T: Real> Controller<T> {
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
-        let robots = self.cfg.robots();
+        let cfg = self.config();
+        let robots = cfg.robots();
         if states.len() < robots.len() {
             return Err(Error::Count {
                 expected: robots.len(),
@@ -316,7 +186,7 @@ impl<T: Real> Controller<T> {
             return Err(Error::NonFinite);
         }
         let mut kin: [Option<ArmKinematics<T>>; MAX_EE] = [None; MAX_EE];
-        let m = fleet_kinematics(&self.cfg, states, &mut kin);
+        let m = fleet_kinematics(cfg, states, &mut kin);
         for (h, k) in out.ee.iter_mut().zip(kin.iter()).take(m) {
             if let Some(k) = k {
                 *h = k.h;
@@ -324,38 +194,38 @@ impl<T: Real> Controller<T> {
         }
         let mut xdot_ref = [[T::ZERO; 3]; MAX_EE];
         let ee = out.ee;
-        let mut status = self.formation_law(t, &ee, reference, out, &mut xdot_ref)?;
+        let mut status = self
+            .coordinator
+            .step(t, &ee, reference, out, &mut xdot_ref)?;
         let dt = self.period(t);
         let mut e = 0;
         for (i, (rc, st)) in robots.iter().zip(states).enumerate() {
+            // The robot's slice of the coordinator's output: what its own controller
+            // would receive as its reference at this instant (DESIGN §12).
+            let mut kins = [None; MAX_ARMS];
+            let (mut h_d, mut hdot) = ([[T::ZERO; 3]; MAX_ARMS], [[T::ZERO; 3]; MAX_ARMS]);
+            for ((k, d), v) in kins
+                .iter_mut()
+                .zip(h_d.iter_mut())
+                .zip(hdot.iter_mut())
+                .take(rc.n_arms)
+            {
+                if let (Some(ks), Some(hd), Some(xr)) =
+                    (kin.get(e), out.ee_d.get(e), xdot_ref.get(e))
+                {
+                    (*k, *d, *v) = (*ks, *hd, *xr);
+                }
+                e += 1;
+            }
             let prev = self
                 .history
                 .commands
                 .get(i)
                 .copied()
                 .unwrap_or(RobotCommand::zero());
-            let mut task = RobotTask {
-                config: rc,
-                state: st,
-                kins: [None; MAX_ARMS],
-                target: [[T::ZERO; 3]; MAX_ARMS],
-                prev: &prev,
-                dt,
-            };
-            for a in 0..rc.n_arms {
-                let (Some(Some(k)), Some(hd), Some(xr)) =
-                    (kin.get(e), out.ee_d.get(e), xdot_ref.get(e))
-                else {
-                    continue;
-                };
-                if let (Some(tg), Some(slot)) = (task.target.get_mut(a), task.kins.get_mut(a)) {
-                    *tg = task_velocity(&self.cfg.gains, &k.h, hd, xr);
-                    *slot = Some(*k);
-                }
-                e += 1;
-            }
+            let task = RobotTask::new(rc, st, kins, (&h_d, &hdot), &cfg.gains, &prev, dt);
             let mut robot_status = Status::default();
-            let cmd = robot_command(&self.cfg.control, i, &task, &mut robot_status)?;
+            let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);
             if let (Some(c), Some(s)) = (out.commands.get_mut(i), out.robot_status.get_mut(i)) {
                 *c = cmd;

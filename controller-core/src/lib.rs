@@ -15,6 +15,7 @@
 //! | kinematic control | [`kinematic`] | eq. 8 in both modes, robust parts as submodules; DESIGN §4.3–4.5 |
 //! | robot | [`robot`], [`plant`] | eqs. 1–2, fleet forward kinematics, platform motion, RK4; DESIGN §2 |
 //! | the step | [`control`] | the layers composed; DESIGN §4 |
+//! | decentralized | [`coordinator`], [`robot_controller`], [`wire`] | eq. 7 on a coordinator, eq. 8 on each robot, their messages; DESIGN §12 |
 //!
 //! The configuration is declared once, as the parameter table of [`config`] (see
 //! [`schema`]); the signals (FMU variables, CSV columns) are the table of [`signals`].
@@ -36,6 +37,7 @@ extern crate std;
 
 pub mod config;
 pub mod control;
+pub mod coordinator;
 pub mod defaults;
 pub mod digest;
 pub mod error;
@@ -45,23 +47,29 @@ pub mod formation;
 pub mod kinds;
 pub mod kinematic;
 pub mod linalg;
+pub mod output;
 pub mod planning;
 pub mod plant;
 pub mod robot;
+pub mod robot_controller;
 pub mod scalar;
 pub mod schema;
 pub mod signals;
 pub mod status;
+pub mod wire;
 
 pub use config::{
     ArmConfig, At, ConfigError, ControlConfig, FleetConfig, FormationConfig, Gains, ParamId,
     RobotConfig, SimulationConfig, Trajectory, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_SHAPES,
     MAX_ZETA, PARAMS,
 };
-pub use control::{Controller, History, Output, Reference};
+pub use control::{Controller, History};
+pub use coordinator::Coordinator;
 pub use error::Error;
 pub use kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
+pub use output::{Output, Reference};
 pub use plant::Plant;
 pub use robot::{RobotCommand, RobotState, MAX_INPUTS};
+pub use robot_controller::{ReferenceError, RobotController, RobotOutput, RobotReference};
 pub use scalar::Real;
 pub use status::Status;

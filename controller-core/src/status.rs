@@ -19,6 +19,9 @@ impl Status {
     /// Robust mode: some command's change over the period was limited (acceleration,
     /// yaw acceleration, joint acceleration or steering-rate limit).
     pub const ACCEL_LIMITED: u8 = 32;
+    /// Decentralized: a robot controller had no reference newer than its timeout and
+    /// is bringing its robot to a stop (DESIGN §12).
+    pub const REFERENCE_STALE: u8 = 64;
 
     /// True when flag `bit` is set.
     pub fn has(self, bit: u8) -> bool {

@@ -76,6 +76,7 @@ static void paper3_fleet(comanip_fleet_t *f)
     f->control.max_speed = 1.5;
     f->control.max_yaw_rate = 3.0;
     f->control.max_joint_rate = 3.0;
+    f->control.reference_timeout = 0.25;
     f->control.max_measurement_age = 0.1;
     f->simulation.step = 0.01;
     f->simulation.duration = 180.0;

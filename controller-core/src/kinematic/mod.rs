@@ -42,6 +42,37 @@ pub struct RobotTask<'a, T> {
     pub dt: T,
 }
 
+impl<'a, T: Real> RobotTask<'a, T> {
+    /// The task of a robot whose arms have kinematics `kins` and references
+    /// `h_d`, `ḣ_ref` (per arm, m and m/s): target = [`task_velocity`] per arm.
+    pub fn new(
+        config: &'a RobotConfig<T>,
+        state: &'a RobotState<T>,
+        kins: [Option<ArmKinematics<T>>; MAX_ARMS],
+        reference: (&[Vec3<T>; MAX_ARMS], &[Vec3<T>; MAX_ARMS]),
+        gains: &Gains<T>,
+        prev: &'a RobotCommand<T>,
+        dt: T,
+    ) -> Self {
+        let mut target = [[T::ZERO; 3]; MAX_ARMS];
+        for (a, tg) in target.iter_mut().enumerate().take(config.n_arms) {
+            if let (Some(Some(k)), Some(hd), Some(xr)) =
+                (kins.get(a), reference.0.get(a), reference.1.get(a))
+            {
+                *tg = task_velocity(gains, &k.h, hd, xr);
+            }
+        }
+        RobotTask {
+            config,
+            state,
+            kins,
+            target,
+            prev,
+            dt,
+        }
+    }
+}
+
 /// The task velocity of one end-effector (eq. 8's bracket): `ḣ_ref + k3 tanh(k4 h̃)`
 /// with `h̃ = h_d − h`, per axis.
 pub fn task_velocity<T: Real>(
@@ -76,12 +107,26 @@ pub fn robot_command<T: Real>(
         _ => None,
     }
     .ok_or(Error::Singular { robot: i })?;
-    let mut cmd = command_of(rc, &v, status);
+    Ok(finish_command(control, rc, &v, task.prev, task.dt, status))
+}
+
+/// The command of a velocity vector `v = [v_p; q̇…]`: a car-like platform's `(u, ω)`
+/// becomes `(u, δ)`, and in robust mode δ's change from `prev` is rate-limited over the
+/// period `dt` (DESIGN §4.5.5).
+pub fn finish_command<T: Real>(
+    control: &ControlConfig<T>,
+    rc: &RobotConfig<T>,
+    v: &[T; MAX_INPUTS],
+    prev: &RobotCommand<T>,
+    dt: T,
+    status: &mut Status,
+) -> RobotCommand<T> {
+    let mut cmd = command_of(rc, v, status);
     if control.mode == ControlMode::Robust && rc.platform == Platform::CarLike {
         let (_, yaw_limit) = limits::platform_speed_limits(control, rc);
-        steering::limit_steer_rate(rc, task.prev, task.dt, yaw_limit, &mut cmd, status);
+        steering::limit_steer_rate(rc, prev, dt, yaw_limit, &mut cmd, status);
     }
-    Ok(cmd)
+    cmd
 }
 
 /// The robot's command from its velocity vector `v = [v_p; q̇_arm1; q̇_arm2]`; a

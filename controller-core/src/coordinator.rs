@@ -1,0 +1,162 @@
+//! The formation coordinator (DESIGN §4, §12): task planning and the formation law,
+//! eq. 7, for the whole fleet. From the end-effector positions it receives it computes
+//! each end-effector's reference `h_d`, `ḣ_ref`; in a decentralized deployment it
+//! sends them to the robots' own controllers ([`crate::robot_controller`]), in the
+//! centralized [`crate::Controller`] they go straight to the kinematic law.
+
+use crate::config::{ConfigError, FleetConfig, MAX_ARMS};
+use crate::error::Error;
+use crate::formation::{formation_law, Formation, LawOutput, Points, Vec3};
+use crate::kinds::TrajectoryKind;
+use crate::output::{Output, Reference};
+use crate::planning;
+use crate::robot_controller::RobotReference;
+use crate::scalar::Real;
+use crate::status::Status;
+
+/// Task planning and the formation law for a fleet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coordinator<T> {
+    cfg: FleetConfig<T>,
+    formation: Formation,
+}
+
+impl<T: Real> Coordinator<T> {
+    /// A coordinator for a validated configuration.
+    pub fn new(cfg: FleetConfig<T>) -> Result<Self, ConfigError> {
+        cfg.validate()?;
+        Ok(Coordinator {
+            formation: Formation {
+                m: cfg.n_ee(),
+                weighting: cfg.formation.weighting,
+            },
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &FleetConfig<T> {
+        &self.cfg
+    }
+
+    /// The formation chain.
+    pub fn formation(&self) -> &Formation {
+        &self.formation
+    }
+
+    /// Replaces the tunable parameters by those of `cfg` (see
+    /// [`crate::Controller::retune`]); unchanged on error.
+    pub fn retune(&mut self, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
+        let mut next = self.cfg;
+        next.copy_tunable(cfg);
+        next.validate()?;
+        self.cfg = next;
+        Ok(())
+    }
+
+    /// ζ_d and ζ̇_d at time `t`: from the planner, or from `reference` for `external`.
+    fn desired(
+        &self,
+        t: T,
+        reference: Option<&Reference<T>>,
+        out: &mut Output<T>,
+    ) -> Result<(), Error> {
+        let n = self.cfg.n_zeta();
+        match (self.cfg.trajectory.kind, reference) {
+            (TrajectoryKind::External, Some(r)) => {
+                let zd = r.zeta_d.get(..n).ok_or(Error::Reference)?;
+                let zdd = r.zeta_d_dot.get(..n).ok_or(Error::Reference)?;
+                if !zd.iter().chain(zdd).all(|x| Real::is_finite(*x)) {
+                    return Err(Error::NonFinite);
+                }
+                out.zeta_d = r.zeta_d;
+                out.zeta_d_dot = r.zeta_d_dot;
+                Ok(())
+            }
+            (TrajectoryKind::External, None) => Err(Error::Reference),
+            _ => {
+                planning::desired(
+                    &self.cfg.trajectory,
+                    &self.cfg.formation,
+                    self.formation.m,
+                    t,
+                    &mut out.zeta_d,
+                    &mut out.zeta_d_dot,
+                );
+                Ok(())
+            }
+        }
+    }
+
+    /// Task planning and the formation law (eq. 7) at time `t` (s) and measured
+    /// end-effector positions `h` (M entries, m): fills ζ, ζ_d, ζ̇_d, ζ̃, V and h_d = f⁻¹(ζ_d) in `out`, and writes
+    /// `ẋ_ref = J_F⁻¹(ζ) (ζ̇_d + K1 tanh(K2 ζ̃))` into `xdot_ref[..M]`.
+    pub fn step(
+        &self,
+        t: T,
+        h: &[Vec3<T>],
+        reference: Option<&Reference<T>>,
+        out: &mut Output<T>,
+        xdot_ref: &mut Points<T>,
+    ) -> Result<Status, Error> {
+        let m = self.formation.m;
+        if !Real::is_finite(t) {
+            return Err(Error::NonFinite);
+        }
+        if h.len() < m || !h.iter().take(m).flatten().all(|x| Real::is_finite(*x)) {
+            return Err(Error::NonFinite);
+        }
+        self.desired(t, reference, out)?;
+        let law = LawOutput {
+            zeta: &mut out.zeta,
+            error: &mut out.error,
+            lyapunov: &mut out.lyapunov,
+            ee_d: &mut out.ee_d,
+            xdot_ref,
+        };
+        let cond = formation_law(
+            &self.formation,
+            &self.cfg.gains,
+            h,
+            &out.zeta_d,
+            &out.zeta_d_dot,
+            law,
+        )?;
+        let mut status = Status::default();
+        if cond.near_singular {
+            status.set(Status::NEAR_SINGULAR);
+        }
+        Ok(status)
+    }
+
+    /// The reference of robot `robot` from a coordinator step at time `t` (s): its
+    /// end-effectors' `h_d` and `ḣ_ref` in `out.ee_d` and `xdot_ref`, stamped with `t`
+    /// and sequence number `seq`. `None` for a robot the fleet does not have.
+    pub fn reference(
+        &self,
+        robot: usize,
+        t: T,
+        seq: u32,
+        out: &Output<T>,
+        xdot_ref: &Points<T>,
+    ) -> Option<RobotReference<T>> {
+        let first: usize = self.cfg.robots().iter().take(robot).map(|r| r.n_arms).sum();
+        let rc = self.cfg.robots().get(robot)?;
+        let mut r = RobotReference::empty(robot, rc.n_arms);
+        r.t = t;
+        r.seq = seq;
+        for a in 0..rc.n_arms.min(MAX_ARMS) {
+            let e = first + a;
+            if let (Some(hd), Some(xr), Some(d), Some(v)) = (
+                out.ee_d.get(e),
+                xdot_ref.get(e),
+                r.h_d.get_mut(a),
+                r.hdot_ref.get_mut(a),
+            ) {
+                *d = *hd;
+                *v = *xr;
+            }
+        }
+        Some(r)
+    }
+}
