@@ -287,7 +287,8 @@ fn config_error(e: ConfigError) -> comanip_status {
     use ConfigError as E;
     match e {
         E::NoRobots => S::COMANIP_NO_ROBOTS,
-        E::TooManyRobots => S::COMANIP_TOO_MANY_ROBOTS,
+        // (a robot index past the fleet's robots: the fleet has too few of them)
+        E::TooManyRobots | E::NoSuchRobot { .. } => S::COMANIP_TOO_MANY_ROBOTS,
         E::ArmCount { .. } => S::COMANIP_BAD_ARM_COUNT,
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,

@@ -211,7 +211,7 @@ schema! {
         },
         wheelbase: T => Wheelbase {
             key: "wheelbase", desc: "Car-like wheelbase L (rear axle to front axle), m",
-            unit: Unit::One("m"), range: POS, when: CAR, fmu: Fmu::Plant,
+            unit: Unit::One("m"), range: &[Range::WHEELBASE], when: CAR, fmu: Fmu::Plant,
         },
         max_steer: T => MaxSteer {
             key: "max_steer", desc: "Car-like steering limit delta_max, rad, in (0, pi/2)",
@@ -381,6 +381,11 @@ pub enum ConfigError {
     NoRobots,
     /// More robots than [`MAX_ROBOTS`].
     TooManyRobots,
+    /// A robot index past the fleet's robots (a robot controller for robot `robot`).
+    NoSuchRobot {
+        /// The 0-based index asked for.
+        robot: usize,
+    },
     /// A robot has no arm or more than [`MAX_ARMS`].
     ArmCount {
         /// 0-based robot index.
@@ -462,7 +467,11 @@ impl fmt::Display for Key<'_> {
             E::InitialJoint {
                 robot, arm, joint, ..
             } => write!(f, "robot[{}].arm[{}].q[{}]", robot + 1, arm + 1, joint + 1),
-            E::NoRobots | E::TooManyRobots | E::TooFewEndEffectors | E::TooManyEndEffectors => {
+            E::NoRobots
+            | E::TooManyRobots
+            | E::NoSuchRobot { .. }
+            | E::TooFewEndEffectors
+            | E::TooManyEndEffectors => {
                 write!(f, "robot")
             }
         }
@@ -475,6 +484,7 @@ impl fmt::Display for Problem<'_> {
         match *self.0 {
             E::NoRobots => write!(f, "the fleet has no robot"),
             E::TooManyRobots => write!(f, "more than {MAX_ROBOTS} robots"),
+            E::NoSuchRobot { robot } => write!(f, "the fleet has no robot {}", robot + 1),
             E::ArmCount { .. } => write!(f, "a robot carries 1 or 2 arms"),
             E::TooFewEndEffectors => write!(f, "the fleet needs at least 2 end-effectors (arms)"),
             E::TooManyEndEffectors => write!(f, "more than {MAX_EE} end-effectors"),
@@ -764,7 +774,10 @@ impl<T: Real> FleetConfig<T> {
     /// simulation sections; the fleet's robot and end-effector counts are not
     /// checked (a robot's controller may know only its own robot).
     pub fn validate_robot(&self, robot: usize) -> Result<(), ConfigError> {
-        let r = self.robots.get(robot).ok_or(ConfigError::TooManyRobots)?;
+        let r = self
+            .robots()
+            .get(robot)
+            .ok_or(ConfigError::NoSuchRobot { robot })?;
         if r.n_arms == 0 || r.n_arms > MAX_ARMS {
             return Err(ConfigError::ArmCount { robot });
         }

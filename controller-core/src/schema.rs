@@ -210,6 +210,14 @@ impl Range {
         infinite: true,
         text: "must be a number (-inf/inf: no bound)",
     };
+    /// A car's wheelbase, at least 1 mm (below it `ω = u tan δ / L` is lost to
+    /// rounding and the yaw-rate limit could not be kept).
+    pub const WHEELBASE: Range = Range {
+        min: Bound::Closed(1e-3),
+        max: Bound::None,
+        infinite: false,
+        text: "must be >= 0.001 m",
+    };
     /// A steering limit in (0, π/2).
     pub const STEER: Range = Range {
         min: Bound::Open(0.0),

@@ -1,4 +1,4 @@
-//! The decentralized deployment's two messages on the wire (DESIGN §12.3): the
+//! The decentralized deployment's two messages on the wire (DESIGN §12.6): the
 //! end-effector report (robot → coordinator) and the reference (coordinator →
 //! robot). Fixed size, little-endian, versioned, numbered, CRC-32 checked; numbers
 //! are IEEE-754 `f64` whatever the scalar type of either side, so a C firmware in
@@ -204,13 +204,24 @@ fn points<T: Real>(buf: &[u8], at: usize, n_arms: usize) -> Result<[Vec3<T>; MAX
                 }
                 continue;
             }
-            if !y.is_finite() {
+            *x = T::of(y);
+            // finite in f64 and in the receiver's scalar type (1e300 is not an f32)
+            if !y.is_finite() || !Real::is_finite(*x) {
                 return Err(WireError::NonFinite);
             }
-            *x = T::of(y);
         }
     }
     Ok(p)
+}
+
+/// The time in the receiver's scalar type, refused when it does not fit.
+fn time<T: Real>(t: f64) -> Result<T, WireError> {
+    let x = T::of(t);
+    if Real::is_finite(x) {
+        Ok(x)
+    } else {
+        Err(WireError::NonFinite)
+    }
 }
 
 /// Decodes and checks an end-effector report.
@@ -220,7 +231,7 @@ pub fn decode_report<T: Real>(buf: &[u8]) -> Result<EeReport<T>, WireError> {
         robot,
         n_arms,
         seq,
-        t: T::of(t),
+        t: time(t)?,
         h: points(buf, 20, n_arms)?,
     })
 }
@@ -232,7 +243,7 @@ pub fn decode_reference<T: Real>(buf: &[u8]) -> Result<RobotReference<T>, WireEr
         robot,
         n_arms,
         seq,
-        t: T::of(t),
+        t: time(t)?,
         h_d: points(buf, 20, n_arms)?,
         hdot_ref: points(buf, 68, n_arms)?,
     })
@@ -324,5 +335,22 @@ mod tests {
             Err(WireError::Layout),
             "absent arm not zero"
         );
+    }
+
+    #[test]
+    fn an_f32_receiver_refuses_what_it_cannot_represent() {
+        let mut r = reference();
+        r.hdot_ref[1][2] = 1e300;
+        let b = encode_reference(&r);
+        assert!(decode_reference::<f64>(&b).is_ok());
+        assert_eq!(decode_reference::<f32>(&b), Err(WireError::NonFinite));
+        let mut r = reference();
+        r.t = 1e39;
+        assert_eq!(
+            decode_reference::<f32>(&encode_reference(&r)),
+            Err(WireError::NonFinite)
+        );
+        let r32 = decode_reference::<f32>(&encode_reference(&reference())).unwrap();
+        assert_eq!(r32.h_d[0][1], -2.5f32);
     }
 }

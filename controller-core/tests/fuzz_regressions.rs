@@ -30,3 +30,26 @@ fn overflowing_measurements_are_refused() {
     check::<f32>(1e30);
     check::<f32>(-3e19);
 }
+
+/// A car-like robot with a subnormal wheelbase (5e-324 m) let the realised yaw rate
+/// `u tan δ / L` round to 2 rad/s past the robust yaw-rate limit: found by
+/// `controller_step` after the steering-rate limit came in. A wheelbase below 1 mm
+/// is now refused by validation, naming the key.
+#[test]
+fn absurd_wheelbases_are_refused() {
+    let mut cfg = two_robot_fleet();
+    cfg.robots[1] = robot(Platform::CarLike, 1);
+    assert!(Controller::new(cfg).is_ok());
+    for l in [5e-324, 1e-9, 9.9e-4, 0.0, -0.5] {
+        cfg.robots[1].wheelbase = l;
+        let e = Controller::new(cfg).unwrap_err();
+        assert_eq!(e.key().to_string(), "robot[2].wheelbase", "{l}");
+        assert!(
+            e.problem().to_string().contains("0.001"),
+            "{l}: {}",
+            e.problem()
+        );
+    }
+    cfg.robots[1].wheelbase = 1e-3;
+    assert!(Controller::new(cfg).is_ok());
+}

@@ -305,3 +305,26 @@ fn heavy_loss_stops_robots_briefly_and_the_formation_recovers() {
     eprintln!("delay 50 ms, loss 30 %: worst error {worst:.2e} m, stale steps {stale}");
     assert!(stale > 0 && worst < 0.05, "{worst} {stale}");
 }
+
+/// A robot controller for a robot the fleet does not have is refused, also when the
+/// fixed-size array has a (default) slot for it; its own robot's rows are checked.
+#[test]
+fn a_robot_controller_checks_its_robot() {
+    let mut cfg = config("paper-3");
+    let n = cfg.n_robots;
+    assert_eq!(
+        RobotController::new(&cfg, n).unwrap_err(),
+        comanip_core::ConfigError::NoSuchRobot { robot: n }
+    );
+    let car = (0..n)
+        .find(|&i| cfg.robots[i].platform == comanip_core::Platform::CarLike)
+        .unwrap();
+    cfg.robots[car].wheelbase = 0.0;
+    let e = RobotController::new(&cfg, car).unwrap_err();
+    assert_eq!(e.key().to_string(), format!("robot[{}].wheelbase", car + 1));
+    let other = (car + 1) % n;
+    assert!(
+        RobotController::new(&cfg, other).is_ok(),
+        "another robot's error is not this robot's"
+    );
+}

@@ -316,8 +316,8 @@ pub fn check_command<T: Real>(
                 ));
             }
             let realised = f(c.u) * f(c.delta).tan() / f(r.wheelbase);
-            // (subnormal wheelbases or angles lose the relation to rounding: skipped)
-            let normal = f(r.wheelbase) > 1e-30 && (c.delta == T::ZERO || f(c.delta).abs() > 1e-30);
+            // (subnormal angles lose the relation to rounding: skipped; the wheelbase is ≥ 1 mm)
+            let normal = c.delta == T::ZERO || f(c.delta).abs() > 1e-30;
             if normal && (f(c.omega) - realised).abs() > tl * (1.0 + realised.abs()) {
                 return Err(format!(
                     "car-like omega {} is not u tan(delta)/L = {realised} ({c:?}, L {}, max_steer {})",
@@ -356,7 +356,7 @@ pub fn check_step<T: Real>(
     reference64: Option<&Reference<f64>>,
 ) {
     let cfg: FleetConfig<T> = cfg64.cast();
-    let Ok(ctl) = Controller::new(cfg) else {
+    let Ok(mut ctl) = Controller::new(cfg) else {
         return;
     };
     let cast_state = |s: &RobotState<f64>| RobotState {
@@ -430,6 +430,9 @@ pub fn controller_case(data: &[u8]) {
     check_step::<f64>(&cfg, &st, t, r);
     check_step::<f32>(&cfg, &st, t, r);
 }
+
+/// The wire-format target.
+pub mod wire;
 
 /// The C API target.
 pub mod capi {

@@ -25,7 +25,7 @@ use std::path::Path;
 use std::process::Command;
 
 /// The fuzz targets, in the order they run.
-pub const TARGETS: [&str; 3] = ["fleet_parse", "controller_step", "capi_step"];
+pub const TARGETS: [&str; 4] = ["fleet_parse", "controller_step", "capi_step", "wire_decode"];
 
 /// Seconds per target of the smoke run in `cargo xtask test`.
 pub const SMOKE_SECONDS: u64 = 10;
