@@ -70,6 +70,8 @@ pub use kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
 pub use output::{Output, Reference};
 pub use plant::Plant;
 pub use robot::{RobotCommand, RobotState, MAX_INPUTS};
-pub use robot_controller::{ReferenceError, RobotController, RobotOutput, RobotReference};
+pub use robot_controller::{
+    ReferenceError, RobotController, RobotMemory, RobotOutput, RobotReference,
+};
 pub use scalar::Real;
 pub use status::Status;

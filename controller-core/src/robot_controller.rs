@@ -138,6 +138,21 @@ impl<T: Real> RobotOutput<T> {
     }
 }
 
+/// What a robot controller carries from one step to the next (DESIGN §12.2), for
+/// saving and restoring it: the newest reference, the rate of `ḣ_ref` estimated from
+/// the last two (m/s²), the last command and its time (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotMemory<T> {
+    /// The newest reference accepted.
+    pub reference: Option<RobotReference<T>>,
+    /// Rate of `ḣ_ref` used for extrapolation, m/s², per end-effector.
+    pub rate: [Vec3<T>; MAX_ARMS],
+    /// The last command.
+    pub prev: RobotCommand<T>,
+    /// Time of the last step, s.
+    pub last_t: Option<T>,
+}
+
 /// The kinematic law of one robot, from formation references.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotController<T> {
@@ -201,6 +216,47 @@ impl<T: Real> RobotController<T> {
         }
         self.reference = Some(*r);
         self.rate = rate;
+        Ok(())
+    }
+
+    /// What the controller remembers between steps.
+    pub fn memory(&self) -> RobotMemory<T> {
+        RobotMemory {
+            reference: self.reference,
+            rate: self.rate,
+            prev: self.prev,
+            last_t: self.last_t,
+        }
+    }
+
+    /// Restores what [`RobotController::memory`] returned; refuses a reference for
+    /// another robot or a non-finite one (unchanged then).
+    pub fn set_memory(&mut self, m: &RobotMemory<T>) -> Result<(), ReferenceError> {
+        if let Some(r) = &m.reference {
+            if r.robot != self.robot || r.n_arms != self.config.n_arms {
+                return Err(ReferenceError::WrongRobot);
+            }
+            if !r.is_finite() {
+                return Err(ReferenceError::NonFinite);
+            }
+        }
+        self.reference = m.reference;
+        self.rate = m.rate;
+        self.prev = m.prev;
+        self.last_t = m.last_t;
+        Ok(())
+    }
+
+    /// Takes this robot's parameters, the gains and the `[control]` and
+    /// `[simulation]` sections from `fleet` (checked as in [`RobotController::new`];
+    /// the arm count must stay); unchanged on error. The memory is kept.
+    pub fn retune(&mut self, fleet: &FleetConfig<T>) -> Result<(), ConfigError> {
+        let next = RobotController::new(fleet, self.robot)?;
+        if next.config.n_arms != self.config.n_arms {
+            return Err(ConfigError::ArmCount { robot: self.robot });
+        }
+        (self.config, self.gains, self.control, self.period) =
+            (next.config, next.gains, next.control, next.period);
         Ok(())
     }
 

@@ -33,12 +33,14 @@ pub enum Role {
     Input,
     /// An output.
     Output,
+    /// Relayed (the network FMU): an input `sent.<name>` and an output `<name>`.
+    Relay,
 }
 
 /// What an output depends on (FMI ModelStructure).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Deps {
-    /// Not an output of the controller.
+    /// No input (a function of time and of the model's own count), or not an output.
     None,
     /// Every input of the controller (direct feedthrough).
     Inputs,
@@ -102,6 +104,30 @@ pub enum SignalId {
     V,
     /// Status flags of the step.
     Status,
+    /// Sequence number of a robot's formation reference (decentralized).
+    RefSeq,
+    /// Time a robot's formation reference holds for.
+    RefT,
+    /// Age of the reference a robot controller used.
+    RefAge,
+    /// End-effector x as its robot reports it.
+    HX,
+    /// End-effector y as its robot reports it.
+    HY,
+    /// End-effector z as its robot reports it.
+    HZ,
+    /// Desired end-effector x of the formation reference.
+    HdX,
+    /// Desired end-effector y of the formation reference.
+    HdY,
+    /// Desired end-effector z of the formation reference.
+    HdZ,
+    /// Reference end-effector velocity x.
+    HdotX,
+    /// Reference end-effector velocity y.
+    HdotY,
+    /// Reference end-effector velocity z.
+    HdotZ,
 }
 
 /// One signal: one row of the signal table.
@@ -119,6 +145,12 @@ pub struct Signal {
     pub controller: Role,
     /// Role in the plant FMU.
     pub plant: Role,
+    /// Role in the coordinator FMU (DESIGN §12.3).
+    pub coordinator: Role,
+    /// Role in a robot FMU (instances of that robot only).
+    pub robot: Role,
+    /// Role in the network FMU.
+    pub network: Role,
     /// What a controller output depends on.
     pub deps: Deps,
     /// Plant outputs: the parameter holding the initial value (ModelStructure).
@@ -138,6 +170,9 @@ const SIG: Signal = Signal {
     when: When::Always,
     controller: Role::None,
     plant: Role::None,
+    coordinator: Role::None,
+    robot: Role::None,
+    network: Role::None,
     deps: Deps::None,
     initial: None,
     unit: Unit::One("1"),
@@ -145,23 +180,52 @@ const SIG: Signal = Signal {
     desc: "",
 };
 
-/// State signals: controller inputs, plant outputs.
+/// State signals: controller and robot inputs, plant outputs.
 const STATE: Signal = Signal {
     controller: Role::Input,
     plant: Role::Output,
+    robot: Role::Input,
     ..SIG
 };
-/// Command signals: controller outputs (direct feedthrough), plant inputs.
+/// Command signals: controller and robot outputs (direct feedthrough), plant inputs.
 const COMMAND: Signal = Signal {
     controller: Role::Output,
     plant: Role::Input,
+    robot: Role::Output,
     deps: Deps::Inputs,
     ..SIG
 };
-/// Formation outputs of the controller.
+/// End-effector positions: forward kinematics, outputs of controller and plant.
+const EE: Signal = Signal {
+    scope: Scope::Ee,
+    controller: Role::Output,
+    plant: Role::Output,
+    deps: Deps::Arm,
+    unit: Unit::One("m"),
+    ..SIG
+};
+/// A robot's report: its end-effector positions, coordinator inputs.
+const REPORT: Signal = Signal {
+    scope: Scope::Ee,
+    robot: Role::Output,
+    coordinator: Role::Input,
+    deps: Deps::Arm,
+    unit: Unit::One("m"),
+    ..SIG
+};
+/// A formation reference (DESIGN §12): coordinator outputs, robot inputs, relayed
+/// by the network.
+const REFERENCE: Signal = Signal {
+    coordinator: Role::Output,
+    robot: Role::Input,
+    network: Role::Relay,
+    ..SIG
+};
+/// Formation outputs of the controller and the coordinator.
 const FORMATION: Signal = Signal {
     scope: Scope::Zeta,
     controller: Role::Output,
+    coordinator: Role::Output,
     deps: Deps::Inputs,
     unit: Unit::Zeta {
         length: "m",
@@ -177,17 +241,29 @@ pub const SIGNALS: &[Signal] = &[
     Signal { id: SignalId::Y, name: "robot[{i}].y", unit: Unit::One("m"), initial: Some(ParamId::Pose0), desc: "platform position y of robot {i}", ..STATE },
     Signal { id: SignalId::Psi, name: "robot[{i}].psi", unit: Unit::One("rad"), initial: Some(ParamId::Pose0), desc: "platform heading psi of robot {i} (counter-clockwise from X)", ..STATE },
     Signal { id: SignalId::Q, name: "robot[{i}].arm[{j}].q[{k}]", scope: Scope::Joint, unit: Unit::One("rad"), initial: Some(ParamId::Q0), desc: "joint q{k} of arm {j} of robot {i}", ..STATE },
-    Signal { id: SignalId::RefZetaD, name: "ref.zeta_d[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, unit: Unit::Zeta { length: "m", angle: "rad" }, desc: "external desired formation: {zeta}", ..SIG },
-    Signal { id: SignalId::RefZetaDDot, name: "ref.zeta_d_dot[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, unit: Unit::Zeta { length: "m/s", angle: "rad/s" }, desc: "external desired formation rate: {zeta}", ..SIG },
+    Signal { id: SignalId::RefZetaD, name: "ref.zeta_d[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, coordinator: Role::Input, unit: Unit::Zeta { length: "m", angle: "rad" }, desc: "external desired formation: {zeta}", ..SIG },
+    Signal { id: SignalId::RefZetaDDot, name: "ref.zeta_d_dot[{m}]", scope: Scope::Zeta, when: EXTERNAL, controller: Role::Input, coordinator: Role::Input, unit: Unit::Zeta { length: "m/s", angle: "rad/s" }, desc: "external desired formation rate: {zeta}", ..SIG },
     Signal { id: SignalId::U, name: "robot[{i}].u", unit: Unit::One("m/s"), desc: "forward speed command of robot {i} (along its heading)", ..COMMAND },
     Signal { id: SignalId::Omega, name: "robot[{i}].omega", unit: Unit::One("rad/s"), desc: "yaw-rate command of robot {i} (counter-clockwise; car-like: the rate its steering realises, ignored by the plant)", ..COMMAND },
     Signal { id: SignalId::ULat, name: "robot[{i}].u_lat", when: When::Platform(Platform::Omnidirectional), unit: Unit::One("m/s"), desc: "lateral speed command of robot {i} (to its left)", ..COMMAND },
     Signal { id: SignalId::Delta, name: "robot[{i}].delta", when: When::Platform(Platform::CarLike), unit: Unit::One("rad"), desc: "steering angle command of robot {i} (positive turns left)", ..COMMAND },
     Signal { id: SignalId::Dq, name: "robot[{i}].arm[{j}].dq[{k}]", scope: Scope::Joint, unit: Unit::One("rad/s"), desc: "joint-rate command of q{k} of arm {j} of robot {i}", ..COMMAND },
-    Signal { id: SignalId::RobotStatus, name: "robot[{i}].status", controller: Role::Output, deps: Deps::Inputs, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of robot {i}'s command: 1 damped, 2 steering clamped, 4 velocity-limited, 16 joint held at a range bound, 32 change limited (acceleration)", ..SIG },
-    Signal { id: SignalId::EeX, name: "ee[{e}].x", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position x (forward kinematics)", ..COMMAND },
-    Signal { id: SignalId::EeY, name: "ee[{e}].y", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position y (forward kinematics)", ..COMMAND },
-    Signal { id: SignalId::EeZ, name: "ee[{e}].z", scope: Scope::Ee, plant: Role::Output, deps: Deps::Arm, unit: Unit::One("m"), desc: "end-effector {e} position z (forward kinematics)", ..COMMAND },
+    Signal { id: SignalId::RobotStatus, name: "robot[{i}].status", controller: Role::Output, robot: Role::Output, deps: Deps::Inputs, unit: Unit::One("1"), kind: Kind::Integer, desc: "status flags of robot {i}'s command: 1 damped, 2 steering clamped, 4 velocity-limited, 16 joint held at a range bound, 32 change limited (acceleration), 64 reference stale (robot FMU: stopping)", ..SIG },
+    Signal { id: SignalId::RefSeq, name: "robot[{i}].ref.seq", unit: Unit::One("1"), kind: Kind::Integer, desc: "sequence number of robot {i}'s formation reference (increasing; 0: none yet)", ..REFERENCE },
+    Signal { id: SignalId::RefT, name: "robot[{i}].ref.t", unit: Unit::One("s"), desc: "time robot {i}'s formation reference holds for", ..REFERENCE },
+    Signal { id: SignalId::RefAge, name: "robot[{i}].ref.age", robot: Role::Output, deps: Deps::Inputs, unit: Unit::One("s"), desc: "age of the formation reference robot {i}'s controller used (inf: none yet)", ..SIG },
+    Signal { id: SignalId::EeX, name: "ee[{e}].x", desc: "end-effector {e} position x (forward kinematics)", ..EE },
+    Signal { id: SignalId::EeY, name: "ee[{e}].y", desc: "end-effector {e} position y (forward kinematics)", ..EE },
+    Signal { id: SignalId::EeZ, name: "ee[{e}].z", desc: "end-effector {e} position z (forward kinematics)", ..EE },
+    Signal { id: SignalId::HX, name: "ee[{e}].h.x", desc: "end-effector {e} position x as its robot measures and reports it", ..REPORT },
+    Signal { id: SignalId::HY, name: "ee[{e}].h.y", desc: "end-effector {e} position y as its robot measures and reports it", ..REPORT },
+    Signal { id: SignalId::HZ, name: "ee[{e}].h.z", desc: "end-effector {e} position z as its robot measures and reports it", ..REPORT },
+    Signal { id: SignalId::HdX, name: "ee[{e}].h_d.x", scope: Scope::Ee, deps: Deps::Reference, unit: Unit::One("m"), desc: "formation reference: desired end-effector {e} position x", ..REFERENCE },
+    Signal { id: SignalId::HdY, name: "ee[{e}].h_d.y", scope: Scope::Ee, deps: Deps::Reference, unit: Unit::One("m"), desc: "formation reference: desired end-effector {e} position y", ..REFERENCE },
+    Signal { id: SignalId::HdZ, name: "ee[{e}].h_d.z", scope: Scope::Ee, deps: Deps::Reference, unit: Unit::One("m"), desc: "formation reference: desired end-effector {e} position z", ..REFERENCE },
+    Signal { id: SignalId::HdotX, name: "ee[{e}].hdot_ref.x", scope: Scope::Ee, deps: Deps::Inputs, unit: Unit::One("m/s"), desc: "formation reference: end-effector {e} reference velocity x (eq. 7)", ..REFERENCE },
+    Signal { id: SignalId::HdotY, name: "ee[{e}].hdot_ref.y", scope: Scope::Ee, deps: Deps::Inputs, unit: Unit::One("m/s"), desc: "formation reference: end-effector {e} reference velocity y (eq. 7)", ..REFERENCE },
+    Signal { id: SignalId::HdotZ, name: "ee[{e}].hdot_ref.z", scope: Scope::Ee, deps: Deps::Inputs, unit: Unit::One("m/s"), desc: "formation reference: end-effector {e} reference velocity z (eq. 7)", ..REFERENCE },
     Signal { id: SignalId::Zeta, name: "formation.zeta[{m}]", deps: Deps::States, desc: "measured formation: {zeta}", ..FORMATION },
     Signal { id: SignalId::ZetaD, name: "formation.zeta_d[{m}]", deps: Deps::Reference, desc: "desired formation: {zeta}", ..FORMATION },
     Signal { id: SignalId::Error, name: "formation.error[{m}]", desc: "formation error zeta_d - zeta (angles wrapped): {zeta}", ..FORMATION },

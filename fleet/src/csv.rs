@@ -53,6 +53,19 @@ pub fn signal_value(sample: &Sample, s: &SignalAt) -> f64 {
         SignalId::V => Some(o.lyapunov),
         SignalId::Status => Some(f64::from(o.status.0)),
         SignalId::RobotStatus => o.robot_status.get(s.robot).map(|x| f64::from(x.0)),
+        SignalId::HX => ee(0),
+        SignalId::HY => ee(1),
+        SignalId::HZ => ee(2),
+        SignalId::HdX => o.ee_d.get(s.ee).map(|h| h[0]),
+        SignalId::HdY => o.ee_d.get(s.ee).map(|h| h[1]),
+        SignalId::HdZ => o.ee_d.get(s.ee).map(|h| h[2]),
+        // Decentralized only (DESIGN §12): not in a centralized sample.
+        SignalId::RefSeq
+        | SignalId::RefT
+        | SignalId::RefAge
+        | SignalId::HdotX
+        | SignalId::HdotY
+        | SignalId::HdotZ => None,
     };
     x.unwrap_or(0.0)
 }

@@ -8,8 +8,8 @@ use crate::table::{self, param_value, Bind, Table};
 use crate::Kind;
 use comanip_core::signals::{SignalAt, SignalId as S};
 use comanip_core::{
-    Controller, FleetConfig, History, Output, Reference, RobotState, TrajectoryKind, JOINTS,
-    MAX_ARMS, MAX_ROBOTS,
+    Controller, FleetConfig, History, Output, Reference, RobotCommand, RobotState, TrajectoryKind,
+    JOINTS, MAX_ARMS, MAX_ROBOTS,
 };
 use comanip_fleet::Fleet;
 
@@ -84,7 +84,7 @@ impl ControllerModel {
         match b {
             Bind::Param(at) => Some(param_value(self.ctl.config(), at)),
             Bind::Signal(s) => self.input(&s),
-            Bind::Substeps => None,
+            Bind::Substeps | Bind::Sent(_) | Bind::Net(_) => None,
         }
     }
 
@@ -128,7 +128,7 @@ impl ControllerModel {
                     .retune(&cfg)
                     .map_err(|error| ModelError::Refused { value: v, error })
             }
-            Bind::Substeps => Err(ModelError::NotSettable),
+            Bind::Substeps | Bind::Sent(_) | Bind::Net(_) => Err(ModelError::NotSettable),
         }
     }
 
@@ -172,16 +172,33 @@ impl ControllerModel {
     }
 }
 
-/// Numbers in a saved [`History`]: per robot u, u_lat, ω, δ and the joint rates,
-/// then the time (NaN: none).
-const HISTORY_VALUES: usize = MAX_ROBOTS * (4 + MAX_ARMS * JOINTS) + 1;
+/// Numbers in a saved command: u, u_lat, ω, δ and the joint rates.
+pub(crate) const COMMAND_VALUES: usize = 4 + MAX_ARMS * JOINTS;
+
+/// Numbers in a saved [`History`]: every robot's command, then the time (NaN: none).
+const HISTORY_VALUES: usize = MAX_ROBOTS * COMMAND_VALUES + 1;
+
+/// A command as [`COMMAND_VALUES`] numbers.
+pub(crate) fn command_values(c: &RobotCommand<f64>) -> impl Iterator<Item = f64> + '_ {
+    [c.u, c.u_lat, c.omega, c.delta]
+        .into_iter()
+        .chain(c.dq.iter().flatten().copied())
+}
+
+/// Inverse of [`command_values`] (missing numbers are 0).
+pub(crate) fn command_of(it: &mut impl Iterator<Item = f64>) -> RobotCommand<f64> {
+    let mut c = RobotCommand::zero();
+    for x in [&mut c.u, &mut c.u_lat, &mut c.omega, &mut c.delta]
+        .into_iter()
+        .chain(c.dq.iter_mut().flatten())
+    {
+        *x = it.next().unwrap_or(0.0);
+    }
+    c
+}
 
 fn history_values(h: &History<f64>) -> Vec<f64> {
-    let mut v = Vec::with_capacity(HISTORY_VALUES);
-    for c in &h.commands {
-        v.extend([c.u, c.u_lat, c.omega, c.delta]);
-        v.extend(c.dq.iter().flatten());
-    }
+    let mut v: Vec<f64> = h.commands.iter().flat_map(command_values).collect();
     v.push(h.t.unwrap_or(f64::NAN));
     v
 }
@@ -190,12 +207,7 @@ fn history_of(v: &[f64]) -> History<f64> {
     let mut h = History::rest();
     let mut it = v.iter().copied();
     for c in h.commands.iter_mut() {
-        for x in [&mut c.u, &mut c.u_lat, &mut c.omega, &mut c.delta]
-            .into_iter()
-            .chain(c.dq.iter_mut().flatten())
-        {
-            *x = it.next().unwrap_or(0.0);
-        }
+        *c = command_of(&mut it);
     }
     h.t = it.next().filter(|t| !t.is_nan());
     h

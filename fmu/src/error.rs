@@ -1,4 +1,4 @@
-//! Typed errors of the two models. They are `Copy`: a cached step result is
+//! Typed errors of the models. They are `Copy`: a cached step result is
 //! handed out again without allocating, and the export layer turns them into
 //! log text only when it reports one.
 
@@ -47,6 +47,13 @@ pub enum ModelError {
     StateSize,
     /// The robot states of an FMU state are refused by the core.
     BadState(Error),
+    /// A value outside its range (a sequence number, a network parameter).
+    OutOfRange {
+        /// What was set.
+        name: &'static str,
+        /// The value passed.
+        value: f64,
+    },
 }
 
 impl fmt::Display for ModelError {
@@ -66,6 +73,7 @@ impl fmt::Display for ModelError {
             E::InvalidValueReference(vr) => write!(f, "invalid value reference {vr}"),
             E::StateSize => write!(f, "FMU state of the wrong size"),
             E::BadState(e) => write!(f, "FMU state: {e}"),
+            E::OutOfRange { name, value } => write!(f, "{name} = {value} is out of range"),
         }
     }
 }

@@ -71,6 +71,7 @@ impl PlantModel {
         match b {
             Bind::Param(at) => Some(param_value(&self.cfg, at)),
             Bind::Substeps => Some(f64::from(self.substeps)),
+            Bind::Sent(_) | Bind::Net(_) => None,
             Bind::Signal(s) => {
                 let c = self.commands.get(s.robot)?;
                 match s.signal.id {
@@ -156,7 +157,7 @@ impl Model for PlantModel {
                 *self.command_mut(&s).ok_or(ModelError::NotSettable)? = v;
                 Ok(())
             }
-            Bind::Substeps => Err(ModelError::NotSettable),
+            Bind::Substeps | Bind::Sent(_) | Bind::Net(_) => Err(ModelError::NotSettable),
         }
     }
 
@@ -221,6 +222,7 @@ impl Model for PlantModel {
                         *x = v;
                     }
                 }
+                Bind::Sent(_) | Bind::Net(_) => {}
             }
         }
         let mut result = self.rebuild();

@@ -1,7 +1,7 @@
-//! The two models' variable tables, derived from the core's schema (DESIGN §7): the
-//! signal table gives the inputs and outputs, the parameter table the FMI
-//! parameters (the controller's tunable rows, the plant's geometry and initial
-//! state). Names, units, descriptions, start values and ModelStructure
+//! The models' variable tables, derived from the core's schema (DESIGN §7, §12.3):
+//! the signal table gives the inputs and outputs, the parameter table the FMI
+//! parameters (the controller's tunable rows, split between coordinator and robot
+//! controllers; the plant's geometry and initial state). Names, units, descriptions, start values and ModelStructure
 //! dependencies all come from the rows; each variable carries a [`Bind`] that says
 //! what it is bound to.
 
@@ -26,6 +26,25 @@ pub enum Bind {
     Param(At),
     /// The plant's RK4 sub-steps per communication step.
     Substeps,
+    /// The network's input `sent.<name>` of a relayed signal.
+    Sent(SignalAt),
+    /// A variable of the network model itself.
+    Net(NetVar),
+}
+
+/// The network model's own variables (DESIGN §12.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NetVar {
+    /// Delay of every message, s (parameter).
+    Delay,
+    /// Probability that a message is lost (parameter).
+    Loss,
+    /// Seed of the loss draws (Integer parameter).
+    Seed,
+    /// Messages sent so far (Integer output).
+    Sent,
+    /// Messages lost so far (Integer output).
+    Lost,
 }
 
 /// A model's variables: the table (value reference = index) and the bindings.
@@ -44,25 +63,53 @@ impl Table {
     }
 }
 
-/// The role of a signal in a model.
-fn role(kind: Kind, s: &SignalAt) -> Role {
+/// The role of a signal instance in a model (a robot FMU has only its robot's).
+fn role(kind: Kind, cfg: &FleetConfig<f64>, s: &SignalAt) -> Role {
     match kind {
         Kind::Controller => s.signal.controller,
         Kind::Plant => s.signal.plant,
+        Kind::Coordinator => s.signal.coordinator,
+        Kind::Network => s.signal.network,
+        Kind::Robot(i) => match s.signal.scope {
+            Scope::Robot | Scope::Joint if s.robot == i => s.signal.robot,
+            Scope::Ee if robot_of_ee(cfg, s.ee) == i => s.signal.robot,
+            _ => Role::None,
+        },
     }
 }
 
-fn signal_var(kind: Kind, s: &SignalAt, start: Option<f64>) -> Var {
+/// Whether model `kind` exposes parameter component `at`: the controller every
+/// controller row, the coordinator the trajectory, formation and K1, K2; a robot
+/// controller its own robot's and arms' rows, k3, k4 and `[control]`; the plant
+/// the geometry and initial state.
+fn exposes(kind: Kind, at: At) -> bool {
+    use comanip_core::schema::Section as Sec;
+    let row = at.param.row();
+    match kind {
+        Kind::Controller => row.fmu == Fmu::Controller,
+        Kind::Plant => row.fmu == Fmu::Plant,
+        Kind::Network => false,
+        _ if row.fmu != Fmu::Controller => false,
+        Kind::Coordinator => {
+            matches!(row.section, Sec::Trajectory | Sec::Formation)
+                || matches!(at.param, ParamId::K1 | ParamId::K2)
+        }
+        Kind::Robot(i) => match row.section {
+            Sec::Robot | Sec::Arm => at.robot == Some(i),
+            Sec::Gains => matches!(at.param, ParamId::K3 | ParamId::K4),
+            Sec::Control => true,
+            _ => false,
+        },
+    }
+}
+
+fn signal_var(causality: Causality, s: &SignalAt, start: Option<f64>) -> Var {
     let mut desc = String::new();
     let _ = comanip_core::signals::write_pattern(&mut desc, s.signal.desc, s);
-    let (causality, variability) = match role(kind, s) {
-        Role::Output => (Causality::Output, Variability::Continuous),
-        _ => (Causality::Input, Variability::Continuous),
-    };
     let mut v = Var::real(
         s.to_string(),
         causality,
-        variability,
+        Variability::Continuous,
         if causality == Causality::Output {
             None
         } else {
@@ -140,15 +187,11 @@ fn param_desc(at: At) -> String {
 /// The parameters model `kind` exposes, in row order, with their bindings.
 fn exposed_params(kind: Kind, fleet: &Fleet, table: &mut Table) -> Vec<usize> {
     let cfg = &fleet.config;
-    let want = match kind {
-        Kind::Controller => Fmu::Controller,
-        Kind::Plant => Fmu::Plant,
-    };
     let mut vrs = Vec::new();
-    for &id in ParamId::ALL.iter().filter(|id| id.row().fmu == want) {
+    for &id in ParamId::ALL {
         let row = id.row();
         let _ = cfg.for_each_place(id, |at| {
-            if !cfg.uses(at) {
+            if !cfg.uses(at) || !exposes(kind, at) {
                 return Ok::<(), ()>(());
             }
             let n = cfg.len(id);
@@ -161,8 +204,8 @@ fn exposed_params(kind: Kind, fleet: &Fleet, table: &mut Table) -> Vec<usize> {
             for index in comps {
                 let at = At { index, ..at };
                 let variability = match (kind, row.tunable) {
-                    (Kind::Controller, true) => Variability::Tunable,
-                    _ => Variability::Fixed,
+                    (Kind::Plant, _) | (_, false) => Variability::Fixed,
+                    _ => Variability::Tunable,
                 };
                 let mut v = Var::real(
                     param_name(at),
@@ -201,8 +244,27 @@ pub fn param_value(cfg: &FleetConfig<f64>, at: At) -> f64 {
     }
 }
 
-/// Start value of an input signal: the fleet's initial pose and joints, the
-/// external reference's start (P = 0 and the fleet's shapes), 0 otherwise.
+/// The end-effector positions of the fleet's initial state, m.
+pub fn initial_ee(cfg: &FleetConfig<f64>) -> comanip_core::formation::Points<f64> {
+    let states: Vec<_> = cfg
+        .robots()
+        .iter()
+        .map(comanip_core::RobotState::initial)
+        .collect();
+    let mut kin = [None; comanip_core::MAX_EE];
+    comanip_core::robot::fleet_kinematics(cfg, &states, &mut kin);
+    let mut h = [[0.0; 3]; comanip_core::MAX_EE];
+    for (p, k) in h.iter_mut().zip(kin) {
+        if let Some(k) = k {
+            *p = k.h;
+        }
+    }
+    h
+}
+
+/// Start value of an input signal: the fleet's initial pose and joints (and the
+/// end-effector positions they give), the external reference's start (P = 0 and
+/// the fleet's shapes), 0 otherwise.
 fn input_start(cfg: &FleetConfig<f64>, s: &SignalAt) -> f64 {
     use comanip_core::signals::SignalId as S;
     let r = cfg.robots.get(s.robot);
@@ -219,6 +281,13 @@ fn input_start(cfg: &FleetConfig<f64>, s: &SignalAt) -> f64 {
             .and_then(|a| a.q0.get(s.index))
             .copied()
             .unwrap_or(0.0),
+        S::HX | S::HY | S::HZ => {
+            let c = [S::HX, S::HY, S::HZ]
+                .iter()
+                .position(|x| *x == s.signal.id)
+                .unwrap_or(0);
+            initial_ee(cfg).get(s.ee).map_or(0.0, |h| h[c])
+        }
         S::RefZetaD if s.index >= 3 => cfg
             .formation
             .shape
@@ -235,7 +304,7 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
     let cfg = &fleet.config;
     let mut signals = Vec::new();
     expand_signals(cfg, |s| {
-        if role(kind, &s) != Role::None {
+        if role(kind, cfg, &s) != Role::None {
             signals.push(s);
         }
     });
@@ -243,8 +312,13 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
         vars: Vec::new(),
         binds: Vec::new(),
     };
+    if kind == Kind::Network {
+        network_table(&signals, &mut t);
+        return t;
+    }
+    let is = |s: &&SignalAt, r: Role| role(kind, cfg, s) == r;
     // The plant lists its parameters (initial state, geometry, sub-steps) first, the
-    // controller after its inputs.
+    // other models after their inputs.
     let mut params = Vec::new();
     if kind == Kind::Plant {
         params = exposed_params(kind, fleet, &mut t);
@@ -260,21 +334,90 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
         t.push(sub, Bind::Substeps);
     }
     let mut inputs = Vec::new();
-    for s in signals.iter().filter(|s| role(kind, s) == Role::Input) {
-        inputs.push(t.push(
-            signal_var(kind, s, Some(input_start(cfg, s))),
-            Bind::Signal(*s),
-        ));
+    for s in signals.iter().filter(|s| is(s, Role::Input)) {
+        let v = signal_var(Causality::Input, s, Some(input_start(cfg, s)));
+        inputs.push(t.push(v, Bind::Signal(*s)));
     }
-    if kind == Kind::Controller {
+    if kind != Kind::Plant {
         params = exposed_params(kind, fleet, &mut t);
     }
-    for s in signals.iter().filter(|s| role(kind, s) == Role::Output) {
-        let mut v = signal_var(kind, s, None);
+    for s in signals.iter().filter(|s| is(s, Role::Output)) {
+        let mut v = signal_var(Causality::Output, s, None);
         (v.deps, v.init_deps) = dependencies(kind, cfg, s, &t, &inputs, &params);
         t.push(v, Bind::Signal(*s));
     }
     t
+}
+
+/// The network's table (DESIGN §12.4): `sent.<name>` inputs of every relayed signal,
+/// the delay, loss and seed parameters, the relayed outputs `<name>` and the
+/// message counts.
+fn network_table(signals: &[SignalAt], t: &mut Table) {
+    let inputs: Vec<usize> = signals
+        .iter()
+        .map(|s| {
+            let mut v = signal_var(Causality::Input, s, Some(0.0));
+            v.name = format!("sent.{}", v.name);
+            t.push(v, Bind::Sent(*s))
+        })
+        .collect();
+    let param = |name: &str, start, unit, desc: &str, var: NetVar| {
+        let mut v = Var::real(
+            format!("network.{name}"),
+            Causality::Parameter,
+            Variability::Fixed,
+            Some(start),
+            unit,
+            desc.into(),
+        );
+        v.min = Some(0.0);
+        (v, Bind::Net(var))
+    };
+    let (mut loss, loss_b) = param(
+        "loss",
+        0.0,
+        Some("1"),
+        "probability that a message is lost (0..1; drawn per message from the seed)",
+        NetVar::Loss,
+    );
+    loss.max = Some(1.0);
+    let (mut seed, seed_b) = param("seed", 1.0, None, "seed of the loss draws", NetVar::Seed);
+    (seed.ty, seed.min) = (Ty::Integer, None);
+    let mut params = vec![t.push(
+        param(
+            "delay",
+            0.0,
+            Some("s"),
+            "delay of every message, s (delivered at its time stamp + delay)",
+            NetVar::Delay,
+        )
+        .0,
+        Bind::Net(NetVar::Delay),
+    )];
+    params.push(t.push(loss, loss_b));
+    params.push(t.push(seed, seed_b));
+    let with_params: Vec<usize> = inputs.iter().chain(&params).copied().collect();
+    for s in signals {
+        let mut v = signal_var(Causality::Output, s, None);
+        (v.deps, v.init_deps) = (inputs.clone(), with_params.clone());
+        t.push(v, Bind::Signal(*s));
+    }
+    for (name, var, desc) in [
+        ("sent", NetVar::Sent, "messages sent so far"),
+        ("lost", NetVar::Lost, "messages lost so far"),
+    ] {
+        let mut v = Var::real(
+            format!("network.{name}"),
+            Causality::Output,
+            Variability::Discrete,
+            None,
+            None,
+            desc.into(),
+        );
+        v.ty = Ty::Integer;
+        (v.deps, v.init_deps) = (inputs.clone(), with_params.clone());
+        t.push(v, Bind::Net(var));
+    }
 }
 
 /// ModelStructure dependencies (value references) of output `s`: at communication
@@ -303,7 +446,14 @@ fn dependencies(
             .filter(|&vr| matches!(t.binds.get(vr), Some(Bind::Signal(x)) if pred(x)))
             .collect()
     };
-    let is_state = |x: &SignalAt| x.signal.scope != Scope::Zeta;
+    // Measured inputs: robot states, and the end-effector positions robots report.
+    let is_state = |x: &SignalAt| {
+        use comanip_core::signals::SignalId as S;
+        matches!(
+            x.signal.id,
+            S::X | S::Y | S::Psi | S::Q | S::HX | S::HY | S::HZ
+        )
+    };
     match s.signal.deps {
         Deps::Inputs => with_params(inputs.to_vec()),
         Deps::States => {
@@ -324,7 +474,7 @@ fn dependencies(
 }
 
 /// The robot carrying end-effector `e`.
-fn robot_of_ee(cfg: &FleetConfig<f64>, e: usize) -> usize {
+pub fn robot_of_ee(cfg: &FleetConfig<f64>, e: usize) -> usize {
     let mut first = 0;
     for (i, r) in cfg.robots().iter().enumerate() {
         if e < first + r.n_arms {

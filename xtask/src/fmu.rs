@@ -1,9 +1,10 @@
 //! `cargo xtask fmu|test|bless` for the FMI 2.0 FMUs (DESIGN §7).
 //!
 //! - [`package`]: builds `comanip-fmu` for each platform ([`crate::cross`]) and
-//!   writes `controller.fmu`, `plant.fmu` and `closed-loop.ssp` for a fleet file:
-//!   `modelDescription.xml` generated from the models' variable tables, the
-//!   libraries as `binaries/<platform>/{controller,plant}.{so,dll}`, the fleet as
+//!   writes `controller.fmu`, `plant.fmu` and `closed-loop.ssp` for a fleet file,
+//!   and the decentralized `coordinator.fmu`, `robot-<i>.fmu`, `network.fmu`
+//!   (DESIGN §12.3): `modelDescription.xml` generated from the models' variable
+//!   tables, the libraries as `binaries/<platform>/<identifier>.{so,dll}`, the fleet as
 //!   `resources/fleet.toml`, `documentation/index.html` and `model.png`
 //!   ([`crate::fmu_doc`]). Deflated, every entry stamped with the build time of
 //!   [`crate::stamp`]: the same inputs give byte-identical files.
@@ -47,7 +48,8 @@ impl Release {
     }
 }
 
-/// Writes `out/controller.fmu`, `out/plant.fmu` and `out/closed-loop.ssp` for
+/// Writes `out/controller.fmu`, `out/plant.fmu`, `out/closed-loop.ssp` and the
+/// decentralized `out/coordinator.fmu`, `out/robot-<i>.fmu`, `out/network.fmu` for
 /// `fleet` with binaries for `platforms` (`debug`: keep debug info).
 pub fn package(
     fleet: &Path,
@@ -66,12 +68,12 @@ pub struct Models {
     pub text: String,
     /// The parsed fleet.
     pub fleet: comanip_fleet::Fleet,
-    /// (kind, variable table, GUID) of the controller, then of the plant.
+    /// (kind, variable table, GUID) of every model ([`Kind::all`]).
     pub models: Vec<(Kind, Vec<comanip_fmu::model::Var>, String)>,
 }
 
 impl Models {
-    /// Parses `fleet` and builds both models (warnings of the fleet are printed).
+    /// Parses `fleet` and builds every model (warnings of the fleet are printed).
     pub fn load(fleet: &Path) -> Result<Models, String> {
         let text = std::fs::read_to_string(fleet)
             .map_err(|e| format!("cannot read {}: {e}", fleet.display()))?;
@@ -81,7 +83,7 @@ impl Models {
             eprintln!("warning: {}: {w}", fleet.display());
         }
         let mut models = Vec::new();
-        for kind in [Kind::Controller, Kind::Plant] {
+        for kind in Kind::all(parsed.config.n_robots) {
             let (m, guid) = comanip_fmu::build(kind, &parsed, &text).map_err(|e| e.to_string())?;
             models.push((kind, m.table().to_vec(), guid));
         }

@@ -146,6 +146,29 @@ fn purpose(kind: Kind) -> &'static str {
              step. It integrates the robots' kinematics (platform and arm joints) with \
              classical RK4 and outputs their states and end-effector positions."
         }
+        Kind::Coordinator => {
+            "Decentralized deployment (DESIGN §12). Inputs: the end-effector positions the \
+             robots report (<code>ee[e].h.*</code>). At each of its communication points \
+             (typically 20 Hz) it evaluates the task plan and the formation law (eq. 7) and \
+             outputs each robot's formation reference: desired end-effector positions \
+             <code>ee[e].h_d.*</code>, reference velocities <code>ee[e].hdot_ref.*</code>, \
+             numbered <code>robot[i].ref.seq</code> and stamped <code>robot[i].ref.t</code>."
+        }
+        Kind::Robot(_) => {
+            "Decentralized deployment (DESIGN §12): one robot's own controller (typically \
+             100 Hz). Inputs: that robot's measured state (the plant's names) and its \
+             formation reference. Outputs: its commands (eq. 8 towards the reference \
+             extrapolated to the step time), its status flags (64: reference older than \
+             <code>control.reference_timeout</code>, the robot is being stopped), the age of \
+             the reference used, and its report <code>ee[e].h.*</code> for the coordinator."
+        }
+        Kind::Network => {
+            "Decentralized deployment (DESIGN §12.4): the link from the coordinator to the \
+             robots. Inputs <code>sent.&lt;name&gt;</code>: the references as sent; outputs \
+             <code>&lt;name&gt;</code>: as received. Each robot's reference is one message, \
+             lost with probability <code>network.loss</code> (seeded) or delivered at its \
+             time stamp + <code>network.delay</code>."
+        }
     }
 }
 
@@ -191,20 +214,61 @@ fn var_table(x: &mut String, table: &[Var], c: Causality) {
     let _ = writeln!(x, "</table>");
 }
 
-/// (from model, variable) → (to model, variable) of the by-name closed loop:
-/// every input of one model fed by the output of the same name of the other.
-pub fn connections(m: &Models) -> Vec<(Kind, String, Kind)> {
+/// One connection: output `out` of model `from` feeds input `input` of model `to`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connection {
+    /// The model with the output.
+    pub from: Kind,
+    /// The output's name.
+    pub out: String,
+    /// The model with the input.
+    pub to: Kind,
+    /// The input's name.
+    pub input: String,
+}
+
+/// Whether `kind` is part of the centralized system (controller and plant) or, with
+/// `centralized` false, of the decentralized one (coordinator, robots, network, plant).
+pub fn in_system(kind: Kind, centralized: bool) -> bool {
+    match kind {
+        Kind::Controller => centralized,
+        Kind::Plant => true,
+        _ => !centralized,
+    }
+}
+
+/// The by-name connections of a system (DESIGN §7, §12.3): every input is fed by the
+/// output of the same name of another model; the network's inputs `sent.<name>` by
+/// the output `<name>`, and where the network relays a name, its output is the one
+/// that feeds the robots.
+pub fn connections(m: &Models, centralized: bool) -> Vec<Connection> {
+    let models: Vec<_> = m
+        .models
+        .iter()
+        .filter(|x| in_system(x.0, centralized))
+        .collect();
     let mut out = Vec::new();
-    for (to, table, _) in &m.models {
-        for (from, other, _) in m.models.iter().filter(|o| o.0 != *to) {
-            for v in table.iter().filter(|v| v.causality == Causality::Input) {
-                let feeds = other
-                    .iter()
-                    .any(|o| o.causality == Causality::Output && o.name == v.name);
-                if feeds {
-                    out.push((*from, v.name.clone(), *to));
-                }
+    for (to, table, _) in &models {
+        for v in table.iter().filter(|v| v.causality == Causality::Input) {
+            let name = v.name.strip_prefix("sent.").unwrap_or(&v.name);
+            let mut from: Vec<Kind> = models
+                .iter()
+                .filter(|o| o.0 != *to)
+                .filter(|o| {
+                    o.1.iter()
+                        .any(|x| x.causality == Causality::Output && x.name == name)
+                })
+                .map(|o| o.0)
+                .collect();
+            if *to != Kind::Network && from.contains(&Kind::Network) {
+                from = vec![Kind::Network];
             }
+            out.extend(from.into_iter().map(|from| Connection {
+                from,
+                out: name.to_string(),
+                to: *to,
+                input: v.name.clone(),
+            }));
         }
     }
     out
@@ -257,12 +321,13 @@ pub fn index_html(kind: Kind, m: &Models, date: &str) -> String {
          pre {{ background: #f4f4f4; padding: 0.5em; }}\n</style>\n</head>\n<body>\n\
          <h1><img src=\"../model.png\" alt=\"fleet layout\" width=\"64\" height=\"64\"> {id}</h1>\n\
          <p>{}.</p>\n<p>{}</p>",
-        esc(kind.description()),
+        esc(&kind.description()),
         purpose(kind),
         name = esc(&m.fleet.name),
     );
     fleet_section(&mut x, m, guid, date);
-    let conns = connections(m);
+    let centralized = in_system(kind, true);
+    let conns = connections(m, centralized);
     let _ = writeln!(
         x,
         "<h2>Connecting controller and plant</h2>\n<p>Connect by name: every input of \
@@ -274,13 +339,13 @@ pub fn index_html(kind: Kind, m: &Models, date: &str) -> String {
         conns.len(),
         m.fleet.step()
     );
-    for (from, name, to) in &conns {
+    for c in &conns {
         let _ = writeln!(
             x,
             "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>",
-            from.identifier(),
-            esc(name),
-            to.identifier()
+            c.from.identifier(),
+            esc(&c.input),
+            c.to.identifier()
         );
     }
     let _ = writeln!(x, "</table>");
@@ -343,14 +408,16 @@ mod tests {
         for name in comanip_fleet::REFERENCE_FLEETS {
             let path = crate::root().join(format!("examples/fleets/{name}.toml"));
             let m = Models::load(&path).unwrap();
-            let conns = connections(&m);
-            for (kind, table, _) in &m.models {
-                for v in table.iter().filter(|v| v.causality == Causality::Input) {
-                    let n = conns
-                        .iter()
-                        .filter(|c| c.2 == *kind && c.1 == v.name)
-                        .count();
-                    assert_eq!(n, 1, "{name}: {} of {}", v.name, kind.identifier());
+            for centralized in [true, false] {
+                let conns = connections(&m, centralized);
+                for (kind, table, _) in m.models.iter().filter(|x| in_system(x.0, centralized)) {
+                    for v in table.iter().filter(|v| v.causality == Causality::Input) {
+                        let n = conns
+                            .iter()
+                            .filter(|c| c.to == *kind && c.input == v.name)
+                            .count();
+                        assert_eq!(n, 1, "{name}: {} of {}", v.name, kind.identifier());
+                    }
                 }
             }
         }

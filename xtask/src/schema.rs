@@ -96,6 +96,7 @@ fn role(r: Role) -> Value {
         Role::None => Value::Null,
         Role::Input => json!("input"),
         Role::Output => json!("output"),
+        Role::Relay => json!("relay"),
     }
 }
 
@@ -131,7 +132,9 @@ fn signal_json(s: &Signal) -> Value {
     };
     json!({
         "id": format!("{:?}", s.id), "name": s.name, "scope": scope, "when": when_json(s.when),
-        "controller": role(s.controller), "plant": role(s.plant), "deps": deps,
+        "controller": role(s.controller), "plant": role(s.plant),
+        "coordinator": role(s.coordinator), "robot": role(s.robot), "network": role(s.network),
+        "deps": deps,
         "unit": unit_json(s.unit),
         "type": if s.kind == Kind::Integer { "integer" } else { "real" }, "desc": s.desc,
     })
@@ -223,12 +226,15 @@ fn param_rows() -> String {
 }
 
 fn signal_rows() -> String {
-    let mut s =
-        String::from("| name | controller | plant | unit | what |\n|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| name | controller | plant | coordinator | robot | network | unit | what |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
     let r = |x: Role| match x {
         Role::None => "",
         Role::Input => "input",
         Role::Output => "output",
+        Role::Relay => "relay",
     };
     for sig in SIGNALS {
         let when = match sig.when {
@@ -241,10 +247,13 @@ fn signal_rows() -> String {
         };
         let _ = writeln!(
             s,
-            "| `{}` | {} | {} | {} | {}{when} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {}{when} |",
             sig.name,
             r(sig.controller),
             r(sig.plant),
+            r(sig.coordinator),
+            r(sig.robot),
+            r(sig.network),
             unit_text(sig.unit),
             sig.desc.replace('|', "\\|"),
         );

@@ -29,7 +29,11 @@ pub fn ssd(m: &Models, date: &str) -> String {
         v = env!("CARGO_PKG_VERSION"),
         date = esc(date),
     );
-    for (kind, table, _) in &m.models {
+    let models = m
+        .models
+        .iter()
+        .filter(|x| crate::fmu_doc::in_system(x.0, true));
+    for (kind, table, _) in models {
         let id = kind.identifier();
         let _ = writeln!(
             x,
@@ -54,14 +58,15 @@ pub fn ssd(m: &Models, date: &str) -> String {
         let _ = writeln!(x, "        </ssd:Connectors>\n      </ssd:Component>");
     }
     let _ = writeln!(x, "    </ssd:Elements>\n    <ssd:Connections>");
-    for (from, name, to) in crate::fmu_doc::connections(m) {
-        let n = esc(&name);
+    for c in crate::fmu_doc::connections(m, true) {
         let _ = writeln!(
             x,
-            "      <ssd:Connection startElement=\"{}\" startConnector=\"{n}\" \
-             endElement=\"{}\" endConnector=\"{n}\"/>",
-            from.identifier(),
-            to.identifier()
+            "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" \
+             endElement=\"{}\" endConnector=\"{}\"/>",
+            c.from.identifier(),
+            esc(&c.out),
+            c.to.identifier(),
+            esc(&c.input)
         );
     }
     let _ = writeln!(
@@ -85,7 +90,7 @@ pub fn ssp(m: &Models, fmus: &[(Kind, Vec<u8>)], epoch: i64) -> Result<Vec<u8>, 
         "SystemStructure.ssd",
         ssd(m, &crate::stamp::iso8601(epoch)),
     )];
-    for (kind, bytes) in fmus {
+    for (kind, bytes) in fmus.iter().filter(|x| crate::fmu_doc::in_system(x.0, true)) {
         entries.push(Entry {
             name: format!("resources/{}.fmu", kind.identifier()),
             data: bytes.clone(),

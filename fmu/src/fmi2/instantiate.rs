@@ -115,7 +115,7 @@ fn instance(r: Request) -> Result<Box<Instance>, InstantiateError> {
         crate::resources::load_fleet(r.location.as_deref()).map_err(InstantiateError::Fleet)?;
     let mut found = None;
     let mut expected = Vec::new();
-    for kind in [Kind::Controller, Kind::Plant] {
+    for kind in Kind::all(loaded.fleet.config.n_robots) {
         let (model, g) =
             crate::build(kind, &loaded.fleet, &loaded.text).map_err(InstantiateError::Model)?;
         if g == guid {

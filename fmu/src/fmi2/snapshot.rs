@@ -60,7 +60,7 @@ impl Snapshot {
         })
     }
 
-    /// Whether this is a state of model `kind` (a `Kind as u32`).
+    /// Whether this is a state of model `kind` (a `Kind::code`).
     pub(crate) fn is_of(&self, kind: u32) -> bool {
         self.kind == kind
     }
@@ -71,7 +71,7 @@ impl Instance {
     pub(crate) fn snapshot(&self) -> Snapshot {
         Snapshot {
             magic: MAGIC,
-            kind: self.kind as u32,
+            kind: self.kind.code(),
             state: self.state,
             time: self.time,
             start_time: self.start_time,
@@ -82,7 +82,7 @@ impl Instance {
     /// `fmi2SetFMUstate`: restores `snap`; a state of the other model, or one
     /// the model refuses, changes nothing.
     pub(crate) fn restore(&mut self, snap: &Snapshot) -> Fmi2Status {
-        if snap.magic != MAGIC || !snap.is_of(self.kind as u32) {
+        if snap.magic != MAGIC || !snap.is_of(self.kind.code()) {
             return self.refuse("not an FMU state of this model");
         }
         if let Err(e) = self.model.restore(&snap.model) {

@@ -129,7 +129,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         let Some(snap) = Snapshot::from_bytes(bytes) else {
             return inst.refuse("not a serialized FMU state of comanip-fmu");
         };
-        if !snap.is_of(inst.kind as u32) {
+        if !snap.is_of(inst.kind.code()) {
             return inst.refuse("serialized state of the other model");
         }
         // SAFETY: as in fmi2GetFMUstate.
