@@ -1,4 +1,5 @@
-"""fmpy's validation finds no problem; both FMUs run in fmpy's high- and low-level APIs."""
+"""fmpy's validation finds no problem; every FMU (the centralized pair and the
+decentralized coordinator, robot and network) runs in fmpy's high- and low-level APIs."""
 import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
@@ -6,15 +7,18 @@ from fmpy.validation import validate_fmu
 from conftest import FLEETS, Unit, fmu_path, read, start
 
 
+KINDS = ["controller", "plant", "coordinator", "robot-1", "network"]
+
+
 @pytest.mark.parametrize("fleet", FLEETS)
-@pytest.mark.parametrize("kind", ["controller", "plant"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_validate(fleet, kind):
     problems = validate_fmu(str(fmu_path(fleet, kind)))
     assert problems == [], "\n".join(problems)
 
 
 @pytest.mark.parametrize("fleet", FLEETS)
-@pytest.mark.parametrize("kind", ["controller", "plant"])
+@pytest.mark.parametrize("kind", KINDS)
 def test_simulate_fmu(fleet, kind):
     res = simulate_fmu(str(fmu_path(fleet, kind)), stop_time=1.0, step_size=0.01,
                        output_interval=0.01)
@@ -24,7 +28,7 @@ def test_simulate_fmu(fleet, kind):
 
 @pytest.mark.parametrize("fleet", FLEETS)
 def test_low_level(fleet, tmpdir_path):
-    for kind in ["controller", "plant"]:
+    for kind in KINDS:
         u = Unit(fmu_path(fleet, kind), tmpdir_path)
         s = u.slave("x")
         start(s)

@@ -21,8 +21,10 @@ import time as _time
 
 from .loop import _Unit
 
-#: Extra columns a decentralized run records besides the centralized CSV's.
+#: Per-robot columns a decentralized run records besides the centralized CSV's.
 EXTRA = ("ref.seq", "ref.age")
+#: The network's counters, recorded when it is there.
+NETWORK = ("network.sent", "network.lost")
 
 
 class _Link:
@@ -63,7 +65,8 @@ class System:
             self.units["network"] = u("network")
         self.slaves = {k: self._start(k, v, delay, loss, seed, (params or {}).get(k))
                        for k, v in self.units.items()}
-        self.slaves["observer"] = self._start("observer", self.units["coordinator"], 0, 0, 0)
+        self.slaves["observer"] = self._start("observer", self.units["coordinator"], 0, 0, 0,
+                                              (params or {}).get("coordinator"))
         self.units["observer"] = self.units["coordinator"]
         self._connect(network)
 
@@ -107,6 +110,41 @@ class System:
         if missing:
             raise ValueError(f"unconnected inputs: {missing}")
 
+    def point(self, k, t, every, silence=None):
+        """The exchange at base point k (time t); `silence`: (t0, t1) or None."""
+        coord = k % every == 0
+        silent = silence is not None and silence[0] <= t < silence[1]
+        for link in self.states:
+            link()
+        if coord:
+            for link in self.reports:
+                link()
+            if not silent:
+                for link in self.send:
+                    link()
+        if self.send or (coord and not silent):
+            for link in self.receive:
+                link()
+        for link in self.commands:
+            link()
+        self.observe()
+
+    def advance(self, k, t, step, every):
+        """Every FMU steps from base point k (the coordinator at its own points only)."""
+        if k % every == 0:
+            self.slaves["coordinator"].doStep(t, every * step)
+        for name, sl in self.slaves.items():
+            if name != "coordinator":
+                sl.doStep(t, step)
+
+    def snapshot(self):
+        """Every FMU's state (fmi2GetFMUstate)."""
+        return {k: s.getFMUstate() for k, s in self.slaves.items()}
+
+    def restore(self, snap):
+        for k, st in snap.items():
+            self.slaves[k].setFMUstate(st)
+
     def free(self):
         for s in self.slaves.values():
             s.terminate()
@@ -114,8 +152,8 @@ class System:
 
 
 def _recorders(sys_, header):
-    """(unit name, slave, names, getter) per column source: plant states and ee, robot
-    commands and flags, observer formation signals."""
+    """(names, value references, getter) per column source: plant states and ee,
+    robot commands and flags, observer formation signals; then the extra columns."""
     src = {}
     for h in header[1:]:
         if h == "status":
@@ -129,82 +167,56 @@ def _recorders(sys_, header):
                           None)
             if src[h] is None:
                 raise ValueError(f"column {h} not in the FMUs")
+    for i, r in enumerate(sys_.robots, 1):
+        for x in EXTRA:
+            src[f"robot[{i}].{x}"] = r
+    if "network" in sys_.slaves:
+        for x in NETWORK:
+            src[x] = "network"
     recs = []
-    for name in {v for v in src.values()}:
+    for name in sorted(set(src.values())):
         unit, slave = sys_.units[name], sys_.slaves[name]
         for kind, get in (("Real", slave.getReal), ("Integer", slave.getInteger)):
             names = [h for h, v in src.items() if v == name and unit.type[h] == kind]
             if names:
                 recs.append((names, [unit.vr[n] for n in names], get))
-    return recs
+    flags = [(sys_.slaves[r], [sys_.units[r].vr[f"robot[{i}].status"]])
+             for i, r in enumerate(sys_.robots, 1)]
+    flags.append((sys_.slaves["observer"], [sys_.units["observer"].vr["status"]]))
+    return recs, flags
 
 
 def run(fmus, fleet, duration, step, every=5, delay=0.0, loss=0.0, seed=1, silence=None,
         network=True, header=None, params=None, label="", progress=False):
     """Returns dict column → list over t_k = k·step, k = 0..round(duration/step): the
-    centralized CSV's columns (`header`, formation signals of the true formation) plus
-    `robot[i].ref.seq` (as received), `robot[i].ref.age`, `network.sent`, `network.lost`.
-    `params`: {fmu name: {parameter: value}} set during initialisation."""
+    centralized CSV's columns (`header`; the formation signals of the true formation,
+    `status` the OR of every robot's and the observer's flags) plus
+    `robot[i].ref.seq` (as received), `robot[i].ref.age` and, with the network,
+    `network.sent`, `network.lost`. `params`: {FMU name: {parameter: value}} set
+    during initialisation."""
     import pathlib
-    fmus = pathlib.Path(fmus)
-    n_robots = len(fleet.robots)
     tmp = tempfile.mkdtemp()
     try:
-        s = System(fmus, n_robots, tmp, delay, loss, seed, network, params)
-        header = list(header)
-        recs = _recorders(s, header)
-        extra = [(r, f"robot[{i}].{x}") for i, r in enumerate(s.robots, 1) for x in EXTRA]
-        ex_recs = []
-        for r, name in extra:
-            unit, slave = s.units[r], s.slaves[r]
-            get = slave.getInteger if unit.type[name] == "Integer" else slave.getReal
-            ex_recs.append((name, unit.vr[name], get))
-        status_vr = [(s.slaves[r], s.units[r].vr[f"robot[{i}].status"])
-                     for i, r in enumerate(s.robots, 1)]
-        obs_status = (s.slaves["observer"], s.units["observer"].vr["status"])
-        net = ("network" in s.slaves and
-               (s.slaves["network"], [s.units["network"].vr[n] for n in ("network.sent", "network.lost")]))
-        out = {h: [] for h in header + [n for _, n in extra] + ["network.sent", "network.lost"]}
+        s = System(pathlib.Path(fmus), len(fleet.robots), tmp, delay, loss, seed, network,
+                   params)
+        recs, flags = _recorders(s, list(header))
+        out = {h: [] for h in list(header) + [n for names, _, _ in recs for n in names]}
         n = int(round(duration / step))
         t0 = _time.monotonic()
         for k in range(n + 1):
             t = k * step
-            coord = k % every == 0
-            silent = silence is not None and silence[0] <= t < silence[1]
-            for link in s.states:
-                link()
-            if coord:
-                for link in s.reports:
-                    link()
-                if not silent:
-                    for link in s.send:
-                        link()
-            if network or (coord and not silent):
-                for link in s.receive:
-                    link()
-            for link in s.commands:
-                link()
-            s.observe()
+            s.point(k, t, every, silence)
             out["time"].append(t)
             for names, vrs, get in recs:
                 for name, v in zip(names, get(vrs)):
                     out[name].append(v)
-            for name, vr, get in ex_recs:
-                out[name].append(get([vr])[0])
-            flags = obs_status[0].getInteger([obs_status[1]])[0]
-            for sl, vr in status_vr:
-                flags |= sl.getInteger([vr])[0]
-            out["status"].append(flags)
-            counts = net[0].getInteger(net[1]) if net else [0, 0]
-            out["network.sent"].append(counts[0])
-            out["network.lost"].append(counts[1])
+            f = 0
+            for sl, vr in flags:
+                f |= sl.getInteger(vr)[0]
+            out["status"].append(f)
             if k == n:
                 break
-            if coord:
-                s.slaves["coordinator"].doStep(t, every * step)
-            for name, sl in s.slaves.items():
-                if name != "coordinator":
-                    sl.doStep(t, step)
+            s.advance(k, t, step, every)
         if progress:
             print(f"  {label}: {n} steps ({duration:g} s) of the decentralized FMU loop in "
                   f"{_time.monotonic() - t0:.1f} s", file=sys.stderr)
