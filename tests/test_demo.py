@@ -255,3 +255,42 @@ def test_limits_figure_and_ratios(tmp_path):
     assert max(float(np.max(v)) for v in r["change"].values()) > 0.999, "a change limit binds"
     F.limits(fleet, cols, tmp_path / "limits.png")
     assert (tmp_path / "limits.png").stat().st_size > 10_000
+
+
+def test_decentralized_run_next_to_the_centralized(run):
+    """`cargo xtask demo`'s decentralized run (python -m comanip_plots.decentral_report
+    demo) beside the centralized one: its CSV, figures and comparison figure, and from
+    the CSV alone: every robot's reference age is the time since the stamp of the
+    sequence number it received (stamps every 5 steps, delivered no earlier than
+    stamp + delay), flag 64 is set exactly when that age exceeds the timeout, and the
+    formation converges."""
+    out, cfg, _ = run
+    fleet = ROOT / "examples" / "fleets" / f"{FLEET}.toml"
+    delay, loss = 0.05, 0.1
+    _py("-m", "comanip_plots.decentral_report", "demo", "--fleet", str(fleet),
+        "--fmus", str(fmu_path(FLEET, "coordinator").parent), "--out", str(out),
+        "--delay", str(delay), "--loss", str(loss), "--duration", str(DURATION))
+    d = out / "decentralized"
+    for name in ["trajectory.csv", "summary.md", *PNG_PIXELS]:
+        assert (d / name).is_file(), name
+    with Image.open(out / "decentralized.png") as im:
+        assert im.size == (800, 600)
+    c = read_csv(d / "trajectory.csv")
+    t = c["time"]
+    step = cfg["simulation"]["step"]
+    period = 5 * step
+    timeout = cfg.get("control", {}).get("reference_timeout", 0.25)
+    for i in range(1, len(cfg["robot"]) + 1):
+        seq, age = c[f"robot[{i}].ref.seq"], c[f"robot[{i}].ref.age"]
+        got = seq >= 1
+        stamp = (seq - 1) * period
+        assert np.all(stamp[got] + delay <= t[got] + 1e-9), i
+        np.testing.assert_allclose(age[got], (t - stamp)[got], atol=1e-9, err_msg=str(i))
+        assert np.all(np.isinf(age[~got]))
+        stale = c[f"robot[{i}].status"].astype(int) & 64 > 0
+        np.testing.assert_array_equal(stale, ~got | (t - stamp > timeout + 1e-9))
+    lost, sent = c["network.lost"][-1], c["network.sent"][-1]
+    assert sent == len(cfg["robot"]) * (int(round(DURATION / period)) + 1)
+    assert 0 < lost < 0.3 * sent
+    err = np.column_stack([c[k] for k in c if k.startswith("formation.error[")])
+    assert np.abs(err[-1]).max() < 0.01

@@ -4,12 +4,15 @@
 //!   (release), the embedded build of the core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
+//! - `cargo xtask decentralized [--check]` — `docs/DECENTRALIZED.md`: the decentralized
+//!   FMUs of paper-4 under delay and loss, and a coordinator silence (see `decentralized.rs`).
 //! - `cargo xtask sweep FILE [--scheduler ADDR] [--workers N] [--out DIR]` — a Monte-Carlo
 //!   or gain sweep of the FMU closed loop on Dask (see `sweep.rs`).
 mod bench;
 mod capi;
 mod capi_gen;
 mod cross;
+mod decentralized;
 mod demo;
 mod firmware;
 mod fmu;
@@ -106,6 +109,7 @@ fn test(only: &[String]) -> Result<(), String> {
     if wanted("lint") {
         run(cargo().args(["fmt", "--all", "--", "--check"]))?;
         schema::schema(&root(), true)?;
+        decentralized::decentralized(&root(), true)?;
         imports::check(&root(), false)?;
         run(cargo().args([
             "clippy",
@@ -166,7 +170,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -225,6 +229,9 @@ fn main() -> ExitCode {
         Some("fmu") => fmu_command(&args[1..]),
         Some("imports") => imports::check(&root(), true),
         Some("schema") => schema::schema(&root(), args.get(1).is_some_and(|a| a == "--check")),
+        Some("decentralized") => {
+            decentralized::decentralized(&root(), args.get(1).is_some_and(|a| a == "--check"))
+        }
         Some("sweep") => sweep::sweep(&root(), &args[1..]),
         _ => Err(usage()),
     };
