@@ -308,3 +308,20 @@ def start_again(s):
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()
+
+
+def test_libcosim_multi_rate_loop(tmp_path):
+    """libcosim (its own master: per-simulator step decimation, a one-step delay on every
+    connection) runs paper-4 decentralized for 60 s with 50 ms delay and 10 % loss. The
+    coordinator's own error includes the age of the reports it sees (one coordinator
+    step, 50 ms, at 0.21 m/s ≈ 1 cm): bounded by 2 cm, and the loop keeps converging."""
+    import subprocess
+    pytest.importorskip("libcosimpy")
+    r = subprocess.run([sys.executable, str(ROOT / "tests" / "libcosim_decentralized.py"),
+                        str(fmus("paper-4")), "6000", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    line = next(l for l in r.stdout.splitlines() if l.startswith("slaves"))
+    parts = line.split()
+    assert parts[1] == "7" and parts[5] == "60000000000", line
+    assert float(parts[3]) < 0.02, line
