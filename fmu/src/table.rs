@@ -70,11 +70,20 @@ fn role(kind: Kind, cfg: &FleetConfig<f64>, s: &SignalAt) -> Role {
         Kind::Plant => s.signal.plant,
         Kind::Coordinator => s.signal.coordinator,
         Kind::Network => s.signal.network,
-        Kind::Robot(i) => match s.signal.scope {
-            Scope::Robot | Scope::Joint if s.robot == i => s.signal.robot,
-            Scope::Ee if robot_of_ee(cfg, s.ee) == i => s.signal.robot,
-            _ => Role::None,
-        },
+        Kind::Robot(i) => robot_role(i, cfg, s),
+    }
+}
+
+/// [`role`] in robot `i`'s FMU. Not inlined: inlined, the optimiser may compare `i`
+/// before it has checked that the kind is a robot, i.e. branch on the payload bytes
+/// of another kind, which are never written (harmless, but valgrind reports a
+/// conditional jump on uninitialised memory in the FMU misuse test).
+#[inline(never)]
+fn robot_role(i: usize, cfg: &FleetConfig<f64>, s: &SignalAt) -> Role {
+    match s.signal.scope {
+        Scope::Robot | Scope::Joint if s.robot == i => s.signal.robot,
+        Scope::Ee if robot_of_ee(cfg, s.ee) == i => s.signal.robot,
+        _ => Role::None,
     }
 }
 
@@ -94,12 +103,19 @@ fn exposes(kind: Kind, at: At) -> bool {
             matches!(row.section, Sec::Trajectory | Sec::Formation)
                 || matches!(at.param, ParamId::K1 | ParamId::K2)
         }
-        Kind::Robot(i) => match row.section {
-            Sec::Robot | Sec::Arm => at.robot == Some(i),
-            Sec::Gains => matches!(at.param, ParamId::K3 | ParamId::K4),
-            Sec::Control => true,
-            _ => false,
-        },
+        Kind::Robot(i) => robot_exposes(i, at),
+    }
+}
+
+/// [`exposes`] for robot `i`'s FMU (not inlined for the reason of [`robot_role`]).
+#[inline(never)]
+fn robot_exposes(i: usize, at: At) -> bool {
+    use comanip_core::schema::Section as Sec;
+    match at.param.row().section {
+        Sec::Robot | Sec::Arm => at.robot == Some(i),
+        Sec::Gains => matches!(at.param, ParamId::K3 | ParamId::K4),
+        Sec::Control => true,
+        _ => false,
     }
 }
 
@@ -312,7 +328,7 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
         vars: Vec::new(),
         binds: Vec::new(),
     };
-    if kind == Kind::Network {
+    if matches!(kind, Kind::Network) {
         network_table(&signals, &mut t);
         return t;
     }
@@ -320,7 +336,7 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
     // The plant lists its parameters (initial state, geometry, sub-steps) first, the
     // other models after their inputs.
     let mut params = Vec::new();
-    if kind == Kind::Plant {
+    if matches!(kind, Kind::Plant) {
         params = exposed_params(kind, fleet, &mut t);
         let mut sub = Var::real(
             "substeps".into(),
@@ -338,7 +354,7 @@ pub fn build(kind: Kind, fleet: &Fleet) -> Table {
         let v = signal_var(Causality::Input, s, Some(input_start(cfg, s)));
         inputs.push(t.push(v, Bind::Signal(*s)));
     }
-    if kind != Kind::Plant {
+    if !matches!(kind, Kind::Plant) {
         params = exposed_params(kind, fleet, &mut t);
     }
     for s in signals.iter().filter(|s| is(s, Role::Output)) {
@@ -435,7 +451,7 @@ fn dependencies(
         v.extend_from_slice(params);
         (d, v)
     };
-    if kind == Kind::Plant {
+    if matches!(kind, Kind::Plant) {
         // Functions of the state only; initially of the parameters that set it.
         return (Vec::new(), plant_init_deps(cfg, s, t));
     }
