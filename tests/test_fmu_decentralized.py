@@ -71,13 +71,7 @@ def test_equal_rates_bit_identical_to_the_controller_fmu(name, tmpdir_path):
     split = decentral.run(fmus(name), f, duration, f.step, every=1, network=False,
                           header=csv_header(f))
     for c in commands:
-        if name == "limits":
-            # Not bit for bit here (the native split is, fleet/tests/decentralized.rs):
-            # a few commands differ in the last bit (rel. 4e-16); not explained yet.
-            np.testing.assert_allclose(np.asarray(split[c]), central[c], rtol=1e-15,
-                                       atol=1e-17, err_msg=c)
-        else:
-            np.testing.assert_array_equal(np.asarray(split[c]), central[c], err_msg=c)
+        np.testing.assert_array_equal(np.asarray(split[c]), central[c], err_msg=c)
     assert max(np.abs(central[c]).max() for c in commands if c.endswith(".u")) > 0.01
 
 

@@ -87,7 +87,9 @@ pub unsafe extern "C" fn fmi2DoStep(
             );
             return inst.fail(msg);
         }
-        if let Err(e) = inst.model.do_step(current, h) {
+        // The step commits the evaluation at the FMU's own time: the one whose outputs
+        // the master read (a master's `k·h` may differ from it in the last bit).
+        if let Err(e) = inst.model.do_step(inst.time, h) {
             return inst.fail(e);
         }
         inst.time = current + h;
