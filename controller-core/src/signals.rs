@@ -473,10 +473,12 @@ mod tests {
         assert!(names
             .iter()
             .all(|n| n != "robot[1].delta" && n != "robot[2].u_lat"));
+        assert_eq!(pos("ee[1].x") + 1, pos("ee[1].y"));
+        assert_eq!(pos("ee[1].y") + 1, pos("ee[1].z"));
         assert_eq!(
-            pos("ee[1].z") + 1,
+            pos("ee[1].hdot_ref.z") + 1,
             pos("ee[2].x"),
-            "end-effectors x, y, z each"
+            "every row of end-effector 1, then end-effector 2"
         );
         assert_eq!(pos("formation.zeta[6]") + 1, pos("formation.zeta_d[1]"));
         assert!(
