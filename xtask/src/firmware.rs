@@ -384,9 +384,10 @@ struct Row {
 
 /// `cargo xtask footprint`: measures and writes the table into docs/BENCHMARKS.md.
 pub fn footprint(root: &Path) -> Result<(), String> {
-    let cases: [(Board, &str, u32); 4] = [
+    let cases: [(Board, &str, u32); 5] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
+        (M4F, "limits", 6000),
         (M4F, "m8", 6000),
         (M0, "paper-4", 1000),
     ];
