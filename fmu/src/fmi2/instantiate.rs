@@ -145,6 +145,7 @@ fn instance(r: Request) -> Result<Box<Instance>, InstantiateError> {
         start_time: 0.0,
         status_string: CString::default(),
         call: fun::fmi2Instantiate.name,
+        states: Vec::new(),
     });
     inst.event(&format!(
         "{}: {} instance from {}",

@@ -1,6 +1,7 @@
 //! FMU states: what `fmi2GetFMUstate` saves (machine state, times, the model's
-//! bytes), its serialised byte format, restoring it, and the boxes the master
-//! holds as `fmi2FMUstate`.
+//! bytes), its serialised byte format, restoring it, and the states the master
+//! holds as `fmi2FMUstate`: boxes the instance owns (freed at the latest with the
+//! instance), handed out by address and looked up by address, never dereferenced.
 //!
 //! Format (little-endian): magic `CMNPFMU1` (8 bytes), model kind (u32), machine
 //! state (u32), time (f64), start time (f64), model length n (u64), n model bytes.
@@ -96,44 +97,90 @@ impl Instance {
     }
 }
 
-/// Stores `snap` in the master's FMU-state variable: a new box when it is NULL,
-/// else over the snapshot it holds.
-///
-/// # Safety
-/// `state` is valid and writable; a non-null `*state` is a box from this module
-/// that has not been freed.
-pub(crate) unsafe fn put(state: *mut Fmi2FMUstate, snap: Snapshot) {
-    // SAFETY: see the function's contract.
-    unsafe {
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as Fmi2FMUstate;
-        } else {
-            *(*state as *mut Snapshot) = snap;
+impl Instance {
+    /// The position in [`Instance::states`] of the FMU state `p`, if this
+    /// instance handed it out and has not freed it (compared by address; `p` is
+    /// never dereferenced).
+    fn state_index(&self, p: Fmi2FMUstate) -> Option<usize> {
+        let p = p as *const Snapshot;
+        self.states.iter().position(|b| std::ptr::eq(&**b, p))
+    }
+
+    /// The FMU state `p` if this instance handed it out and has not freed it.
+    pub(crate) fn saved(&self, p: Fmi2FMUstate) -> Option<&Snapshot> {
+        self.state_index(p).map(|i| &*self.states[i])
+    }
+
+    /// `fmi2SetFMUstate` of the FMU state `p`; one this instance did not hand
+    /// out (or freed) is refused before it is read.
+    pub(crate) fn restore_saved(&mut self, p: Fmi2FMUstate) -> Fmi2Status {
+        let Some(i) = self.state_index(p) else {
+            return self.refuse(NOT_OURS);
+        };
+        let snap = self.states.swap_remove(i);
+        let st = self.restore(&snap);
+        self.states.push(snap);
+        st
+    }
+
+    /// Stores `snap` in the master's FMU-state variable `var`: a new state when
+    /// it holds NULL, else over the state it holds; any other non-null value is
+    /// refused (nothing is written through it).
+    ///
+    /// # Safety
+    /// `var` is non-null, valid and writable (the master's variable).
+    pub(crate) unsafe fn put(&mut self, var: *mut Fmi2FMUstate, snap: Snapshot) -> Fmi2Status {
+        // SAFETY: see the function's contract.
+        let held = unsafe { *var };
+        if held.is_null() {
+            let b = Box::new(snap);
+            let p = (&*b as *const Snapshot).cast_mut() as Fmi2FMUstate;
+            self.states.push(b);
+            // SAFETY: see the function's contract.
+            unsafe { *var = p };
+            return OK;
         }
+        match self.state_index(held) {
+            Some(i) => {
+                *self.states[i] = snap;
+                OK
+            }
+            None => self.refuse(format_args!("*FMUstate is not NULL and {NOT_OURS}")),
+        }
+    }
+
+    /// `fmi2FreeFMUstate`: frees the state in the master's variable `var` and
+    /// sets the variable to NULL (a NULL `var` or `*var` is a no-op). The state
+    /// itself passed in place of `var` (a master bug: the Reference-FMUs'
+    /// fmusim v0.0.39 does this when it saves or restores a state file) is
+    /// refused before `var` is read, as is a `*var` this instance did not hand out.
+    ///
+    /// # Safety
+    /// A non-null `var` that is not one of this instance's states is valid and
+    /// writable (the master's variable).
+    pub(crate) unsafe fn free_saved(&mut self, var: *mut Fmi2FMUstate) -> Fmi2Status {
+        if var.is_null() {
+            return OK;
+        }
+        if self.state_index(var as Fmi2FMUstate).is_some() {
+            return self.refuse(
+                "got an FMU state instead of the address of the variable holding it; the state is kept",
+            );
+        }
+        // SAFETY: see the function's contract.
+        let held = unsafe { *var };
+        if held.is_null() {
+            return OK;
+        }
+        let Some(i) = self.state_index(held) else {
+            return self.refuse(format_args!("*FMUstate {NOT_OURS}"));
+        };
+        drop(self.states.swap_remove(i));
+        // SAFETY: see the function's contract.
+        unsafe { *var = std::ptr::null_mut() };
+        OK
     }
 }
 
-/// The snapshot behind a non-null FMU state.
-///
-/// # Safety
-/// `state` is a box from [`put`] that has not been freed, and outlives `'a`.
-pub(crate) unsafe fn get<'a>(state: Fmi2FMUstate) -> &'a Snapshot {
-    // SAFETY: see the function's contract.
-    unsafe { &*(state as *const Snapshot) }
-}
-
-/// Frees the snapshot in the master's FMU-state variable and sets it to NULL
-/// (NULL pointers are ignored).
-///
-/// # Safety
-/// A non-null `state` is valid and writable; a non-null `*state` is a box from
-/// [`put`] that is not used afterwards.
-pub(crate) unsafe fn free(state: *mut Fmi2FMUstate) {
-    // SAFETY: see the function's contract.
-    unsafe {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Snapshot));
-            *state = std::ptr::null_mut();
-        }
-    }
-}
+/// Why an FMU-state argument is refused.
+const NOT_OURS: &str = "is not an FMU state of this instance (never handed out, or freed)";

@@ -4,6 +4,7 @@
 //! pointer and the state mask, catches panics and logs the call.
 
 use super::access::Access;
+use super::snapshot::Snapshot;
 use super::types::{
     Fmi2CallbackLogger, Fmi2Component, Fmi2ComponentEnvironment, Fmi2Status, ERROR, FATAL, OK,
 };
@@ -155,6 +156,11 @@ pub struct Instance {
     pub(crate) status_string: CString,
     /// The name of the function [`enter`] is running, for its error messages.
     pub(crate) call: &'static str,
+    /// The FMU states handed out (`fmi2GetFMUstate`, `fmi2DeSerializeFMUstate`)
+    /// and not yet freed; an `fmi2FMUstate` is the address of one of them.
+    /// Boxed: a handle must keep its address while the list grows or shrinks.
+    #[allow(clippy::vec_box)]
+    pub(crate) states: Vec<Box<Snapshot>>,
 }
 
 /// Sends a message to a master's logger: `%` doubled (the message is a printf

@@ -283,3 +283,86 @@ fn panic_becomes_logged_fatal() {
     // SAFETY: a live instance, freed once.
     unsafe { fmi2FreeInstance(c) };
 }
+
+/// FMU-state arguments are looked up among the instance's own states before
+/// use: the state itself passed to `fmi2FreeFMUstate` in place of the address of
+/// the master's variable (what the Reference-FMUs' fmusim v0.0.39 does when it
+/// saves or restores a state file; it crashed the FMU), a stale copy of a freed
+/// state, a foreign pointer and an uninitialised variable are refused with a
+/// logged reason, and the instance's states stay usable.
+#[test]
+fn fmu_state_arguments_are_checked_before_use() {
+    use std::ptr::null_mut;
+    let m = Master::new(Kind::Plant, "states");
+    let c = m.instance();
+    let mut foreign = [0u64; 8];
+    let foreign = foreign.as_mut_ptr() as Fmi2FMUstate;
+    // SAFETY: a live instance; every pointer passed is either one of its states,
+    // a writable local variable, or a pointer the FMU must not dereference.
+    unsafe {
+        fmi2EnterInitializationMode(c);
+        fmi2ExitInitializationMode(c);
+        let mut s: Fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut s), OK);
+        assert!(!s.is_null());
+        m.take();
+
+        // The state in place of its variable (fmusim's FMISaveFMUStateToFile).
+        assert_eq!(fmi2FreeFMUstate(c, s as *mut Fmi2FMUstate), ERROR);
+        let log = m.take();
+        assert!(
+            log.iter()
+                .any(|l| l.0 == ERROR && l.2.contains("instead of the address")),
+            "{log:?}"
+        );
+        assert_eq!(fmi2SetFMUstate(c, s), OK, "the state was kept");
+
+        // A foreign pointer, as the state or held by the variable.
+        let mut n = 0usize;
+        assert_eq!(fmi2SetFMUstate(c, foreign), ERROR);
+        assert_eq!(fmi2SerializedFMUstateSize(c, foreign, &mut n), ERROR);
+        assert_eq!(n, 0);
+        let mut buf = [0u8; 4096];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, foreign, buf.as_mut_ptr() as *mut Fmi2Byte, buf.len()),
+            ERROR
+        );
+        let mut garbage = foreign;
+        assert_eq!(
+            fmi2GetFMUstate(c, &mut garbage),
+            ERROR,
+            "uninitialised variable"
+        );
+        assert_eq!(garbage, foreign, "nothing written");
+        assert_eq!(fmi2FreeFMUstate(c, &mut garbage), ERROR);
+        assert_eq!(garbage, foreign);
+        let log = m.take();
+        assert_eq!(log.iter().filter(|l| l.0 == ERROR).count(), 5, "{log:?}");
+
+        // The normal path still round-trips, and a freed state is gone.
+        assert_eq!(fmi2SerializedFMUstateSize(c, s, &mut n), OK);
+        assert!(n > 0 && n <= buf.len());
+        assert_eq!(
+            fmi2SerializeFMUstate(c, s, buf.as_mut_ptr() as *mut Fmi2Byte, n),
+            OK
+        );
+        let mut d: Fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, buf.as_ptr() as *const Fmi2Byte, n, &mut d),
+            OK
+        );
+        assert!(!d.is_null() && d != s);
+        assert_eq!(fmi2SetFMUstate(c, d), OK);
+        let stale = s;
+        assert_eq!(fmi2FreeFMUstate(c, &mut s), OK);
+        assert!(s.is_null());
+        let mut copy = stale;
+        assert_eq!(fmi2SetFMUstate(c, stale), ERROR, "freed");
+        assert_eq!(fmi2FreeFMUstate(c, &mut copy), ERROR, "freed twice");
+        assert_eq!(fmi2FreeFMUstate(c, &mut d), OK);
+        // `d`'s successor is left to fmi2FreeInstance (valgrind-clean by ownership).
+        let mut left: Fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut left), OK);
+        fmi2FreeInstance(c);
+    }
+}

@@ -1,7 +1,7 @@
 //! Getting, setting and serialising the FMU state (FMI 2.0 §2.1.8); the format
 //! is in `fmi2::snapshot`. Bad arguments are refused without leaving the state.
 
-use crate::fmi2::snapshot::{self, Snapshot};
+use crate::fmi2::snapshot::Snapshot;
 use crate::fmi2::state::{enter, fun};
 use crate::fmi2::types::*;
 
@@ -15,10 +15,9 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FMUst
         if state.is_null() {
             return inst.fail("FMUstate is NULL");
         }
-        // SAFETY: `state` is a valid pointer to the master's FMUstate variable;
-        // a non-null value there is a Snapshot this instance handed out before.
-        unsafe { snapshot::put(state, inst.snapshot()) };
-        OK
+        let snap = inst.snapshot();
+        // SAFETY: a non-null `state` is the master's FMUstate variable.
+        unsafe { inst.put(state, snap) }
     })
 }
 
@@ -32,9 +31,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FMUstate) 
         if state.is_null() {
             return inst.refuse("FMUstate is NULL");
         }
-        // SAFETY: a non-null FMUstate is a Snapshot from fmi2GetFMUstate or
-        // fmi2DeSerializeFMUstate that has not been freed.
-        inst.restore(unsafe { snapshot::get(state) })
+        inst.restore_saved(state)
     })
 }
 
@@ -47,11 +44,10 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: Fmi2Component,
     state: *mut Fmi2FMUstate,
 ) -> Fmi2Status {
-    enter(c, fun::fmi2FreeFMUstate, |_| {
-        // SAFETY: `state` points to the master's FMUstate variable holding a
-        // Snapshot we allocated (or NULL); it is not used after being freed.
-        unsafe { snapshot::free(state) };
-        OK
+    enter(c, fun::fmi2FreeFMUstate, |inst| {
+        // SAFETY: a non-null `state` that is not one of the instance's states is
+        // the master's FMUstate variable.
+        unsafe { inst.free_saved(state) }
     })
 }
 
@@ -69,8 +65,11 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
         if state.is_null() || size.is_null() {
             return inst.refuse("FMUstate or size is NULL");
         }
-        // SAFETY: see fmi2SetFMUstate; `size` is the master's variable.
-        unsafe { *size = snapshot::get(state).to_bytes().len() };
+        let Some(n) = inst.saved(state).map(|s| s.to_bytes().len()) else {
+            return inst.refuse("FMUstate is not an FMU state of this instance");
+        };
+        // SAFETY: `size` is the master's (non-null) variable.
+        unsafe { *size = n };
         OK
     })
 }
@@ -90,8 +89,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
         if state.is_null() {
             return inst.refuse("FMUstate is NULL");
         }
-        // SAFETY: see fmi2SetFMUstate.
-        let bytes = unsafe { snapshot::get(state) }.to_bytes();
+        let Some(bytes) = inst.saved(state).map(Snapshot::to_bytes) else {
+            return inst.refuse("FMUstate is not an FMU state of this instance");
+        };
         if size < bytes.len() {
             return inst.refuse(format_args!(
                 "buffer of {size} bytes, {} needed",
@@ -133,7 +133,6 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             return inst.refuse("serialized state of the other model");
         }
         // SAFETY: as in fmi2GetFMUstate.
-        unsafe { snapshot::put(state, snap) };
-        OK
+        unsafe { inst.put(state, snap) }
     })
 }
