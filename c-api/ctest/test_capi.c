@@ -170,6 +170,7 @@ static void test_init(void)
     EXPECT_INIT(f->robots[0].height = -0.1, COMANIP_BAD_HEIGHT);
     EXPECT_INIT(f->robots[0].arms[0].links[1] = -0.35, COMANIP_BAD_LINKS);
     EXPECT_INIT(f->robots[0].arms[0].reach = -1.0, COMANIP_BAD_REACH);
+    EXPECT_INIT(f->robots[0].arms[0].q_min[1] = 1.0, COMANIP_BAD_LIMITS); /* above q0 */
     EXPECT_INIT(
         {
             f->robots[1].platform = COMANIP_PLATFORM_CAR_LIKE;
@@ -477,11 +478,25 @@ static void test_float(void)
     }
 }
 
+/* Codes 34..39 belong to another group of statuses; skipped while this build lacks
+ * them (their text is then "unknown status code"). */
+static int reserved(int a)
+{
+    return a >= 34 && a < 40 && strcmp(comanip_status_str(a), "unknown status code") == 0;
+}
+
+/* The robot-controller API's codes: produced by test_robot.c. */
+static int robot_code(int a)
+{
+    return a >= COMANIP_BAD_MESSAGE_LENGTH && a <= COMANIP_BAD_STORAGE;
+}
+
 static void test_strings(void)
 {
     int a, b;
     for (a = 0; a < COMANIP_N_STATUS; ++a) {
         const char *s = comanip_status_str(a);
+        if (reserved(a)) continue;
         CHECK(s != NULL && s[0] != '\0');
         CHECK(strcmp(s, "unknown status code") != 0);
         for (b = 0; b < a; ++b) CHECK(strcmp(s, comanip_status_str(b)) != 0);
@@ -494,7 +509,7 @@ static void test_strings(void)
 
 int main(void)
 {
-    int code, missing = 0;
+    int code, missing = 0, elsewhere = 0;
     test_strings();
     test_init();
     test_step();
@@ -505,6 +520,10 @@ int main(void)
      * COMANIP_HALTED (seen via expect_latch) must have been produced. */
     seen[COMANIP_PANIC] = 1;
     for (code = 0; code < COMANIP_N_STATUS; ++code) {
+        if (reserved(code) || robot_code(code)) {
+            ++elsewhere; /* reserved, or produced by test_robot.c */
+            continue;
+        }
         if (!seen[code]) {
             fprintf(stderr, "status %d (%s) never produced\n", code, comanip_status_str(code));
             ++missing;
@@ -512,7 +531,9 @@ int main(void)
     }
     CHECK(missing == 0);
     printf("test_capi: %d checks, %d failures; %d of the %d status codes produced by C calls "
-           "(COMANIP_PANIC only by the Rust unit test)\n",
-           checks, failures, COMANIP_N_STATUS - 1 - missing, COMANIP_N_STATUS);
+           "(COMANIP_PANIC only by the Rust unit test; %d reserved or robot-API codes: "
+           "test_robot)\n",
+           checks, failures, COMANIP_N_STATUS - 1 - missing - elsewhere, COMANIP_N_STATUS,
+           elsewhere);
     return failures == 0 ? 0 : 1;
 }

@@ -127,7 +127,7 @@
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
  */
-#define COMANIP_N_STATUS 34
+#define COMANIP_N_STATUS 51
 
 /**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
@@ -162,9 +162,39 @@
 #define COMANIP_FLAG_ACCEL_LIMITED 32
 
 /**
+ * Length of a reference message (coordinator → robot), bytes.
+ */
+#define COMANIP_REFERENCE_LEN 120
+
+/**
+ * Length of an end-effector report message (robot → coordinator), bytes.
+ */
+#define COMANIP_REPORT_LEN 72
+
+/**
+ * Status flag (`comanip_robot_get_flags`): the robot controller has no reference
+ * younger than `control.reference_timeout` (none yet, or the coordinator went
+ * silent) and is bringing its robot to rest.
+ */
+#define COMANIP_FLAG_REFERENCE_STALE 64
+
+/**
+ * Size in 8-byte words of the storage of a `double` robot controller.
+ */
+#define COMANIP_ROBOT_CONTROLLER_WORDS 272
+
+/**
+ * Size in 8-byte words of the storage of a `float` robot controller.
+ */
+#define COMANIP_ROBOT_CONTROLLER_F_WORDS 144
+
+/**
  * Result of every API call. `COMANIP_OK` is 0; every other value is an error.
  * A step that returns an error has written zero velocities to every command and
- * latched the controller HALTED (see `comanip_step`).
+ * latched the controller HALTED (see `comanip_step`). Exception: the message
+ * statuses `COMANIP_BAD_MESSAGE_LENGTH` ..= `COMANIP_STALE_REFERENCE` of
+ * `comanip_robot_step` say that a reference message was refused while the step
+ * itself ran (command written, nothing latched).
  */
 enum comanip_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -309,6 +339,53 @@ enum comanip_status
      * `q_min > q_max`, a NaN bound) or an initial joint outside its range.
      */
     COMANIP_BAD_LIMITS = 33,
+    /**
+     * Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
+     */
+    COMANIP_BAD_MESSAGE_LENGTH = 40,
+    /**
+     * Message: does not start with the magic bytes "CM" (not a comanip message).
+     */
+    COMANIP_BAD_MAGIC = 41,
+    /**
+     * Message: another layout version than this library's.
+     */
+    COMANIP_BAD_VERSION = 42,
+    /**
+     * Message: not a reference (e.g. a report, or an unknown kind byte).
+     */
+    COMANIP_BAD_MESSAGE_KIND = 43,
+    /**
+     * Message: the CRC-32 does not match (corrupted in transit).
+     */
+    COMANIP_BAD_CHECKSUM = 44,
+    /**
+     * Message: arm count not 1 or 2, non-zero reserved bytes, or non-zero entries of
+     * an absent end-effector.
+     */
+    COMANIP_BAD_MESSAGE_LAYOUT = 45,
+    /**
+     * Message: a NaN or infinite number (or one the `float` flavour cannot hold).
+     */
+    COMANIP_MESSAGE_NON_FINITE = 46,
+    /**
+     * Message: a reference for another robot index or arm count than this robot's.
+     */
+    COMANIP_WRONG_ROBOT = 47,
+    /**
+     * Message: a reference not newer than the current one (sequence number not
+     * above it, or an earlier time): out of order or replayed; the current one is kept.
+     */
+    COMANIP_STALE_REFERENCE = 48,
+    /**
+     * Configuration: a robot index that is not in the fleet (or not below
+     * `COMANIP_MAX_ROBOTS`).
+     */
+    COMANIP_NO_SUCH_ROBOT = 49,
+    /**
+     * Robot controller storage smaller than `comanip_robot_controller*_t` or misaligned.
+     */
+    COMANIP_BAD_STORAGE = 50,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1172,6 +1249,103 @@ typedef struct {
 typedef comanip_command_f32 comanip_command_f_t;
 
 /**
+ * The configuration of one robot's controller: that robot's rows and the
+ * fleet-wide sections its kinematic law uses, nothing of the other robots. Fill it
+ * with `comanip_robot_setup_defaults` and then the robot, or take it from a whole
+ * fleet with `comanip_robot_setup_from_fleet`.
+ */
+typedef struct {
+    /**
+     * 0-based index of this robot in the fleet, `0..COMANIP_MAX_ROBOTS`: the
+     * robot byte of the messages it accepts and sends.
+     */
+    uint32_t robot_index;
+    /**
+     * This robot: platform, arms, limits.
+     */
+    comanip_robot_f64 robot;
+    /**
+     * Gains; only k3 and k4 (the kinematic law) are used, k1 and k2 are ignored.
+     */
+    comanip_gains_f64 gains;
+    /**
+     * Mode, robust-mode parameters, `reference_timeout` and the watchdog age
+     * `max_measurement_age`.
+     */
+    comanip_control_f64 control;
+    /**
+     * `step`: the nominal control period, s (the time step of the first step after
+     * init or rearm); `duration` is checked (> 0) but unused.
+     */
+    comanip_simulation_f64 simulation;
+} comanip_robot_setup_f64;
+
+/**
+ * `double` robot setup.
+ */
+typedef comanip_robot_setup_f64 comanip_robot_setup_t;
+
+/**
+ * Caller-provided storage of a `double` robot controller (no allocation anywhere).
+ * Contents are private; initialise with `comanip_robot_init` before any other use.
+ * It may be copied with memcpy (the state holds no pointers).
+ */
+typedef struct {
+    /**
+     * Private.
+     */
+    uint64_t opaque[COMANIP_ROBOT_CONTROLLER_WORDS];
+} comanip_robot_controller_t;
+
+/**
+ * The configuration of one robot's controller: that robot's rows and the
+ * fleet-wide sections its kinematic law uses, nothing of the other robots. Fill it
+ * with `comanip_robot_setup_defaults` and then the robot, or take it from a whole
+ * fleet with `comanip_robot_setup_from_fleet`.
+ */
+typedef struct {
+    /**
+     * 0-based index of this robot in the fleet, `0..COMANIP_MAX_ROBOTS`: the
+     * robot byte of the messages it accepts and sends.
+     */
+    uint32_t robot_index;
+    /**
+     * This robot: platform, arms, limits.
+     */
+    comanip_robot_f32 robot;
+    /**
+     * Gains; only k3 and k4 (the kinematic law) are used, k1 and k2 are ignored.
+     */
+    comanip_gains_f32 gains;
+    /**
+     * Mode, robust-mode parameters, `reference_timeout` and the watchdog age
+     * `max_measurement_age`.
+     */
+    comanip_control_f32 control;
+    /**
+     * `step`: the nominal control period, s (the time step of the first step after
+     * init or rearm); `duration` is checked (> 0) but unused.
+     */
+    comanip_simulation_f32 simulation;
+} comanip_robot_setup_f32;
+
+/**
+ * `float` robot setup.
+ */
+typedef comanip_robot_setup_f32 comanip_robot_setup_f_t;
+
+/**
+ * Caller-provided storage of a `float` robot controller; see
+ * `comanip_robot_controller_t`.
+ */
+typedef struct {
+    /**
+     * Private.
+     */
+    uint64_t opaque[COMANIP_ROBOT_CONTROLLER_F_WORDS];
+} comanip_robot_controller_f_t;
+
+/**
  * `double` robot.
  */
 typedef comanip_robot_f64 comanip_robot_t;
@@ -1532,6 +1706,241 @@ comanip_status comanip_get_flags_f(const comanip_controller_f_t *ctl, uint32_t *
 comanip_status comanip_get_robot_flags_f(const comanip_controller_f_t *ctl,
                                          uint32_t *flags,
                                          size_t n);
+
+/**
+ * Fills `*setup` with the defaults (double flavour): robot index 0, an empty robot
+ * (no arms: set `robot` before `comanip_robot_init`), the gains, `[control]`
+ * and `[simulation]` defaults of `comanip_fleet_defaults` (robust mode,
+ * `reference_timeout` 0.25 s, watchdog 0.1 s, period 0.01 s).
+ * Returns `COMANIP_NULL_POINTER` if `setup` is NULL.
+ */
+comanip_status comanip_robot_setup_defaults(comanip_robot_setup_t *setup);
+
+/**
+ * Copies robot `robot` (0-based) of `*fleet` and the fleet's gains, `[control]` and
+ * `[simulation]` into `*setup` (double flavour): the configuration that robot's own
+ * controller needs (a fleet's firmware image can hold one description of the whole
+ * fleet). Nothing is validated here (`comanip_robot_init` does).
+ * `COMANIP_NULL_POINTER`, or `COMANIP_NO_SUCH_ROBOT` if `robot >= fleet->n_robots`.
+ */
+comanip_status comanip_robot_setup_from_fleet(comanip_robot_setup_t *setup,
+                                              const comanip_fleet_t *fleet,
+                                              uint32_t robot);
+
+/**
+ * Validates `*setup` and initialises one robot's controller in the caller's
+ * storage `*ctl` of `storage_size` bytes (pass `sizeof *ctl`) (double flavour).
+ * Only this robot's rows (platform, arms, limits) and k3, k4, `[control]` and
+ * `[simulation]` are used and checked, with the fleet API's statuses.
+ * On success the controller is armed, without a reference (it holds its robot at
+ * rest, flag `COMANIP_FLAG_REFERENCE_STALE`, until the first reference message).
+ * Fails with `COMANIP_BAD_STORAGE` (storage untouched) if `storage_size` is below
+ * `sizeof(comanip_robot_controller_t)` or `ctl` is misaligned,
+ * `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`; on any other
+ * failure the storage is marked uninitialised (later calls return
+ * `COMANIP_NOT_INITIALIZED`). `*setup` is copied.
+ */
+comanip_status comanip_robot_init(comanip_robot_controller_t *ctl,
+                                  size_t storage_size,
+                                  const comanip_robot_setup_t *setup);
+
+/**
+ * One control period of this robot at time `t` (s) (double flavour).
+ *
+ * `meas`: this robot's measured state with its timestamp (same clock as `t`).
+ * `msg`, `msg_len`: the newest reference message received since the previous
+ * step (`COMANIP_REFERENCE_LEN` bytes, wire format), or `NULL`/0 for none. The
+ * message is decoded and offered to the controller, which keeps the newest
+ * reference: a message for another robot or arm count, not newer than the current
+ * reference (sequence number not above, or time earlier), or malformed, is
+ * refused; an exact repeat of the current one is ignored (`COMANIP_OK`). Between
+ * references the controller extrapolates the newest one; when it is older than
+ * `control.reference_timeout` it brings the robot to rest within its acceleration
+ * limits and sets `COMANIP_FLAG_REFERENCE_STALE`.
+ *
+ * Returns `COMANIP_OK`: `*cmd` written. A refused message is not an error of the
+ * step: the step runs on the previous reference, `*cmd` is written, nothing is
+ * latched, and the message's status is returned (`COMANIP_BAD_MESSAGE_LENGTH`,
+ * `_BAD_MAGIC`, `_BAD_VERSION`, `_BAD_MESSAGE_KIND`, `_BAD_CHECKSUM`,
+ * `_BAD_MESSAGE_LAYOUT`, `_MESSAGE_NON_FINITE`, `_WRONG_ROBOT`,
+ * `_STALE_REFERENCE`). Any other status is an error, as in `comanip_step`:
+ * `*cmd` is zero (robot stopped) and the controller latches HALTED until
+ * `comanip_robot_rearm` (the message, if any, is not accepted). Checks, in
+ * order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
+ * `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
+ * (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
+ * older than `max_measurement_age`), the message, the control law.
+ */
+comanip_status comanip_robot_step(comanip_robot_controller_t *ctl,
+                                  double t,
+                                  const comanip_measurement_t *meas,
+                                  const uint8_t *msg,
+                                  size_t msg_len,
+                                  comanip_command_t *cmd);
+
+/**
+ * Clears a latched halt (double flavour): the next step runs normally. Also forgets
+ * the last step time (a restarted clock is accepted), the last outputs and the
+ * reference: the robot stays at rest (`COMANIP_FLAG_REFERENCE_STALE`) until the
+ * next reference message, and accepts any sequence number then.
+ * Returns `COMANIP_OK`, or `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED`.
+ */
+comanip_status comanip_robot_rearm(comanip_robot_controller_t *ctl);
+
+/**
+ * The error that latched the robot controller halted, or `COMANIP_OK` when it is
+ * armed (double flavour); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` for
+ * bad storage.
+ */
+comanip_status comanip_robot_halt_reason(const comanip_robot_controller_t *ctl);
+
+/**
+ * Writes the end-effector report message of the last successful step into
+ * `buf[0..COMANIP_REPORT_LEN]` (double flavour), for the coordinator: this robot's
+ * index and arm count, sequence number 1 for the first successful step after init
+ * (+1 per successful step, counting on after a rearm), the measurement's timestamp
+ * (s) and the measured end-effector positions h (forward kinematics of the
+ * measurement, m, inertial frame). `len` is the capacity of `buf`:
+ * `COMANIP_BUFFER_TOO_SMALL` (nothing written) below `COMANIP_REPORT_LEN`;
+ * `COMANIP_NO_DATA` (nothing written) without a successful step since init,
+ * rearm or the last error.
+ */
+comanip_status comanip_robot_report(const comanip_robot_controller_t *ctl,
+                                    uint8_t *buf,
+                                    size_t len);
+
+/**
+ * Writes the `COMANIP_FLAG_*` conditions of the last successful step to `*flags`
+ * (double flavour): the limits the command met and `COMANIP_FLAG_REFERENCE_STALE`
+ * (no fresh reference: stopping or stopped). `COMANIP_NO_DATA` (and 0) if there
+ * is no successful step since init, rearm or the last error.
+ */
+comanip_status comanip_robot_get_flags(const comanip_robot_controller_t *ctl, uint32_t *flags);
+
+/**
+ * Writes the age t - t_ref (s) of the reference the last successful step used to
+ * `*age` (double flavour): INFINITY before the first reference. `COMANIP_NO_DATA`
+ * (and INFINITY) if there is no successful step since init, rearm or the last error.
+ */
+comanip_status comanip_robot_get_reference_age(const comanip_robot_controller_t *ctl, double *age);
+
+/**
+ * Fills `*setup` with the defaults (float flavour): robot index 0, an empty robot
+ * (no arms: set `robot` before `comanip_robot_init_f`), the gains, `[control]`
+ * and `[simulation]` defaults of `comanip_fleet_defaults_f` (robust mode,
+ * `reference_timeout` 0.25 s, watchdog 0.1 s, period 0.01 s).
+ * Returns `COMANIP_NULL_POINTER` if `setup` is NULL.
+ */
+comanip_status comanip_robot_setup_defaults_f(comanip_robot_setup_f_t *setup);
+
+/**
+ * Copies robot `robot` (0-based) of `*fleet` and the fleet's gains, `[control]` and
+ * `[simulation]` into `*setup` (float flavour): the configuration that robot's own
+ * controller needs (a fleet's firmware image can hold one description of the whole
+ * fleet). Nothing is validated here (`comanip_robot_init_f` does).
+ * `COMANIP_NULL_POINTER`, or `COMANIP_NO_SUCH_ROBOT` if `robot >= fleet->n_robots`.
+ */
+comanip_status comanip_robot_setup_from_fleet_f(comanip_robot_setup_f_t *setup,
+                                                const comanip_fleet_f_t *fleet,
+                                                uint32_t robot);
+
+/**
+ * Validates `*setup` and initialises one robot's controller in the caller's
+ * storage `*ctl` of `storage_size` bytes (pass `sizeof *ctl`) (float flavour).
+ * Only this robot's rows (platform, arms, limits) and k3, k4, `[control]` and
+ * `[simulation]` are used and checked, with the fleet API's statuses.
+ * On success the controller is armed, without a reference (it holds its robot at
+ * rest, flag `COMANIP_FLAG_REFERENCE_STALE`, until the first reference message).
+ * Fails with `COMANIP_BAD_STORAGE` (storage untouched) if `storage_size` is below
+ * `sizeof(comanip_robot_controller_f_t)` or `ctl` is misaligned,
+ * `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`; on any other
+ * failure the storage is marked uninitialised (later calls return
+ * `COMANIP_NOT_INITIALIZED`). `*setup` is copied.
+ */
+comanip_status comanip_robot_init_f(comanip_robot_controller_f_t *ctl,
+                                    size_t storage_size,
+                                    const comanip_robot_setup_f_t *setup);
+
+/**
+ * One control period of this robot at time `t` (s) (float flavour).
+ *
+ * `meas`: this robot's measured state with its timestamp (same clock as `t`).
+ * `msg`, `msg_len`: the newest reference message received since the previous
+ * step (`COMANIP_REFERENCE_LEN` bytes, wire format), or `NULL`/0 for none. The
+ * message is decoded and offered to the controller, which keeps the newest
+ * reference: a message for another robot or arm count, not newer than the current
+ * reference (sequence number not above, or time earlier), or malformed, is
+ * refused; an exact repeat of the current one is ignored (`COMANIP_OK`). Between
+ * references the controller extrapolates the newest one; when it is older than
+ * `control.reference_timeout` it brings the robot to rest within its acceleration
+ * limits and sets `COMANIP_FLAG_REFERENCE_STALE`.
+ *
+ * Returns `COMANIP_OK`: `*cmd` written. A refused message is not an error of the
+ * step: the step runs on the previous reference, `*cmd` is written, nothing is
+ * latched, and the message's status is returned (`COMANIP_BAD_MESSAGE_LENGTH`,
+ * `_BAD_MAGIC`, `_BAD_VERSION`, `_BAD_MESSAGE_KIND`, `_BAD_CHECKSUM`,
+ * `_BAD_MESSAGE_LAYOUT`, `_MESSAGE_NON_FINITE`, `_WRONG_ROBOT`,
+ * `_STALE_REFERENCE`). Any other status is an error, as in `comanip_step_f`:
+ * `*cmd` is zero (robot stopped) and the controller latches HALTED until
+ * `comanip_robot_rearm_f` (the message, if any, is not accepted). Checks, in
+ * order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
+ * `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
+ * (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
+ * older than `max_measurement_age`), the message, the control law.
+ */
+comanip_status comanip_robot_step_f(comanip_robot_controller_f_t *ctl,
+                                    float t,
+                                    const comanip_measurement_f_t *meas,
+                                    const uint8_t *msg,
+                                    size_t msg_len,
+                                    comanip_command_f_t *cmd);
+
+/**
+ * Clears a latched halt (float flavour): the next step runs normally. Also forgets
+ * the last step time (a restarted clock is accepted), the last outputs and the
+ * reference: the robot stays at rest (`COMANIP_FLAG_REFERENCE_STALE`) until the
+ * next reference message, and accepts any sequence number then.
+ * Returns `COMANIP_OK`, or `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED`.
+ */
+comanip_status comanip_robot_rearm_f(comanip_robot_controller_f_t *ctl);
+
+/**
+ * The error that latched the robot controller halted, or `COMANIP_OK` when it is
+ * armed (float flavour); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` for
+ * bad storage.
+ */
+comanip_status comanip_robot_halt_reason_f(const comanip_robot_controller_f_t *ctl);
+
+/**
+ * Writes the end-effector report message of the last successful step into
+ * `buf[0..COMANIP_REPORT_LEN]` (float flavour), for the coordinator: this robot's
+ * index and arm count, sequence number 1 for the first successful step after init
+ * (+1 per successful step, counting on after a rearm), the measurement's timestamp
+ * (s) and the measured end-effector positions h (forward kinematics of the
+ * measurement, m, inertial frame). `len` is the capacity of `buf`:
+ * `COMANIP_BUFFER_TOO_SMALL` (nothing written) below `COMANIP_REPORT_LEN`;
+ * `COMANIP_NO_DATA` (nothing written) without a successful step since init,
+ * rearm or the last error.
+ */
+comanip_status comanip_robot_report_f(const comanip_robot_controller_f_t *ctl,
+                                      uint8_t *buf,
+                                      size_t len);
+
+/**
+ * Writes the `COMANIP_FLAG_*` conditions of the last successful step to `*flags`
+ * (float flavour): the limits the command met and `COMANIP_FLAG_REFERENCE_STALE`
+ * (no fresh reference: stopping or stopped). `COMANIP_NO_DATA` (and 0) if there
+ * is no successful step since init, rearm or the last error.
+ */
+comanip_status comanip_robot_get_flags_f(const comanip_robot_controller_f_t *ctl, uint32_t *flags);
+
+/**
+ * Writes the age t - t_ref (s) of the reference the last successful step used to
+ * `*age` (float flavour): INFINITY before the first reference. `COMANIP_NO_DATA`
+ * (and INFINITY) if there is no successful step since init, rearm or the last error.
+ */
+comanip_status comanip_robot_get_reference_age_f(const comanip_robot_controller_f_t *ctl,
+                                                 float *age);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -276,7 +276,8 @@ fn set_choice(dst: &mut impl ChoiceSlot, v: u32) -> Result<(), comanip_status> {
     }
 }
 
-fn trajectory_to_core<T: Real>(
+/// `comanip_trajectory` into the core's `Trajectory` (not validated).
+pub(crate) fn trajectory_to_core<T: Real>(
     c: &comanip_trajectory<T>,
     r: &mut Trajectory<T>,
 ) -> Result<(), comanip_status> {
@@ -298,7 +299,8 @@ fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     }
 }
 
-fn formation_to_core<T: Real>(
+/// `comanip_formation` into the core's `FormationConfig` (not validated).
+pub(crate) fn formation_to_core<T: Real>(
     c: &comanip_formation<T>,
     r: &mut FormationConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -316,7 +318,11 @@ fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> 
     }
 }
 
-fn gains_to_core<T: Real>(c: &comanip_gains<T>, r: &mut Gains<T>) -> Result<(), comanip_status> {
+/// `comanip_gains` into the core's `Gains` (not validated).
+pub(crate) fn gains_to_core<T: Real>(
+    c: &comanip_gains<T>,
+    r: &mut Gains<T>,
+) -> Result<(), comanip_status> {
     r.k1 = c.k1;
     r.k2 = c.k2;
     r.k3 = c.k3;
@@ -333,7 +339,8 @@ fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     }
 }
 
-fn control_to_core<T: Real>(
+/// `comanip_control` into the core's `ControlConfig` (not validated).
+pub(crate) fn control_to_core<T: Real>(
     c: &comanip_control<T>,
     r: &mut ControlConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -377,7 +384,8 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     }
 }
 
-fn simulation_to_core<T: Real>(
+/// `comanip_simulation` into the core's `SimulationConfig` (not validated).
+pub(crate) fn simulation_to_core<T: Real>(
     c: &comanip_simulation<T>,
     r: &mut SimulationConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -393,7 +401,8 @@ fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<
     }
 }
 
-fn robot_to_core<T: Real>(
+/// `comanip_robot` into the core's `RobotConfig` (not validated).
+pub(crate) fn robot_to_core<T: Real>(
     c: &comanip_robot<T>,
     r: &mut RobotConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -431,7 +440,8 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     }
 }
 
-fn robot_arm_to_core<T: Real>(
+/// `comanip_arm` into the core's `ArmConfig` (not validated).
+pub(crate) fn robot_arm_to_core<T: Real>(
     c: &comanip_arm<T>,
     r: &mut ArmConfig<T>,
 ) -> Result<(), comanip_status> {

@@ -31,8 +31,10 @@ use core::ptr;
 
 mod config;
 mod impls;
+mod robot;
 
 pub use config::*;
+pub use robot::*;
 
 /// Maximum number of robots in one fleet.
 pub const COMANIP_MAX_ROBOTS: usize = 16;
@@ -52,7 +54,7 @@ pub const COMANIP_CONTROLLER_WORDS: usize = 2368;
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 1264;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
-pub const COMANIP_N_STATUS: i32 = 34;
+pub const COMANIP_N_STATUS: i32 = 51;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
 pub const COMANIP_FLAG_DAMPED: u32 = 1;
@@ -91,7 +93,10 @@ const _: () = {
 
 /// Result of every API call. `COMANIP_OK` is 0; every other value is an error.
 /// A step that returns an error has written zero velocities to every command and
-/// latched the controller HALTED (see `comanip_step`).
+/// latched the controller HALTED (see `comanip_step`). Exception: the message
+/// statuses `COMANIP_BAD_MESSAGE_LENGTH` ..= `COMANIP_STALE_REFERENCE` of
+/// `comanip_robot_step` say that a reference message was refused while the step
+/// itself ran (command written, nothing latched).
 #[repr(i32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum comanip_status {
@@ -165,6 +170,31 @@ pub enum comanip_status {
     /// Configuration: a limit out of range (negative speed or acceleration limit,
     /// `q_min > q_max`, a NaN bound) or an initial joint outside its range.
     COMANIP_BAD_LIMITS = 33,
+    /// Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
+    COMANIP_BAD_MESSAGE_LENGTH = 40,
+    /// Message: does not start with the magic bytes "CM" (not a comanip message).
+    COMANIP_BAD_MAGIC = 41,
+    /// Message: another layout version than this library's.
+    COMANIP_BAD_VERSION = 42,
+    /// Message: not a reference (e.g. a report, or an unknown kind byte).
+    COMANIP_BAD_MESSAGE_KIND = 43,
+    /// Message: the CRC-32 does not match (corrupted in transit).
+    COMANIP_BAD_CHECKSUM = 44,
+    /// Message: arm count not 1 or 2, non-zero reserved bytes, or non-zero entries of
+    /// an absent end-effector.
+    COMANIP_BAD_MESSAGE_LAYOUT = 45,
+    /// Message: a NaN or infinite number (or one the `float` flavour cannot hold).
+    COMANIP_MESSAGE_NON_FINITE = 46,
+    /// Message: a reference for another robot index or arm count than this robot's.
+    COMANIP_WRONG_ROBOT = 47,
+    /// Message: a reference not newer than the current one (sequence number not
+    /// above it, or an earlier time): out of order or replayed; the current one is kept.
+    COMANIP_STALE_REFERENCE = 48,
+    /// Configuration: a robot index that is not in the fleet (or not below
+    /// `COMANIP_MAX_ROBOTS`).
+    COMANIP_NO_SUCH_ROBOT = 49,
+    /// Robot controller storage smaller than `comanip_robot_controller*_t` or misaligned.
+    COMANIP_BAD_STORAGE = 50,
 }
 
 use comanip_status as S;
@@ -287,8 +317,8 @@ fn config_error(e: ConfigError) -> comanip_status {
     use ConfigError as E;
     match e {
         E::NoRobots => S::COMANIP_NO_ROBOTS,
-        // (a robot index past the fleet's robots: the fleet has too few of them)
-        E::TooManyRobots | E::NoSuchRobot { .. } => S::COMANIP_TOO_MANY_ROBOTS,
+        E::TooManyRobots => S::COMANIP_TOO_MANY_ROBOTS,
+        E::NoSuchRobot { .. } => S::COMANIP_NO_SUCH_ROBOT,
         E::ArmCount { .. } => S::COMANIP_BAD_ARM_COUNT,
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
@@ -827,6 +857,17 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         31 => c"internal error (panic caught at the API boundary)",
         32 => c"simulation step and duration (and time steps) must be finite and > 0",
         33 => c"limits: bounds in order, limits > 0, initial joints within their range",
+        40 => c"reference message refused: wrong length (COMANIP_REFERENCE_LEN bytes)",
+        41 => c"reference message refused: not a comanip message (magic)",
+        42 => c"reference message refused: unknown layout version",
+        43 => c"reference message refused: not a reference message (kind)",
+        44 => c"reference message refused: checksum mismatch (corrupted)",
+        45 => c"reference message refused: malformed (arm count, reserved bytes, absent arm)",
+        46 => c"reference message refused: non-finite number",
+        47 => c"reference message refused: for another robot or arm count",
+        48 => c"reference message refused: not newer than the current reference",
+        49 => c"no such robot: index not in the fleet",
+        50 => c"robot controller storage too small or misaligned",
         _ => c"unknown status code",
     }
 }
@@ -864,7 +905,9 @@ mod tests {
     #[test]
     fn status_texts_are_distinct() {
         assert_eq!(status_text(COMANIP_N_STATUS), c"unknown status code");
-        for a in 0..COMANIP_N_STATUS {
+        // 34..=39 are another group's codes: skipped while this branch lacks them.
+        let reserved = |a: i32| (34..40).contains(&a) && status_text(a) == c"unknown status code";
+        for a in (0..COMANIP_N_STATUS).filter(|&a| !reserved(a)) {
             assert_ne!(status_text(a), c"unknown status code");
             for b in 0..a {
                 assert_ne!(status_text(a), status_text(b));

@@ -143,7 +143,7 @@ fn write_fleet_struct(s: &mut String) {
 fn write_conversions(s: &mut String) {
     for (section, c_name, core, _) in SECTIONS {
         let fname = section.name().replace('.', "_");
-        let _ = writeln!(s, "fn {fname}_to_core<T: Real>(c: &{c_name}<T>, r: &mut {core}<T>) -> Result<(), comanip_status> {{");
+        let _ = writeln!(s, "/// `{c_name}` into the core's `{core}` (not validated).\npub(crate) fn {fname}_to_core<T: Real>(c: &{c_name}<T>, r: &mut {core}<T>) -> Result<(), comanip_status> {{");
         let mut back = String::new();
         for p in rows(section) {
             let f = p.field;
