@@ -251,6 +251,17 @@ pub fn fleet_assignments(fleet: &Fleet) -> String {
     s
 }
 
+/// A C literal of `x` that reads back exactly (`INFINITY` from `<math.h>` for ±∞).
+fn c_num(x: f64) -> String {
+    if x == f64::INFINITY {
+        "INFINITY".into()
+    } else if x == f64::NEG_INFINITY {
+        "-INFINITY".into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
 fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
     let p = at.param.row();
     let lhs = match (p.section, at.robot, at.arm) {
@@ -267,14 +278,14 @@ fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
         (Some(FieldRef::Reals(_)), shape) => {
             let v = c.values(at).unwrap_or(&[]);
             if shape == Shape::Scalar {
-                let _ = writeln!(s, "    {lhs} = {:?};", v.first().copied().unwrap_or(0.0));
+                let _ = writeln!(s, "    {lhs} = {};", c_num(v.first().copied().unwrap_or(0.0)));
             } else if shape == Shape::Shapes {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{}][{}] = {x:?};", k / 3, k % 3);
+                    let _ = writeln!(s, "    {lhs}[{}][{}] = {};", k / 3, k % 3, c_num(*x));
                 }
             } else {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{k}] = {x:?};");
+                    let _ = writeln!(s, "    {lhs}[{k}] = {};", c_num(*x));
                 }
             }
         }
