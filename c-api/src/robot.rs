@@ -77,12 +77,16 @@ pub type comanip_robot_setup_f_t = comanip_robot_setup<f32>;
 pub(crate) trait RobotFlavour: Real {
     /// Marks storage initialised as a robot controller of this flavour.
     const ROBOT_MAGIC: u32;
+    /// Size of the flavour's storage type, bytes.
+    const STORAGE: usize;
 }
 impl RobotFlavour for f64 {
     const ROBOT_MAGIC: u32 = 0x636d_7236;
+    const STORAGE: usize = size_of::<comanip_robot_controller_t>();
 }
 impl RobotFlavour for f32 {
     const ROBOT_MAGIC: u32 = 0x636d_7233;
+    const STORAGE: usize = size_of::<comanip_robot_controller_f_t>();
 }
 
 /// What lives in the caller's robot-controller storage.
@@ -226,7 +230,7 @@ pub(crate) unsafe fn robot_init<T: RobotFlavour>(
     if ctl.is_null() || setup.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
-    if storage_size < size_of::<RobotSlot<T>>() {
+    if storage_size < T::STORAGE {
         return S::COMANIP_BAD_STORAGE;
     }
     if !ctl.is_aligned() {
@@ -839,4 +843,49 @@ pub unsafe extern "C" fn comanip_robot_get_reference_age_f(
 ) -> comanip_status {
     // SAFETY: see the fleet API's module documentation.
     unsafe { robot_get(ctl.cast::<RobotSlot<f32>>(), ptr::null_mut(), age) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn storage_sizes() {
+        std::println!(
+            "RobotSlot<f64> {} B in {} B, RobotSlot<f32> {} B in {} B",
+            size_of::<RobotSlot<f64>>(),
+            f64::STORAGE,
+            size_of::<RobotSlot<f32>>(),
+            f32::STORAGE
+        );
+        // The header's sizes should not waste RAM on a robot's MCU.
+        assert!(size_of::<RobotSlot<f64>>() + 128 > f64::STORAGE);
+        assert!(size_of::<RobotSlot<f32>>() + 128 > f32::STORAGE);
+    }
+
+    #[test]
+    fn message_statuses_are_the_refusals() {
+        let wire = [
+            WireError::Length,
+            WireError::Magic,
+            WireError::Version,
+            WireError::Kind,
+            WireError::Checksum,
+            WireError::Layout,
+            WireError::NonFinite,
+        ]
+        .map(wire_status);
+        let reference = [
+            ReferenceError::WrongRobot,
+            ReferenceError::Stale,
+            ReferenceError::NonFinite,
+        ]
+        .map(reference_status);
+        for s in wire.iter().chain(&reference) {
+            assert!(is_message_status(*s), "{s:?}");
+        }
+        assert!(!is_message_status(S::COMANIP_OK));
+        assert!(!is_message_status(S::COMANIP_NO_SUCH_ROBOT));
+        assert!(!is_message_status(S::COMANIP_BAD_LIMITS));
+    }
 }

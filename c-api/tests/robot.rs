@@ -11,7 +11,7 @@ use comanip_core::wire::{crc32, decode_report, encode_reference};
 use comanip_core::{
     Controller, Coordinator, FleetConfig, Output, Plant, Real, RobotCommand, RobotReference, MAX_EE,
 };
-use std::mem::{align_of, size_of};
+use std::mem::size_of;
 use std::path::Path;
 
 use comanip_status as S;
@@ -194,33 +194,6 @@ fn split_through_the_c_api_is_bit_identical_to_the_centralized_controller() {
         split_equals_centralized::<f64>(name, cfg, 800);
         split_equals_centralized::<f32>(name, cfg.cast(), 800);
     }
-}
-
-#[test]
-fn storage_sizes() {
-    println!(
-        "RobotSlot: f64 {} B in {} B, f32 {} B in {} B",
-        robot_slot_size::<f64>(),
-        size_of::<comanip_robot_controller_t>(),
-        robot_slot_size::<f32>(),
-        size_of::<comanip_robot_controller_f_t>(),
-    );
-    // The header's sizes should not waste RAM on a robot's MCU.
-    assert!(robot_slot_size::<f64>() + 128 > size_of::<comanip_robot_controller_t>());
-    assert!(robot_slot_size::<f32>() + 128 > size_of::<comanip_robot_controller_f_t>());
-    assert_eq!(align_of::<comanip_robot_controller_t>(), 8);
-}
-
-/// Finds the smallest storage size `init` accepts (= the state's size).
-fn robot_slot_size<T: Flavour>() -> usize {
-    let cfg: FleetConfig<T> = config("paper-2").cast();
-    let fleet = from_config(&cfg);
-    let mut setup = std::mem::MaybeUninit::<comanip_robot_setup<T>>::uninit();
-    unsafe { T::setup(setup.as_mut_ptr(), &fleet, 0) };
-    let mut c = storage();
-    (0..=T::SIZE)
-        .find(|&n| unsafe { T::init(&mut *c, n, setup.as_ptr()) } == S::COMANIP_OK)
-        .unwrap()
 }
 
 fn reseal(b: &mut [u8; COMANIP_REFERENCE_LEN]) {
@@ -439,6 +412,10 @@ fn init_checks_storage_index_and_the_robot_only() {
     let p = (&mut *c as *mut Storage).cast::<comanip_robot_controller_t>();
     let size = size_of::<comanip_robot_controller_t>();
     // Misaligned and short storage: refused, untouched.
+    assert_eq!(
+        unsafe { comanip_robot_init(p, size - 1, &setup) },
+        S::COMANIP_BAD_STORAGE
+    );
     let raw = (&mut *c as *mut Storage).cast::<u8>();
     assert_eq!(
         unsafe { comanip_robot_init(raw.add(4).cast(), size - 8, &setup) },

@@ -54,6 +54,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     let libs = build_libraries(root)?;
     symbols(root, &libs.so)?;
     c_test(root, &out, &include, &libs.release)?;
+    crate::capi_robot::c_test(root, &out, &include, &libs.release)?;
     header_example(&header_text, &include, &libs.release, &out)?;
     let [host, firmware_main] = build_examples(root, &out, &include, &libs.staticlib)?;
     run_firmware_main(&firmware_main)?;
@@ -193,11 +194,25 @@ fn c_test(root: &Path, out: &Path, include: &Path, release: &Path) -> Result<(),
 
 /// If valgrind is installed: runs `test_bin` under memcheck, 0 errors required.
 fn memcheck(out: &Path, test_bin: &Path) -> Result<(), String> {
+    memcheck_args(out, test_bin, &[])
+}
+
+/// [`memcheck`] of `test_bin` with arguments `args` (log: `<name>.valgrind.log`,
+/// `valgrind.log` for test_capi).
+pub(crate) fn memcheck_args(out: &Path, test_bin: &Path, args: &[PathBuf]) -> Result<(), String> {
     if !which("valgrind") {
         println!("capi: valgrind not installed; memcheck skipped");
         return Ok(());
     }
-    let log = out.join("valgrind.log");
+    let name = test_bin
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("test");
+    let log = if name == "test_capi" {
+        out.join("valgrind.log")
+    } else {
+        out.join(format!("{name}.valgrind.log"))
+    };
     let o = run_output(
         Command::new("valgrind")
             .env_remove("LD_LIBRARY_PATH")
@@ -208,7 +223,8 @@ fn memcheck(out: &Path, test_bin: &Path) -> Result<(), String> {
                 "--track-origins=yes",
             ])
             .arg(format!("--log-file={}", log.display()))
-            .arg(test_bin),
+            .arg(test_bin)
+            .args(args),
     );
     let text = fs::read_to_string(&log).unwrap_or_default();
     let summary = text
@@ -221,7 +237,7 @@ fn memcheck(out: &Path, test_bin: &Path) -> Result<(), String> {
         return Err(format!("valgrind: {summary}\n{text}"));
     }
     let summary = summary.split("== ").last().unwrap_or(&summary).trim();
-    println!("capi: valgrind memcheck of test_capi: {summary}");
+    println!("capi: valgrind memcheck of {name}: {summary}");
     Ok(())
 }
 

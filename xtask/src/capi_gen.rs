@@ -278,7 +278,11 @@ fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
         (Some(FieldRef::Reals(_)), shape) => {
             let v = c.values(at).unwrap_or(&[]);
             if shape == Shape::Scalar {
-                let _ = writeln!(s, "    {lhs} = {};", c_num(v.first().copied().unwrap_or(0.0)));
+                let _ = writeln!(
+                    s,
+                    "    {lhs} = {};",
+                    c_num(v.first().copied().unwrap_or(0.0))
+                );
             } else if shape == Shape::Shapes {
                 for (k, x) in v.iter().enumerate() {
                     let _ = writeln!(s, "    {lhs}[{}][{}] = {};", k / 3, k % 3, c_num(*x));
