@@ -289,7 +289,8 @@ pub(crate) fn trajectory_to_core<T: Real>(
     Ok(())
 }
 
-fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
+/// The core's `Trajectory` as `comanip_trajectory`.
+pub(crate) fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     comanip_trajectory {
         kind: r.kind as u32,
         center: r.center,
@@ -310,7 +311,8 @@ pub(crate) fn formation_to_core<T: Real>(
     Ok(())
 }
 
-fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> {
+/// The core's `FormationConfig` as `comanip_formation`.
+pub(crate) fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> {
     comanip_formation {
         weighting: r.weighting as u32,
         theta: r.theta as u32,
@@ -330,7 +332,8 @@ pub(crate) fn gains_to_core<T: Real>(
     Ok(())
 }
 
-fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
+/// The core's `Gains` as `comanip_gains`.
+pub(crate) fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     comanip_gains {
         k1: r.k1,
         k2: r.k2,
@@ -363,7 +366,8 @@ pub(crate) fn control_to_core<T: Real>(
     Ok(())
 }
 
-fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
+/// The core's `ControlConfig` as `comanip_control`.
+pub(crate) fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     comanip_control {
         mode: r.mode as u32,
         platform_weight: r.platform_weight,
@@ -394,7 +398,8 @@ pub(crate) fn simulation_to_core<T: Real>(
     Ok(())
 }
 
-fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<T> {
+/// The core's `SimulationConfig` as `comanip_simulation`.
+pub(crate) fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<T> {
     comanip_simulation {
         step: r.step,
         duration: r.duration,
@@ -423,7 +428,8 @@ pub(crate) fn robot_to_core<T: Real>(
     Ok(())
 }
 
-fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
+/// The core's `RobotConfig` as `comanip_robot`.
+pub(crate) fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     comanip_robot {
         platform: r.platform as u32,
         height: r.height,
@@ -457,7 +463,8 @@ pub(crate) fn robot_arm_to_core<T: Real>(
     Ok(())
 }
 
-fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
+/// The core's `ArmConfig` as `comanip_arm`.
+pub(crate) fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
     comanip_arm {
         mount: r.mount,
         links: r.links,

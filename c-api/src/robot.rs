@@ -14,7 +14,10 @@
 
 use crate::*;
 use comanip_core::wire::{self, EeReport, WireError};
-use comanip_core::{ReferenceError, RobotController, RobotOutput, Status};
+use comanip_core::{
+    ControlConfig, Gains, ReferenceError, RobotConfig, RobotController, RobotOutput,
+    SimulationConfig, Status,
+};
 
 /// Length of a reference message (coordinator → robot), bytes.
 pub const COMANIP_REFERENCE_LEN: usize = 120;
@@ -175,14 +178,14 @@ pub(crate) unsafe fn setup_defaults<T: Real>(setup: *mut comanip_robot_setup<T>)
     if setup.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
-    let f = from_config(&FleetConfig::<T>::empty());
-    let [r0, ..] = f.robots;
+    // Section by section (the schema defaults `FleetConfig::empty` uses), without a
+    // fleet-sized temporary on the stack.
     let s = comanip_robot_setup {
         robot_index: 0,
-        robot: r0,
-        gains: f.gains,
-        control: f.control,
-        simulation: f.simulation,
+        robot: config::robot_from_core(&RobotConfig::<T>::default()),
+        gains: config::gains_from_core(&Gains::<T>::default()),
+        control: config::control_from_core(&ControlConfig::<T>::default()),
+        simulation: config::simulation_from_core(&SimulationConfig::<T>::default()),
     };
     // SAFETY: non-NULL and writable (contract).
     unsafe { setup.write(s) };

@@ -160,7 +160,7 @@ fn write_conversions(s: &mut String) {
             let _ = writeln!(back, "        n_arms: r.n_arms as u32,\n        arms: r.arms.each_ref().map(robot_arm_from_core),");
         }
         let _ = writeln!(s, "    Ok(())\n}}\n");
-        let _ = writeln!(s, "fn {fname}_from_core<T: Real>(r: &{core}<T>) -> {c_name}<T> {{\n    {c_name} {{\n{back}    }}\n}}\n");
+        let _ = writeln!(s, "/// The core's `{core}` as `{c_name}`.\npub(crate) fn {fname}_from_core<T: Real>(r: &{core}<T>) -> {c_name}<T> {{\n    {c_name} {{\n{back}    }}\n}}\n");
     }
 }
 

@@ -171,7 +171,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|footprint-robot|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -223,7 +223,10 @@ fn main() -> ExitCode {
         Some("demo") => demo_command(&args[1..]),
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
-        Some("footprint") => firmware::footprint(&root()),
+        Some("footprint") => {
+            firmware::footprint(&root()).and_then(|()| capi_robot::footprint(&root()))
+        }
+        Some("footprint-robot") => capi_robot::footprint(&root()),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root(), &args[1..]),
