@@ -70,6 +70,16 @@
  * NaN/Inf values, out-of-range kinds, too many robots, time going backwards each
  * have their own status code; comanip_status_str() gives a message.
  *
+ * Decentralized deployment (one controller per robot MCU, fed by a formation
+ * coordinator over a network): comanip_robot_init() with that robot's
+ * comanip_robot_setup_t only, comanip_robot_step() with the robot's measurement and the
+ * newest reference message (COMANIP_REFERENCE_LEN bytes, little-endian, CRC-32; NULL/0
+ * for none), comanip_robot_report() for the end-effector report message
+ * (COMANIP_REPORT_LEN bytes). A refused message returns its status (40..48) but is no
+ * error of the step: the command is written, nothing latches. Past
+ * `control.reference_timeout` without a fresh reference the robot is brought to rest
+ * (COMANIP_FLAG_REFERENCE_STALE). Units: s, m, rad; positions in the inertial frame.
+ *
  * Thread safety: calls on different controllers are independent; one controller
  * must not be used from two threads at once. Host builds catch Rust panics at the
  * boundary (COMANIP_PANIC); MCU builds (no_std) abort on a panic.
