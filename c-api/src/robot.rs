@@ -599,8 +599,8 @@ pub unsafe extern "C" fn comanip_robot_setup_from_fleet(
 /// rest, flag `COMANIP_FLAG_REFERENCE_STALE`, until the first reference message).
 /// Fails with `COMANIP_BAD_STORAGE` (storage untouched) if `storage_size` is below
 /// `sizeof(comanip_robot_controller_t)` or `ctl` is misaligned,
-/// `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`; on any other
-/// failure the storage is marked uninitialised (later calls return
+/// `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`. On every failure
+/// but `COMANIP_BAD_STORAGE` the storage is marked uninitialised (later calls return
 /// `COMANIP_NOT_INITIALIZED`). `*setup` is copied.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_robot_init(
@@ -754,8 +754,8 @@ pub unsafe extern "C" fn comanip_robot_setup_from_fleet_f(
 /// rest, flag `COMANIP_FLAG_REFERENCE_STALE`, until the first reference message).
 /// Fails with `COMANIP_BAD_STORAGE` (storage untouched) if `storage_size` is below
 /// `sizeof(comanip_robot_controller_f_t)` or `ctl` is misaligned,
-/// `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`; on any other
-/// failure the storage is marked uninitialised (later calls return
+/// `COMANIP_NO_SUCH_ROBOT` if `robot_index >= COMANIP_MAX_ROBOTS`. On every failure
+/// but `COMANIP_BAD_STORAGE` the storage is marked uninitialised (later calls return
 /// `COMANIP_NOT_INITIALIZED`). `*setup` is copied.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_robot_init_f(

@@ -59,7 +59,9 @@ fn main() {
         "/// The fleet in f32, `cast()` of the host loader's f64 configuration."
     )
     .unwrap();
-    writeln!(src, "pub static FLEET: FleetConfig<f32> = {cfg32:?};").unwrap();
+    // `Debug` writes an infinite limit as `inf`, not a Rust expression.
+    let lit = rust_infinities(&format!("{cfg32:?}"));
+    writeln!(src, "pub static FLEET: FleetConfig<f32> = {lit};").unwrap();
     writeln!(
         src,
         "/// Control period, s.\npub const STEP: f64 = {:?};",
@@ -95,4 +97,21 @@ fn main() {
     .expect("write memory.x");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
+}
+
+/// `text` with every `inf` token (a Debug-printed infinite `f32`) as `f32::INFINITY`.
+fn rust_infinities(text: &str) -> String {
+    let ident = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("inf") {
+        let (head, tail) = (&rest[..i], &rest[i + 3..]);
+        out.push_str(head);
+        let before = head.chars().last().or_else(|| out.chars().last());
+        let token = !ident(before) && !ident(tail.chars().next());
+        out.push_str(if token { "f32::INFINITY" } else { "inf" });
+        rest = tail;
+    }
+    out.push_str(rest);
+    out
 }

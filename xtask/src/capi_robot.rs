@@ -371,7 +371,7 @@ fn measure_robot(
     let per_step = |ticks: u64| ticks as f64 * INSTR_PER_TICK / steps;
     Ok(Row {
         robot,
-        platform: format!("{:?}", fleet.config.robots()[robot].platform).to_lowercase(),
+        platform: fleet.config.robots()[robot].platform.name().to_string(),
         instr: per_step(num("ticks_step")?.saturating_sub(num("ticks_base")?)),
         worst: num("ticks_step_max")? as f64 * INSTR_PER_TICK,
         report: per_step(num("ticks_report")?),
@@ -483,8 +483,8 @@ fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
         let ram = worst.storage + worst.stack_init.max(worst.stack_step);
         let _ = writeln!(
             t,
-            "\nAgainst the whole {FOOTPRINT_FLEET} fleet on one M4F (table above, the Rust \
-             firmware): the costliest robot takes {:.0} % of its instructions per step \
+            "\nAgainst the whole {FOOTPRINT_FLEET} fleet on one M4F (its row in the table \
+             above, the Rust firmware, as last written by `cargo xtask footprint`): the costliest robot takes {:.0} % of its instructions per step \
              ({:.0} / {fi:.0}), {:.0} % of its flash ({} / {ff} B, comanip code) and {:.0} % of \
              its RAM ({ram} / {fr} B); in steady state (step stack) {:.0} %.",
             100.0 * worst.instr / fi,
