@@ -276,7 +276,8 @@ fn set_choice(dst: &mut impl ChoiceSlot, v: u32) -> Result<(), comanip_status> {
     }
 }
 
-fn trajectory_to_core<T: Real>(
+/// `comanip_trajectory` into the core's `Trajectory` (not validated).
+pub(crate) fn trajectory_to_core<T: Real>(
     c: &comanip_trajectory<T>,
     r: &mut Trajectory<T>,
 ) -> Result<(), comanip_status> {
@@ -288,7 +289,8 @@ fn trajectory_to_core<T: Real>(
     Ok(())
 }
 
-fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
+/// The core's `Trajectory` as `comanip_trajectory`.
+pub(crate) fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     comanip_trajectory {
         kind: r.kind as u32,
         center: r.center,
@@ -298,7 +300,8 @@ fn trajectory_from_core<T: Real>(r: &Trajectory<T>) -> comanip_trajectory<T> {
     }
 }
 
-fn formation_to_core<T: Real>(
+/// `comanip_formation` into the core's `FormationConfig` (not validated).
+pub(crate) fn formation_to_core<T: Real>(
     c: &comanip_formation<T>,
     r: &mut FormationConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -308,7 +311,8 @@ fn formation_to_core<T: Real>(
     Ok(())
 }
 
-fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> {
+/// The core's `FormationConfig` as `comanip_formation`.
+pub(crate) fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> {
     comanip_formation {
         weighting: r.weighting as u32,
         theta: r.theta as u32,
@@ -316,7 +320,11 @@ fn formation_from_core<T: Real>(r: &FormationConfig<T>) -> comanip_formation<T> 
     }
 }
 
-fn gains_to_core<T: Real>(c: &comanip_gains<T>, r: &mut Gains<T>) -> Result<(), comanip_status> {
+/// `comanip_gains` into the core's `Gains` (not validated).
+pub(crate) fn gains_to_core<T: Real>(
+    c: &comanip_gains<T>,
+    r: &mut Gains<T>,
+) -> Result<(), comanip_status> {
     r.k1 = c.k1;
     r.k2 = c.k2;
     r.k3 = c.k3;
@@ -324,7 +332,8 @@ fn gains_to_core<T: Real>(c: &comanip_gains<T>, r: &mut Gains<T>) -> Result<(), 
     Ok(())
 }
 
-fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
+/// The core's `Gains` as `comanip_gains`.
+pub(crate) fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     comanip_gains {
         k1: r.k1,
         k2: r.k2,
@@ -333,7 +342,8 @@ fn gains_from_core<T: Real>(r: &Gains<T>) -> comanip_gains<T> {
     }
 }
 
-fn control_to_core<T: Real>(
+/// `comanip_control` into the core's `ControlConfig` (not validated).
+pub(crate) fn control_to_core<T: Real>(
     c: &comanip_control<T>,
     r: &mut ControlConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -356,7 +366,8 @@ fn control_to_core<T: Real>(
     Ok(())
 }
 
-fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
+/// The core's `ControlConfig` as `comanip_control`.
+pub(crate) fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     comanip_control {
         mode: r.mode as u32,
         platform_weight: r.platform_weight,
@@ -377,7 +388,8 @@ fn control_from_core<T: Real>(r: &ControlConfig<T>) -> comanip_control<T> {
     }
 }
 
-fn simulation_to_core<T: Real>(
+/// `comanip_simulation` into the core's `SimulationConfig` (not validated).
+pub(crate) fn simulation_to_core<T: Real>(
     c: &comanip_simulation<T>,
     r: &mut SimulationConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -386,14 +398,16 @@ fn simulation_to_core<T: Real>(
     Ok(())
 }
 
-fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<T> {
+/// The core's `SimulationConfig` as `comanip_simulation`.
+pub(crate) fn simulation_from_core<T: Real>(r: &SimulationConfig<T>) -> comanip_simulation<T> {
     comanip_simulation {
         step: r.step,
         duration: r.duration,
     }
 }
 
-fn robot_to_core<T: Real>(
+/// `comanip_robot` into the core's `RobotConfig` (not validated).
+pub(crate) fn robot_to_core<T: Real>(
     c: &comanip_robot<T>,
     r: &mut RobotConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -414,7 +428,8 @@ fn robot_to_core<T: Real>(
     Ok(())
 }
 
-fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
+/// The core's `RobotConfig` as `comanip_robot`.
+pub(crate) fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     comanip_robot {
         platform: r.platform as u32,
         height: r.height,
@@ -431,7 +446,8 @@ fn robot_from_core<T: Real>(r: &RobotConfig<T>) -> comanip_robot<T> {
     }
 }
 
-fn robot_arm_to_core<T: Real>(
+/// `comanip_arm` into the core's `ArmConfig` (not validated).
+pub(crate) fn robot_arm_to_core<T: Real>(
     c: &comanip_arm<T>,
     r: &mut ArmConfig<T>,
 ) -> Result<(), comanip_status> {
@@ -447,7 +463,8 @@ fn robot_arm_to_core<T: Real>(
     Ok(())
 }
 
-fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
+/// The core's `ArmConfig` as `comanip_arm`.
+pub(crate) fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
     comanip_arm {
         mount: r.mount,
         links: r.links,

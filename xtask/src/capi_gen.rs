@@ -143,7 +143,7 @@ fn write_fleet_struct(s: &mut String) {
 fn write_conversions(s: &mut String) {
     for (section, c_name, core, _) in SECTIONS {
         let fname = section.name().replace('.', "_");
-        let _ = writeln!(s, "fn {fname}_to_core<T: Real>(c: &{c_name}<T>, r: &mut {core}<T>) -> Result<(), comanip_status> {{");
+        let _ = writeln!(s, "/// `{c_name}` into the core's `{core}` (not validated).\npub(crate) fn {fname}_to_core<T: Real>(c: &{c_name}<T>, r: &mut {core}<T>) -> Result<(), comanip_status> {{");
         let mut back = String::new();
         for p in rows(section) {
             let f = p.field;
@@ -160,7 +160,7 @@ fn write_conversions(s: &mut String) {
             let _ = writeln!(back, "        n_arms: r.n_arms as u32,\n        arms: r.arms.each_ref().map(robot_arm_from_core),");
         }
         let _ = writeln!(s, "    Ok(())\n}}\n");
-        let _ = writeln!(s, "fn {fname}_from_core<T: Real>(r: &{core}<T>) -> {c_name}<T> {{\n    {c_name} {{\n{back}    }}\n}}\n");
+        let _ = writeln!(s, "/// The core's `{core}` as `{c_name}`.\npub(crate) fn {fname}_from_core<T: Real>(r: &{core}<T>) -> {c_name}<T> {{\n    {c_name} {{\n{back}    }}\n}}\n");
     }
 }
 
@@ -251,6 +251,17 @@ pub fn fleet_assignments(fleet: &Fleet) -> String {
     s
 }
 
+/// A C literal of `x` that reads back exactly (`INFINITY` from `<math.h>` for ±∞).
+fn c_num(x: f64) -> String {
+    if x == f64::INFINITY {
+        "INFINITY".into()
+    } else if x == f64::NEG_INFINITY {
+        "-INFINITY".into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
 fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
     let p = at.param.row();
     let lhs = match (p.section, at.robot, at.arm) {
@@ -267,14 +278,18 @@ fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
         (Some(FieldRef::Reals(_)), shape) => {
             let v = c.values(at).unwrap_or(&[]);
             if shape == Shape::Scalar {
-                let _ = writeln!(s, "    {lhs} = {:?};", v.first().copied().unwrap_or(0.0));
+                let _ = writeln!(
+                    s,
+                    "    {lhs} = {};",
+                    c_num(v.first().copied().unwrap_or(0.0))
+                );
             } else if shape == Shape::Shapes {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{}][{}] = {x:?};", k / 3, k % 3);
+                    let _ = writeln!(s, "    {lhs}[{}][{}] = {};", k / 3, k % 3, c_num(*x));
                 }
             } else {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{k}] = {x:?};");
+                    let _ = writeln!(s, "    {lhs}[{k}] = {};", c_num(*x));
                 }
             }
         }
