@@ -223,7 +223,7 @@ pub trait CapiReal: Real {
 
 impl CapiReal for f64 {
     unsafe fn init(ctl: *mut u64, f: &capi::comanip_fleet<f64>) -> capi::comanip_status {
-        unsafe { capi::comanip_init(ctl.cast(), f) }
+        unsafe { capi::comanip_init(ctl.cast(), size_of::<capi::comanip_controller_t>(), f) }
     }
     unsafe fn step(
         ctl: *mut u64,
@@ -239,7 +239,7 @@ impl CapiReal for f64 {
 
 impl CapiReal for f32 {
     unsafe fn init(ctl: *mut u64, f: &capi::comanip_fleet<f32>) -> capi::comanip_status {
-        unsafe { capi::comanip_init_f(ctl.cast(), f) }
+        unsafe { capi::comanip_init_f(ctl.cast(), size_of::<capi::comanip_controller_f_t>(), f) }
     }
     unsafe fn step(
         ctl: *mut u64,

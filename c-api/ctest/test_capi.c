@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int failures = 0;
@@ -116,8 +117,80 @@ static int any_nonzero(const comanip_command_t *c, int n) { return !all_zero(c, 
         comanip_fleet_t *f = &g_;                                                      \
         make_fleet(f);                                                                 \
         modify;                                                                        \
-        EXPECT(comanip_init(&ctl, f), code);                                           \
+        EXPECT(comanip_init(&ctl, sizeof ctl, f), code);                              \
     } while (0)
+
+/* Every refused init, on a controller that was armed before, leaves it uninitialised. */
+static void expect_init_disarms(comanip_status got, comanip_status code,
+                                const comanip_fleet_t *f, comanip_measurement_t *m)
+{
+    comanip_command_t c[N];
+    ++checks;
+    if (got >= 0 && got < 64) seen[got] = 1;
+    if (got != code) {
+        ++failures;
+        fprintf(stderr, "init: got %d (%s), expected %d (%s)\n", (int)got,
+                comanip_status_str(got), (int)code, comanip_status_str(code));
+    }
+    poison(c, N);
+    EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
+    CHECK(all_zero(c, N));
+    EXPECT(comanip_halt_reason(&ctl), COMANIP_NOT_INITIALIZED);
+    EXPECT(comanip_init(&ctl, sizeof ctl, f), COMANIP_OK); /* armed again for the next case */
+}
+
+/* Storage size and alignment: an error status, never a write past the buffer. */
+static void test_init_storage(const comanip_fleet_t *f, comanip_measurement_t *m)
+{
+    static comanip_controller_t big; /* aligned storage to carve misaligned views from */
+    comanip_command_t c[N];
+    unsigned char *tiny;
+    comanip_controller_t *small;
+    size_t off;
+
+    /* An armed controller: NULL fleet, short size and bad fleets all disarm it. */
+    EXPECT(comanip_init(&ctl, sizeof ctl, f), COMANIP_OK);
+    expect_init_disarms(comanip_init(&ctl, sizeof ctl, NULL), COMANIP_NULL_POINTER, f, m);
+    expect_init_disarms(comanip_init(&ctl, sizeof ctl - 1, f), COMANIP_BAD_STORAGE_SIZE, f, m);
+    expect_init_disarms(comanip_init(&ctl, 4, f), COMANIP_BAD_STORAGE_SIZE, f, m);
+    {
+        comanip_fleet_t g = *f;
+        g.n_robots = 0;
+        expect_init_disarms(comanip_init(&ctl, sizeof ctl, &g), COMANIP_NO_ROBOTS, f, m);
+    }
+    /* Sizes 0..3: nothing can be written, not even the mark (valgrind checks it). */
+    EXPECT(comanip_init(&ctl, 0, f), COMANIP_BAD_STORAGE_SIZE);
+    tiny = (unsigned char *)malloc(1);
+    CHECK(tiny != NULL);
+    EXPECT(comanip_init((comanip_controller_t *)(void *)tiny, 1, f), COMANIP_BAD_STORAGE_SIZE);
+    free(tiny);
+    /* A heap buffer one byte short: refused, no write past it (valgrind checks it). */
+    small = (comanip_controller_t *)malloc(sizeof(comanip_controller_t) - 1);
+    CHECK(small != NULL);
+    EXPECT(comanip_init(small, sizeof(comanip_controller_t) - 1, f), COMANIP_BAD_STORAGE_SIZE);
+    poison(c, N);
+    EXPECT(comanip_step(small, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
+    CHECK(all_zero(c, N));
+    free(small);
+    /* Every misaligned address is refused by init and by every other call. */
+    EXPECT(comanip_init(&big, sizeof big, f), COMANIP_OK);
+    for (off = 1; off < COMANIP_STORAGE_ALIGN; ++off) {
+        comanip_controller_t *mis = (comanip_controller_t *)(void *)((unsigned char *)&big + off);
+        comanip_controller_f_t *mis_f = (comanip_controller_f_t *)(void *)mis;
+        EXPECT(comanip_init(mis, sizeof big - off, f), COMANIP_BAD_ALIGNMENT);
+        poison(c, N);
+        EXPECT(comanip_step(mis, 0.0, m, N, c, N), COMANIP_BAD_ALIGNMENT);
+        CHECK(all_zero(c, N));
+        EXPECT(comanip_rearm(mis), COMANIP_BAD_ALIGNMENT);
+        EXPECT(comanip_halt_reason(mis), COMANIP_BAD_ALIGNMENT);
+        CHECK(comanip_n_zeta(mis) == 0);
+        EXPECT(comanip_rearm_f(mis_f), COMANIP_BAD_ALIGNMENT);
+    }
+    /* The misaligned inits wrote their mark over big's first bytes: not armed any more. */
+    EXPECT(comanip_halt_reason(&big), COMANIP_NOT_INITIALIZED);
+    EXPECT(comanip_init(&big, sizeof big, f), COMANIP_OK);
+    EXPECT(comanip_halt_reason(&big), COMANIP_OK);
+}
 
 static void test_init(void)
 {
@@ -129,8 +202,8 @@ static void test_init(void)
     make_fleet(&f);
     EXPECT(comanip_fleet_defaults(NULL), COMANIP_NULL_POINTER);
     EXPECT(comanip_arm_defaults(NULL), COMANIP_NULL_POINTER);
-    EXPECT(comanip_init(NULL, &f), COMANIP_NULL_POINTER);
-    EXPECT(comanip_init(&ctl, NULL), COMANIP_NULL_POINTER);
+    EXPECT(comanip_init(NULL, sizeof ctl, &f), COMANIP_NULL_POINTER);
+    EXPECT(comanip_init(&ctl, sizeof ctl, NULL), COMANIP_NULL_POINTER);
 
     /* Zeroed storage is not an initialised controller. */
     memset(&ctl, 0, sizeof ctl);
@@ -195,12 +268,14 @@ static void test_init(void)
     EXPECT_INIT(f->control.max_measurement_age = 0.0, COMANIP_BAD_WATCHDOG);
     EXPECT_INIT(f->control.max_measurement_age = NAN, COMANIP_BAD_WATCHDOG);
     EXPECT_INIT(f->control.max_measurement_age = INFINITY, COMANIP_OK);
+    EXPECT_INIT(f->robots[0].arms[0].q_max[1] = 0.55, COMANIP_BAD_LIMITS); /* q0[1] = 0.6 */
 
     /* A refused init leaves the storage uninitialised. */
     EXPECT_INIT(f->n_robots = 0, COMANIP_NO_ROBOTS);
     poison(c, N);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
     CHECK(all_zero(c, N));
+    test_init_storage(&f, m);
 }
 
 /* Runs `bad` (a step call that must fail with `code`) on a freshly armed controller,
@@ -246,7 +321,7 @@ static void test_step(void)
     size_t k;
 
     make_fleet(&f);
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     EXPECT(comanip_halt_reason(&ctl), COMANIP_OK);
     CHECK(comanip_n_zeta(&ctl) == 6);
     EXPECT(comanip_get_zeta(&ctl, z, 6), COMANIP_NO_DATA);
@@ -361,7 +436,7 @@ static void test_external_and_paper(void)
 
     make_fleet(&f);
     f.trajectory.kind = COMANIP_TRAJECTORY_EXTERNAL;
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     measure(&f, 0.0, m);
     poison(c, N);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_REFERENCE);
@@ -390,7 +465,7 @@ static void test_external_and_paper(void)
     /* Paper mode: an arm pointing straight up has a rank-2 Jacobian. */
     make_fleet(&f);
     f.control.mode = COMANIP_MODE_PAPER;
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     measure(&f, 0.0, m);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_OK);
     m[0].q[0][1] = 1.5707963267948966;
@@ -433,8 +508,8 @@ static void test_float(void)
     g.trajectory.center[2] = 0.55f;
     g.trajectory.radius = 2.0f;
     g.trajectory.period = 60.0f;
-    EXPECT(comanip_init_f(&ctl_f, &g), COMANIP_OK);
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init_f(&ctl_f, sizeof ctl_f, &g), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     CHECK(comanip_n_zeta_f(&ctl_f) == 6);
 
     measure(&f, 0.0, m);

@@ -43,7 +43,7 @@
  *     fleet.formation.shape[0][0] = 1.2; // bar length d, m
  *     fleet.formation.shape[0][1] = 1.5708; // its heading theta, rad
  *     fleet.trajectory.center[2] = 0.55; // carrying height, m
- *     if (comanip_init(&ctl, &fleet) != COMANIP_OK) return 1;
+ *     if (comanip_init(&ctl, sizeof ctl, &fleet) != COMANIP_OK) return 1;
  *     for (k = 0; k < 100; ++k) { // 1 s at 100 Hz
  *         double t = 0.01 * k;
  *         for (i = 0; i < 2; ++i) { // measured (here: the initial) state, time-stamped
@@ -127,7 +127,14 @@
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
  */
-#define COMANIP_N_STATUS 34
+#define COMANIP_N_STATUS 36
+
+/**
+ * Required alignment, bytes, of controller storage (`comanip_controller_t`,
+ * `comanip_controller_f_t`): the address must be a multiple of it. A `static`
+ * or automatic variable of those types, and `malloc`, satisfy it.
+ */
+#define COMANIP_STORAGE_ALIGN 8
 
 /**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
@@ -309,6 +316,16 @@ enum comanip_status
      * `q_min > q_max`, a NaN bound) or an initial joint outside its range.
      */
     COMANIP_BAD_LIMITS = 33,
+    /**
+     * `comanip_init`: the storage size passed is smaller than the flavour's
+     * `sizeof(comanip_controller_t)` / `sizeof(comanip_controller_f_t)`; nothing
+     * past the given size was written.
+     */
+    COMANIP_BAD_STORAGE_SIZE = 34,
+    /**
+     * The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
+     */
+    COMANIP_BAD_ALIGNMENT = 35,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -1258,12 +1275,17 @@ comanip_status comanip_arm_defaults(comanip_arm_t *arm);
 
 /**
  * Validates `*fleet` and initialises the controller in the caller's storage
- * `*ctl` (double flavour). On success the controller is armed, with no output
- * yet. On failure the storage is marked uninitialised (every later call
- * returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
- * `*fleet` is copied; it need not outlive the call.
+ * `*ctl` of `size` bytes (double flavour); pass `sizeof *ctl` (or the size of the
+ * buffer `ctl` points into). On success the controller is armed, with no output
+ * yet. Every failure first marks the storage uninitialised (every later call
+ * returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+ * only if `size >= 4`), then returns the first problem, checked in order: NULL
+ * `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+ * `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_t)`
+ * (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+ * is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
  */
-comanip_status comanip_init(comanip_controller_t *ctl, const comanip_fleet_t *fleet);
+comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comanip_fleet_t *fleet);
 
 /**
  * Runs one control period at time `t` (s) (double flavour).
@@ -1403,12 +1425,19 @@ comanip_status comanip_arm_defaults_f(comanip_arm_f_t *arm);
 
 /**
  * Validates `*fleet` and initialises the controller in the caller's storage
- * `*ctl` (float flavour). On success the controller is armed, with no output
- * yet. On failure the storage is marked uninitialised (every later call
- * returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
- * `*fleet` is copied; it need not outlive the call.
+ * `*ctl` of `size` bytes (float flavour); pass `sizeof *ctl` (or the size of the
+ * buffer `ctl` points into). On success the controller is armed, with no output
+ * yet. Every failure first marks the storage uninitialised (every later call
+ * returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+ * only if `size >= 4`), then returns the first problem, checked in order: NULL
+ * `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+ * `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_f_t)`
+ * (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+ * is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
  */
-comanip_status comanip_init_f(comanip_controller_f_t *ctl, const comanip_fleet_f_t *fleet);
+comanip_status comanip_init_f(comanip_controller_f_t *ctl,
+                              size_t size,
+                              const comanip_fleet_f_t *fleet);
 
 /**
  * Runs one control period at time `t` (s) (float flavour).

@@ -1,7 +1,8 @@
 //! The exported entry points, `double` and `float` flavours. Each is a thin wrapper
 //! around the generic implementation in the crate root; the pointer casts are
 //! sound because `comanip_controller*_t` is at least as large and aligned as the
-//! state (compile-time asserts in the crate root).
+//! state (compile-time asserts in the crate root), and every entry point checks
+//! the storage's alignment (and `comanip_init*` its size) before using it.
 #![allow(clippy::missing_safety_doc)]
 
 use crate::*;
@@ -26,17 +27,30 @@ pub unsafe extern "C" fn comanip_arm_defaults(arm: *mut comanip_arm_t) -> comani
 }
 
 /// Validates `*fleet` and initialises the controller in the caller's storage
-/// `*ctl` (double flavour). On success the controller is armed, with no output
-/// yet. On failure the storage is marked uninitialised (every later call
-/// returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
-/// `*fleet` is copied; it need not outlive the call.
+/// `*ctl` of `size` bytes (double flavour); pass `sizeof *ctl` (or the size of the
+/// buffer `ctl` points into). On success the controller is armed, with no output
+/// yet. Every failure first marks the storage uninitialised (every later call
+/// returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+/// only if `size >= 4`), then returns the first problem, checked in order: NULL
+/// `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+/// `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_t)`
+/// (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+/// is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_init(
     ctl: *mut comanip_controller_t,
+    size: usize,
     fleet: *const comanip_fleet_t,
 ) -> comanip_status {
-    // SAFETY: see the module documentation.
-    unsafe { init(ctl.cast::<State<f64>>(), fleet) }
+    // SAFETY: see the module documentation; the caller declares `size` bytes.
+    unsafe {
+        init(
+            ctl.cast::<State<f64>>(),
+            size,
+            size_of::<comanip_controller_t>(),
+            fleet,
+        )
+    }
 }
 
 /// Runs one control period at time `t` (s) (double flavour).
@@ -241,17 +255,30 @@ pub unsafe extern "C" fn comanip_arm_defaults_f(arm: *mut comanip_arm_f_t) -> co
 }
 
 /// Validates `*fleet` and initialises the controller in the caller's storage
-/// `*ctl` (float flavour). On success the controller is armed, with no output
-/// yet. On failure the storage is marked uninitialised (every later call
-/// returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
-/// `*fleet` is copied; it need not outlive the call.
+/// `*ctl` of `size` bytes (float flavour); pass `sizeof *ctl` (or the size of the
+/// buffer `ctl` points into). On success the controller is armed, with no output
+/// yet. Every failure first marks the storage uninitialised (every later call
+/// returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+/// only if `size >= 4`), then returns the first problem, checked in order: NULL
+/// `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+/// `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_f_t)`
+/// (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+/// is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_init_f(
     ctl: *mut comanip_controller_f_t,
+    size: usize,
     fleet: *const comanip_fleet_f_t,
 ) -> comanip_status {
-    // SAFETY: see the module documentation.
-    unsafe { init(ctl.cast::<State<f32>>(), fleet) }
+    // SAFETY: see the module documentation; the caller declares `size` bytes.
+    unsafe {
+        init(
+            ctl.cast::<State<f32>>(),
+            size,
+            size_of::<comanip_controller_f_t>(),
+            fleet,
+        )
+    }
 }
 
 /// Runs one control period at time `t` (s) (float flavour).

@@ -52,7 +52,12 @@ pub const COMANIP_CONTROLLER_WORDS: usize = 2368;
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 1264;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
-pub const COMANIP_N_STATUS: i32 = 34;
+pub const COMANIP_N_STATUS: i32 = 36;
+/// Required alignment, bytes, of controller storage (`comanip_controller_t`,
+/// `comanip_controller_f_t`): the address must be a multiple of it. A `static`
+/// or automatic variable of those types, and `malloc`, satisfy it.
+pub const COMANIP_STORAGE_ALIGN: usize = 8;
+const STORAGE_ALIGN: usize = COMANIP_STORAGE_ALIGN;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
 pub const COMANIP_FLAG_DAMPED: u32 = 1;
@@ -87,6 +92,8 @@ const _: () = {
     assert!(align_of::<State<f64>>() <= align_of::<comanip_controller_t>());
     assert!(size_of::<State<f32>>() <= size_of::<comanip_controller_f_t>());
     assert!(align_of::<State<f32>>() <= align_of::<comanip_controller_f_t>());
+    assert!(align_of::<State<f64>>() <= COMANIP_STORAGE_ALIGN);
+    assert!(align_of::<State<f32>>() <= COMANIP_STORAGE_ALIGN);
 };
 
 /// Result of every API call. `COMANIP_OK` is 0; every other value is an error.
@@ -165,6 +172,12 @@ pub enum comanip_status {
     /// Configuration: a limit out of range (negative speed or acceleration limit,
     /// `q_min > q_max`, a NaN bound) or an initial joint outside its range.
     COMANIP_BAD_LIMITS = 33,
+    /// `comanip_init`: the storage size passed is smaller than the flavour's
+    /// `sizeof(comanip_controller_t)` / `sizeof(comanip_controller_f_t)`; nothing
+    /// past the given size was written.
+    COMANIP_BAD_STORAGE_SIZE = 34,
+    /// The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
+    COMANIP_BAD_ALIGNMENT = 35,
 }
 
 use comanip_status as S;
@@ -373,10 +386,13 @@ fn guarded<F: FnOnce() -> comanip_status>(f: F, on_panic: impl FnOnce()) -> coma
 ///
 /// # Safety
 /// `ctl` is NULL or points to writable storage of at least `size_of::<State<T>>()`
-/// bytes, aligned for `State<T>` (guaranteed by the `comanip_controller*_t` types).
+/// bytes (guaranteed by the `comanip_controller*_t` types); the alignment is checked.
 unsafe fn state<'a, T: Flavour>(ctl: *mut State<T>) -> Result<&'a mut State<T>, comanip_status> {
     if ctl.is_null() {
         return Err(S::COMANIP_NULL_POINTER);
+    }
+    if (ctl as usize) % STORAGE_ALIGN != 0 {
+        return Err(S::COMANIP_BAD_ALIGNMENT);
     }
     // SAFETY: `magic` is the first field of a repr(C) struct in storage the caller
     // owns; reading it as a plain u32 is valid for any bit pattern.
@@ -441,19 +457,44 @@ pub(crate) fn arm_defaults<T: Real>(a: &mut comanip_arm<T>) {
     a.reach = core.reach;
 }
 
+/// Checks the caller's storage for `State<T>`: non-NULL, aligned to
+/// `COMANIP_STORAGE_ALIGN`, and `size` bytes at least `storage_size` (`sizeof` of
+/// the flavour's `comanip_controller*_t`).
+fn check_storage<T>(ctl: *mut State<T>, size: usize, storage_size: usize) -> comanip_status {
+    if ctl.is_null() {
+        S::COMANIP_NULL_POINTER
+    } else if (ctl as usize) % STORAGE_ALIGN != 0 {
+        S::COMANIP_BAD_ALIGNMENT
+    } else if size < storage_size {
+        S::COMANIP_BAD_STORAGE_SIZE
+    } else {
+        S::COMANIP_OK
+    }
+}
+
 /// # Safety
-/// `ctl` NULL or valid storage for `State<T>`; `fleet` NULL or a valid fleet.
+/// `ctl` NULL or valid for `size` bytes of writes; `fleet` NULL or a valid fleet.
 pub(crate) unsafe fn init<T: Flavour>(
     ctl: *mut State<T>,
+    size: usize,
+    storage_size: usize,
     fleet: *const comanip_fleet<T>,
 ) -> comanip_status {
-    if ctl.is_null() || fleet.is_null() {
+    if !ctl.is_null() && size >= size_of::<u32>() {
+        // First of all, whatever follows: the storage is no controller any more.
+        // Unaligned, byte-wise: the alignment is checked only after this.
+        // SAFETY: the caller declared `size >= 4` writable bytes at `ctl`.
+        unsafe { ctl.cast::<[u8; 4]>().write_unaligned([0; 4]) };
+    }
+    let s = check_storage(ctl, size, storage_size);
+    if s != S::COMANIP_OK {
+        return s;
+    }
+    if fleet.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
     guarded(
         || {
-            // SAFETY: ctl is non-NULL storage for State<T> (see the function contract).
-            unsafe { ptr::addr_of_mut!((*ctl).magic).write(0) };
             // SAFETY: fleet is non-NULL and points to a readable fleet.
             let f = unsafe { &*fleet };
             let cfg = match to_config(f) {
@@ -465,8 +506,9 @@ pub(crate) unsafe fn init<T: Flavour>(
                 Err(e) => return config_error(e),
             };
             // Field by field, in place: no second copy of the state on the stack.
-            // SAFETY: storage is large and aligned enough (compile-time asserts above);
-            // every field is written before `magic` marks the state initialised.
+            // SAFETY: the storage is large and aligned enough (checked above against
+            // the storage type, which holds `State<T>`: compile-time asserts); every
+            // field is written before `magic` marks the state initialised.
             unsafe {
                 ptr::addr_of_mut!((*ctl).halt).write(S::COMANIP_OK);
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
@@ -827,6 +869,8 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         31 => c"internal error (panic caught at the API boundary)",
         32 => c"simulation step and duration (and time steps) must be finite and > 0",
         33 => c"limits: bounds in order, limits > 0, initial joints within their range",
+        34 => c"storage size smaller than sizeof(comanip_controller_t) (or _f_t)",
+        35 => c"storage address not a multiple of COMANIP_STORAGE_ALIGN (8)",
         _ => c"unknown status code",
     }
 }

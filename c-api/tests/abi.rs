@@ -125,13 +125,13 @@ fn every_example_fleet_round_trips_and_steps_identically() {
         same_loop::<f64>(
             &cfg,
             300,
-            &|c, f| unsafe { comanip_init(c.cast(), f) },
+            &|c, f| unsafe { comanip_init(c.cast(), size_of::<comanip_controller_t>(), f) },
             &|c, t, m, nm, o, no| unsafe { comanip_step(c.cast(), t, m, nm, o, no) },
         );
         same_loop::<f32>(
             &cfg,
             300,
-            &|c, f| unsafe { comanip_init_f(c.cast(), f) },
+            &|c, f| unsafe { comanip_init_f(c.cast(), size_of::<comanip_controller_f_t>(), f) },
             &|c, t, m, nm, o, no| unsafe { comanip_step_f(c.cast(), t, m, nm, o, no) },
         );
     }

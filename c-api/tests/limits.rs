@@ -13,7 +13,7 @@ fn limits_fleet() -> FleetConfig<f64> {
 }
 
 fn init(ctl: &mut [u64], f: &comanip_fleet_t) -> comanip_status {
-    unsafe { comanip_init(ctl.as_mut_ptr().cast(), f) }
+    unsafe { comanip_init(ctl.as_mut_ptr().cast(), size_of_val(ctl), f) }
 }
 
 fn measurements(plant: &Plant<f64>, t: f64) -> Vec<comanip_measurement_t> {

@@ -75,7 +75,7 @@ int main(void)
     comanip_status s;
 
     describe_fleet(&fleet);
-    s = comanip_init_f(&controller, &fleet);
+    s = comanip_init_f(&controller, sizeof controller, &fleet);
     if (s != COMANIP_OK) {
         board_report(s, 0);
         return 1; /* configuration error: never drive */

@@ -101,7 +101,7 @@ int main(void)
     comanip_status s;
 
     paper3_fleet(&fleet);
-    s = comanip_init(&ctl, &fleet);
+    s = comanip_init(&ctl, sizeof ctl, &fleet);
     if (s != COMANIP_OK) {
         fprintf(stderr, "comanip_init: %s\n", comanip_status_str(s));
         return 1;

@@ -515,7 +515,7 @@ pub mod capi {
                     Box::new(unsafe { core::mem::zeroed() })
                 }
                 unsafe fn init(c: *mut $ctl, f: *const comanip_fleet<$t>) -> comanip_status {
-                    unsafe { $init(c, f) }
+                    unsafe { $init(c, core::mem::size_of::<$ctl>(), f) }
                 }
                 unsafe fn step(
                     c: *mut $ctl,

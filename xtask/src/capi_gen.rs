@@ -251,6 +251,15 @@ pub fn fleet_assignments(fleet: &Fleet) -> String {
     s
 }
 
+/// A C expression for `x`: Rust's round-trip decimal, or `INFINITY` (`<math.h>`).
+fn c_num(x: f64) -> String {
+    match x {
+        f64::INFINITY => "INFINITY".to_string(),
+        f64::NEG_INFINITY => "-INFINITY".to_string(),
+        _ => format!("{x:?}"),
+    }
+}
+
 fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
     let p = at.param.row();
     let lhs = match (p.section, at.robot, at.arm) {
@@ -267,14 +276,15 @@ fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
         (Some(FieldRef::Reals(_)), shape) => {
             let v = c.values(at).unwrap_or(&[]);
             if shape == Shape::Scalar {
-                let _ = writeln!(s, "    {lhs} = {:?};", v.first().copied().unwrap_or(0.0));
+                let x = v.first().copied().unwrap_or(0.0);
+                let _ = writeln!(s, "    {lhs} = {};", c_num(x));
             } else if shape == Shape::Shapes {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{}][{}] = {x:?};", k / 3, k % 3);
+                    let _ = writeln!(s, "    {lhs}[{}][{}] = {};", k / 3, k % 3, c_num(*x));
                 }
             } else {
                 for (k, x) in v.iter().enumerate() {
-                    let _ = writeln!(s, "    {lhs}[{k}] = {x:?};");
+                    let _ = writeln!(s, "    {lhs}[{k}] = {};", c_num(*x));
                 }
             }
         }
