@@ -213,7 +213,7 @@ pub trait CapiReal: Real {
     /// `comanip_step` / `comanip_step_f`.
     unsafe fn step(
         ctl: *mut u64,
-        t: Self,
+        t: f64,
         m: *const capi::comanip_measurement<Self>,
         nm: usize,
         c: *mut capi::comanip_command<Self>,
@@ -243,7 +243,7 @@ impl CapiReal for f32 {
     }
     unsafe fn step(
         ctl: *mut u64,
-        t: f32,
+        t: f64,
         m: *const capi::comanip_measurement<f32>,
         nm: usize,
         c: *mut capi::comanip_command<f32>,
@@ -266,7 +266,7 @@ impl<T: CapiReal> CapiStep<T> {
         let meas = states
             .iter()
             .map(|s| capi::comanip_measurement {
-                timestamp: T::ZERO,
+                timestamp: 0.0,
                 pose: s.pose,
                 q: s.q,
             })
@@ -285,7 +285,7 @@ impl<T: CapiReal> CapiStep<T> {
         unsafe {
             T::step(
                 self.storage.as_mut_ptr(),
-                t,
+                t.to_f64(),
                 self.meas.as_ptr(),
                 self.meas.len(),
                 self.cmd.as_mut_ptr(),

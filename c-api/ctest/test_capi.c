@@ -311,6 +311,60 @@ static void expect_latch(comanip_status got, comanip_status code, comanip_comman
     CHECK(any_nonzero(c, N));
 }
 
+/* Out-of-order measurements and the plausibility limits on jumps between steps. */
+static void test_order_and_jumps(const comanip_fleet_t *f)
+{
+    comanip_measurement_t m[N];
+    comanip_command_t c[N];
+
+    /* A measurement older than the robot's previous one; equal is fine. */
+    measure(f, 4.0, m);
+    EXPECT(comanip_step(&ctl, 4.0, m, N, c, N), COMANIP_OK);
+    EXPECT(comanip_step(&ctl, 4.02, m, N, c, N), COMANIP_OK); /* same sample again */
+    m[1].timestamp = 3.99; /* within the watchdog, but older than 4.0 */
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.04, m, N, c, N), COMANIP_OLDER_MEASUREMENT, c, 1, 4.04);
+
+    /* Bad limits are refused, the limits stay off. */
+    EXPECT(comanip_set_jump_limits(&ctl, 0.0, 0.5), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(&ctl, 0.5, NAN), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(&ctl, -1.0, 0.5), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(NULL, 0.5, 0.5), COMANIP_NULL_POINTER);
+    EXPECT(comanip_set_trajectory_start(&ctl, NAN), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_trajectory_start(&ctl, INFINITY), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_halt_reason(&ctl), COMANIP_OK); /* setters never halt */
+    measure(f, 4.1, m);
+    m[0].pose[0] += 5.0; /* 5 m jump, limits off: accepted */
+    EXPECT(comanip_step(&ctl, 4.1, m, N, c, N), COMANIP_OK);
+
+    /* Limits on: 0.5 m, 0.3 rad. */
+    EXPECT(comanip_set_jump_limits(&ctl, 0.5, 0.3), COMANIP_OK);
+    measure(f, 4.2, m);
+    poison(c, N); /* back by 5 m */
+    expect_latch(comanip_step(&ctl, 4.2, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.2);
+    /* (the re-armed step at 4.2 was not checked: it is the first after rearm) */
+    measure(f, 4.3, m);
+    m[1].pose[0] += 0.3;
+    m[1].pose[1] += 0.3; /* 0.42 m: plausible */
+    m[0].q[0][2] += 0.29;
+    EXPECT(comanip_step(&ctl, 4.3, m, N, c, N), COMANIP_OK);
+    m[1].pose[1] += 0.4; /* 0.4 m more in y: plausible */
+    m[0].timestamp = m[1].timestamp = 4.4;
+    EXPECT(comanip_step(&ctl, 4.4, m, N, c, N), COMANIP_OK);
+    m[0].q[0][2] -= 0.31; /* a joint by 0.31 rad */
+    m[0].timestamp = m[1].timestamp = 4.5;
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.5, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.5);
+    measure(f, 4.6, m);
+    m[1].pose[2] += 0.31; /* the yaw by 0.31 rad */
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.6, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.6);
+    measure(f, 4.7, m);
+    m[0].pose[2] += 2.0 * 3.14159265358979 - 0.1; /* the same heading less 0.1 rad */
+    EXPECT(comanip_step(&ctl, 4.7, m, N, c, N), COMANIP_OK);
+    EXPECT(comanip_set_jump_limits(&ctl, INFINITY, INFINITY), COMANIP_OK); /* off again */
+}
+
 static void test_step(void)
 {
     comanip_fleet_t f;
@@ -425,6 +479,8 @@ static void test_step(void)
     m[1] = m[0];
     poison(c, N);
     expect_latch(comanip_step(&ctl, 3.0, m, N, c, N), COMANIP_FORMATION_UNDEFINED, c, 1, 3.0);
+
+    test_order_and_jumps(&f);
 }
 
 static void test_external_and_paper(void)
@@ -515,13 +571,13 @@ static void test_float(void)
     measure(&f, 0.0, m);
     memset(mf, 0, sizeof mf);
     for (i = 0; i < N; ++i) {
-        mf[i].timestamp = 0.0f;
+        mf[i].timestamp = 0.0;
         for (k = 0; k < 3; ++k) mf[i].pose[k] = (float)m[i].pose[k];
         for (a = 0; a < 2; ++a)
             for (k = 0; k < 4; ++k) mf[i].q[a][k] = (float)m[i].q[a][k];
     }
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_OK);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_OK);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_OK);
     for (i = 0; i < N; ++i) {
         CHECK(fabs(c[i].u - cf[i].u) < 1e-4);
         CHECK(fabs(c[i].omega - cf[i].omega) < 1e-4);
@@ -538,17 +594,17 @@ static void test_float(void)
         EXPECT(comanip_get_flags_f(&ctl_f, &fl), COMANIP_OK);
     }
     /* Watchdog in float; latch; re-arm. */
-    mf[0].timestamp = 0.0f;
-    mf[1].timestamp = 0.0f;
-    EXPECT(comanip_step_f(&ctl_f, 0.5f, mf, N, cf, N), COMANIP_STALE_MEASUREMENT);
+    mf[0].timestamp = 0.0;
+    mf[1].timestamp = 0.0;
+    EXPECT(comanip_step_f(&ctl_f, 0.5, mf, N, cf, N), COMANIP_STALE_MEASUREMENT);
     for (i = 0; i < N; ++i) CHECK(cf[i].u == 0.0f && cf[i].omega == 0.0f && cf[i].dq[0][1] == 0.0f);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_HALTED);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_HALTED);
     EXPECT(comanip_halt_reason_f(&ctl_f), COMANIP_STALE_MEASUREMENT);
     EXPECT(comanip_rearm_f(&ctl_f), COMANIP_OK);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_OK);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_OK);
     {
         float zd[6] = {0};
-        EXPECT(comanip_step_external_f(&ctl_f, 0.0f, mf, N, zd, zd, 6, cf, N), COMANIP_REFERENCE);
+        EXPECT(comanip_step_external_f(&ctl_f, 0.0, mf, N, zd, zd, 6, cf, N), COMANIP_REFERENCE);
     }
 }
 

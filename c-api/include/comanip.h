@@ -70,6 +70,21 @@
  * NaN/Inf values, out-of-range kinds, too many robots, time going backwards each
  * have their own status code; comanip_status_str() gives a message.
  *
+ * Time base: the step time `t` and every measurement timestamp are `double` seconds in
+ * both flavours, on one monotonic clock of any origin (e.g. a 64-bit microsecond counter
+ * times 1e-6). The library forms every time difference in double: the watchdog age
+ * `t - timestamp`, the order checks, the period since the last step and the trajectory
+ * time `tau = t - t_start` (comanip_set_trajectory_start, default 0; `tau` is 0 before
+ * t_start). At uptime t double resolves ulp(t) = 2^-52 t: 2 ns at 1e7 s (116 days), 7 ns
+ * after a year, 0.2 us after 30 years. Only the differences are rounded to the flavour's
+ * scalar: the period to float's 6e-8 relative, and `tau`, which a float controller
+ * resolves to 2^-23 tau: 1.2 us at 10 s, 0.12 ms at 1000 s, 1.9 ms at 16384 s (4.6 h).
+ * So uptime costs no precision; a float-flavour trajectory that runs for hours should be
+ * restarted from time to time (a hold trajectory does not depend on `tau`). A float
+ * controller started at t0 = 1e7 s with t_start = t0 gives the same commands as one
+ * started at 0 (bit-identical for a period exact in binary, e.g. 1/128 s; within 6e-8
+ * at 100 Hz; `c-api/tests/time_base.rs`).
+ *
  * Thread safety: calls on different controllers are independent; one controller
  * must not be used from two threads at once. Host builds catch Rust panics at the
  * boundary (COMANIP_PANIC); MCU builds (no_std) abort on a panic.
@@ -127,7 +142,7 @@
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
  */
-#define COMANIP_N_STATUS 36
+#define COMANIP_N_STATUS 39
 
 /**
  * Required alignment, bytes, of controller storage (`comanip_controller_t`,
@@ -326,6 +341,21 @@ enum comanip_status
      * The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
      */
     COMANIP_BAD_ALIGNMENT = 35,
+    /**
+     * A measurement's timestamp is earlier than the same robot's measurement of the
+     * previous successful step (measurements out of order).
+     */
+    COMANIP_OLDER_MEASUREMENT = 36,
+    /**
+     * Plausibility check (`comanip_set_jump_limits`): a robot's position, yaw or a
+     * joint moved more than its limit since the previous successful step.
+     */
+    COMANIP_IMPLAUSIBLE_JUMP = 37,
+    /**
+     * A setter's argument is out of range (a NaN or non-positive jump limit, a
+     * non-finite trajectory start time).
+     */
+    COMANIP_BAD_ARGUMENT = 38,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -784,7 +814,8 @@ typedef struct {
  */
 typedef struct {
     /**
-     * Time the measurement was taken, s (same clock as the step time).
+     * Time the measurement was taken, s, on the step time's clock; `double` in both
+     * flavours (see "Time base" in the file comment).
      */
     double timestamp;
     /**
@@ -1139,9 +1170,10 @@ typedef struct {
  */
 typedef struct {
     /**
-     * Time the measurement was taken, s (same clock as the step time).
+     * Time the measurement was taken, s, on the step time's clock; `double` in both
+     * flavours (see "Time base" in the file comment).
      */
-    float timestamp;
+    double timestamp;
     /**
      * Platform pose (x, y, psi), m, m, rad.
      */
@@ -1288,7 +1320,8 @@ comanip_status comanip_arm_defaults(comanip_arm_t *arm);
 comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comanip_fleet_t *fleet);
 
 /**
- * Runs one control period at time `t` (s) (double flavour).
+ * Runs one control period at time `t` (s, `double` in both flavours; see "Time
+ * base" in the file comment) (double flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -1299,8 +1332,10 @@ comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comani
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
  * `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
  * equal is allowed), per measurement: non-finite values, timestamp later than
- * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
- * then the control law's own errors. Trajectory `EXTERNAL` needs
+ * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+ * timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+ * equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+ * off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
  * `comanip_step_external` (else `COMANIP_REFERENCE`).
  */
 comanip_status comanip_step(comanip_controller_t *ctl,
@@ -1326,6 +1361,31 @@ comanip_status comanip_step_external(comanip_controller_t *ctl,
                                      size_t n_zeta,
                                      comanip_command_t *cmd,
                                      size_t n_cmd);
+
+/**
+ * Sets the trajectory's start time `t_start` (s, on the step time's clock) (double
+ * flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+ * start point, `t - t_start` taken as 0, before `t_start`). `comanip_init` sets 0.
+ * Start a trajectory at the current time to keep `t - t_start` small (the float
+ * flavour evaluates it as `float`; see "Time base" in the file comment).
+ * `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_trajectory_start(comanip_controller_t *ctl, double t_start);
+
+/**
+ * Sets the plausibility limits (double flavour): a step fails with
+ * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+ * a robot's platform moved more than `max_position` (m, horizontal distance), or
+ * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+ * limit off (the default after init); after init or rearm the first step is
+ * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+ * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_jump_limits(comanip_controller_t *ctl,
+                                       double max_position,
+                                       double max_angle);
 
 /**
  * Clears a latched halt (double flavour): the next step runs normally. Also
@@ -1440,7 +1500,8 @@ comanip_status comanip_init_f(comanip_controller_f_t *ctl,
                               const comanip_fleet_f_t *fleet);
 
 /**
- * Runs one control period at time `t` (s) (float flavour).
+ * Runs one control period at time `t` (s, `double` in both flavours; see "Time
+ * base" in the file comment) (float flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -1451,12 +1512,14 @@ comanip_status comanip_init_f(comanip_controller_f_t *ctl,
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
  * `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
  * equal is allowed), per measurement: non-finite values, timestamp later than
- * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
- * then the control law's own errors. Trajectory `EXTERNAL` needs
+ * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+ * timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+ * equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+ * off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
  * `comanip_step_external` (else `COMANIP_REFERENCE`).
  */
 comanip_status comanip_step_f(comanip_controller_f_t *ctl,
-                              float t,
+                              double t,
                               const comanip_measurement_f_t *meas,
                               size_t n_meas,
                               comanip_command_f_t *cmd,
@@ -1470,7 +1533,7 @@ comanip_status comanip_step_f(comanip_controller_f_t *ctl,
  * (`COMANIP_REFERENCE`), with the same safe-stop semantics as every error.
  */
 comanip_status comanip_step_external_f(comanip_controller_f_t *ctl,
-                                       float t,
+                                       double t,
                                        const comanip_measurement_f_t *meas,
                                        size_t n_meas,
                                        const float *zeta_d,
@@ -1478,6 +1541,31 @@ comanip_status comanip_step_external_f(comanip_controller_f_t *ctl,
                                        size_t n_zeta,
                                        comanip_command_f_t *cmd,
                                        size_t n_cmd);
+
+/**
+ * Sets the trajectory's start time `t_start` (s, on the step time's clock) (float
+ * flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+ * start point, `t - t_start` taken as 0, before `t_start`). `comanip_init_f` sets 0.
+ * Start a trajectory at the current time to keep `t - t_start` small (the float
+ * flavour evaluates it as `float`; see "Time base" in the file comment).
+ * `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_trajectory_start_f(comanip_controller_f_t *ctl, double t_start);
+
+/**
+ * Sets the plausibility limits (float flavour): a step fails with
+ * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+ * a robot's platform moved more than `max_position` (m, horizontal distance), or
+ * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+ * limit off (the default after init); after init or rearm the first step is
+ * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+ * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_jump_limits_f(comanip_controller_f_t *ctl,
+                                         float max_position,
+                                         float max_angle);
 
 /**
  * Clears a latched halt (float flavour): the next step runs normally. Also

@@ -53,7 +53,8 @@ pub unsafe extern "C" fn comanip_init(
     }
 }
 
-/// Runs one control period at time `t` (s) (double flavour).
+/// Runs one control period at time `t` (s, `double` in both flavours; see "Time
+/// base" in the file comment) (double flavour).
 ///
 /// `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
 /// room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -64,8 +65,10 @@ pub unsafe extern "C" fn comanip_init(
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
 /// `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
 /// equal is allowed), per measurement: non-finite values, timestamp later than
-/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
-/// then the control law's own errors. Trajectory `EXTERNAL` needs
+/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+/// timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+/// equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+/// off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
 /// `comanip_step_external` (else `COMANIP_REFERENCE`).
 #[no_mangle]
 pub unsafe extern "C" fn comanip_step(
@@ -114,6 +117,40 @@ pub unsafe extern "C" fn comanip_step_external(
             n_cmd,
         )
     }
+}
+
+/// Sets the trajectory's start time `t_start` (s, on the step time's clock) (double
+/// flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+/// start point, `t - t_start` taken as 0, before `t_start`). `comanip_init` sets 0.
+/// Start a trajectory at the current time to keep `t - t_start` small (the float
+/// flavour evaluates it as `float`; see "Time base" in the file comment).
+/// `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+/// `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_set_trajectory_start(
+    ctl: *mut comanip_controller_t,
+    t_start: f64,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { set_trajectory_start(ctl.cast::<State<f64>>(), t_start) }
+}
+
+/// Sets the plausibility limits (double flavour): a step fails with
+/// `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+/// a robot's platform moved more than `max_position` (m, horizontal distance), or
+/// its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+/// limit off (the default after init); after init or rearm the first step is
+/// not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+/// refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+/// `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_set_jump_limits(
+    ctl: *mut comanip_controller_t,
+    max_position: f64,
+    max_angle: f64,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { set_jump_limits(ctl.cast::<State<f64>>(), max_position, max_angle) }
 }
 
 /// Clears a latched halt (double flavour): the next step runs normally. Also
@@ -281,7 +318,8 @@ pub unsafe extern "C" fn comanip_init_f(
     }
 }
 
-/// Runs one control period at time `t` (s) (float flavour).
+/// Runs one control period at time `t` (s, `double` in both flavours; see "Time
+/// base" in the file comment) (float flavour).
 ///
 /// `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
 /// room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -292,13 +330,15 @@ pub unsafe extern "C" fn comanip_init_f(
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
 /// `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
 /// equal is allowed), per measurement: non-finite values, timestamp later than
-/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
-/// then the control law's own errors. Trajectory `EXTERNAL` needs
+/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+/// timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+/// equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+/// off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
 /// `comanip_step_external` (else `COMANIP_REFERENCE`).
 #[no_mangle]
 pub unsafe extern "C" fn comanip_step_f(
     ctl: *mut comanip_controller_f_t,
-    t: f32,
+    t: f64,
     meas: *const comanip_measurement_f_t,
     n_meas: usize,
     cmd: *mut comanip_command_f_t,
@@ -316,7 +356,7 @@ pub unsafe extern "C" fn comanip_step_f(
 #[no_mangle]
 pub unsafe extern "C" fn comanip_step_external_f(
     ctl: *mut comanip_controller_f_t,
-    t: f32,
+    t: f64,
     meas: *const comanip_measurement_f_t,
     n_meas: usize,
     zeta_d: *const f32,
@@ -342,6 +382,40 @@ pub unsafe extern "C" fn comanip_step_external_f(
             n_cmd,
         )
     }
+}
+
+/// Sets the trajectory's start time `t_start` (s, on the step time's clock) (float
+/// flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+/// start point, `t - t_start` taken as 0, before `t_start`). `comanip_init_f` sets 0.
+/// Start a trajectory at the current time to keep `t - t_start` small (the float
+/// flavour evaluates it as `float`; see "Time base" in the file comment).
+/// `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+/// `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_set_trajectory_start_f(
+    ctl: *mut comanip_controller_f_t,
+    t_start: f64,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { set_trajectory_start(ctl.cast::<State<f32>>(), t_start) }
+}
+
+/// Sets the plausibility limits (float flavour): a step fails with
+/// `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+/// a robot's platform moved more than `max_position` (m, horizontal distance), or
+/// its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+/// limit off (the default after init); after init or rearm the first step is
+/// not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+/// refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+/// `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+#[no_mangle]
+pub unsafe extern "C" fn comanip_set_jump_limits_f(
+    ctl: *mut comanip_controller_f_t,
+    max_position: f32,
+    max_angle: f32,
+) -> comanip_status {
+    // SAFETY: see the module documentation.
+    unsafe { set_jump_limits(ctl.cast::<State<f32>>(), max_position, max_angle) }
 }
 
 /// Clears a latched halt (float flavour): the next step runs normally. Also

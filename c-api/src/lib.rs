@@ -52,7 +52,7 @@ pub const COMANIP_CONTROLLER_WORDS: usize = 2368;
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 1264;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
-pub const COMANIP_N_STATUS: i32 = 36;
+pub const COMANIP_N_STATUS: i32 = 39;
 /// Required alignment, bytes, of controller storage (`comanip_controller_t`,
 /// `comanip_controller_f_t`): the address must be a multiple of it. A `static`
 /// or automatic variable of those types, and `malloc`, satisfy it.
@@ -178,6 +178,15 @@ pub enum comanip_status {
     COMANIP_BAD_STORAGE_SIZE = 34,
     /// The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
     COMANIP_BAD_ALIGNMENT = 35,
+    /// A measurement's timestamp is earlier than the same robot's measurement of the
+    /// previous successful step (measurements out of order).
+    COMANIP_OLDER_MEASUREMENT = 36,
+    /// Plausibility check (`comanip_set_jump_limits`): a robot's position, yaw or a
+    /// joint moved more than its limit since the previous successful step.
+    COMANIP_IMPLAUSIBLE_JUMP = 37,
+    /// A setter's argument is out of range (a NaN or non-positive jump limit, a
+    /// non-finite trajectory start time).
+    COMANIP_BAD_ARGUMENT = 38,
 }
 
 use comanip_status as S;
@@ -186,8 +195,9 @@ use comanip_status as S;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct comanip_measurement<T> {
-    /// Time the measurement was taken, s (same clock as the step time).
-    pub timestamp: T,
+    /// Time the measurement was taken, s, on the step time's clock; `double` in both
+    /// flavours (see "Time base" in the file comment).
+    pub timestamp: f64,
     /// Platform pose (x, y, psi), m, m, rad.
     pub pose: [T; 3],
     /// Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
@@ -284,10 +294,19 @@ pub(crate) struct State<T> {
     have_output: bool,
     /// A step time has been accepted since init / rearm.
     have_t: bool,
-    /// Time of the last successful step.
-    last_t: T,
+    /// Time of the last successful step, s.
+    last_t: f64,
     /// Watchdog age, s.
-    max_age: T,
+    max_age: f64,
+    /// Trajectory start time, s: the core sees `t - t_start` (clamped at 0).
+    t_start: f64,
+    /// Each robot's measurement timestamp of the last successful step, s.
+    last_ts: [f64; COMANIP_MAX_ROBOTS],
+    /// Plausibility limits between successive steps: position (m) and angle (rad,
+    /// yaw and joints); infinite: off.
+    max_jump: [T; 2],
+    /// Some `max_jump` is finite (the check costs nothing while off).
+    jump_check: bool,
     ctl: Controller<T>,
     out: Output<T>,
     /// Scratch copy of the last measurements (kept here, not on the stack, so a
@@ -513,8 +532,12 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).halt).write(S::COMANIP_OK);
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
-                ptr::addr_of_mut!((*ctl).last_t).write(T::ZERO);
-                ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age);
+                ptr::addr_of_mut!((*ctl).last_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age.to_f64());
+                ptr::addr_of_mut!((*ctl).t_start).write(0.0);
+                ptr::addr_of_mut!((*ctl).last_ts).write([0.0; COMANIP_MAX_ROBOTS]);
+                ptr::addr_of_mut!((*ctl).max_jump).write([T::of(f64::INFINITY); 2]);
+                ptr::addr_of_mut!((*ctl).jump_check).write(false);
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
                 ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
@@ -537,7 +560,7 @@ pub(crate) struct RefArgs<T> {
 /// Pointers NULL or valid for the lengths given with them.
 pub(crate) unsafe fn step<T: Flavour>(
     ctl: *mut State<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
     reference: Option<RefArgs<T>>,
@@ -583,7 +606,7 @@ pub(crate) unsafe fn step<T: Flavour>(
 /// As [`step`].
 unsafe fn step_checked<T: Flavour>(
     st: &mut State<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
     reference: Option<RefArgs<T>>,
@@ -602,18 +625,25 @@ unsafe fn step_checked<T: Flavour>(
     if n_meas != n || n_cmd < n {
         return S::COMANIP_BAD_LENGTH;
     }
-    if !Real::is_finite(t) {
+    if !t.is_finite() {
         return S::COMANIP_NON_FINITE;
     }
     if st.have_t && t < st.last_t {
         return S::COMANIP_TIME_BACKWARDS;
     }
-    for (i, (s, rc)) in st.meas.iter_mut().zip(cfg.robots()).enumerate() {
+    for (i, ((s, rc), last_ts)) in st
+        .meas
+        .iter_mut()
+        .zip(cfg.robots())
+        .zip(&st.last_ts)
+        .enumerate()
+    {
         // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
         let m = unsafe { meas.add(i).read() };
+        let prev = *s;
         s.pose = m.pose;
         s.q = m.q;
-        if !Real::is_finite(m.timestamp) || !s.is_finite(rc.n_arms) {
+        if !m.timestamp.is_finite() || !s.is_finite(rc.n_arms) {
             return S::COMANIP_NON_FINITE;
         }
         if m.timestamp > t {
@@ -621,6 +651,12 @@ unsafe fn step_checked<T: Flavour>(
         }
         if t - m.timestamp > st.max_age {
             return S::COMANIP_STALE_MEASUREMENT;
+        }
+        if st.have_t && m.timestamp < *last_ts {
+            return S::COMANIP_OLDER_MEASUREMENT;
+        }
+        if st.have_t && st.jump_check && jumped(&prev, s, rc.n_arms, st.max_jump) {
+            return S::COMANIP_IMPLAUSIBLE_JUMP;
         }
     }
     let external = cfg.trajectory.kind == TrajectoryKind::External;
@@ -657,7 +693,13 @@ unsafe fn step_checked<T: Flavour>(
         _ => return S::COMANIP_REFERENCE,
     };
     let states = st.meas.get(..n).unwrap_or(&[]);
-    if let Err(e) = st.ctl.step(t, states, rf, &mut st.out) {
+    // Differences in double, then the flavour's scalar: exact for any uptime.
+    let tau = T::of((t - st.t_start).max(0.0));
+    let dt = match st.have_t {
+        true if t > st.last_t => T::of(t - st.last_t),
+        _ => cfg.simulation.step,
+    };
+    if let Err(e) = st.ctl.step_with_period(tau, dt, states, rf, &mut st.out) {
         return step_error(e);
     }
     let cmds = st.out.commands.get(..n).unwrap_or(&[]);
@@ -668,10 +710,70 @@ unsafe fn step_checked<T: Flavour>(
         // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
         unsafe { cmd.add(i).write(c.into()) };
     }
+    for (i, ts) in st.last_ts.iter_mut().enumerate().take(n) {
+        // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
+        *ts = unsafe { ptr::addr_of!((*meas.add(i)).timestamp).read() };
+    }
     st.have_output = true;
     st.have_t = true;
     st.last_t = t;
     S::COMANIP_OK
+}
+
+/// Whether robot state `b` moved more than the limits `[position (m), angle (rad)]`
+/// from `a`: the platform's horizontal distance, its yaw (wrapped to (-pi, pi]) or
+/// any joint of its `n_arms` arms.
+fn jumped<T: Real>(a: &RobotState<T>, b: &RobotState<T>, n_arms: usize, max: [T; 2]) -> bool {
+    let [[xa, ya, pa], [xb, yb, pb]] = [a.pose, b.pose];
+    let (dx, dy, dpsi) = (xb - xa, yb - ya, pb - pa);
+    let over = |d: T| !(d.abs() <= max[1]);
+    !(dx.hypot(dy) <= max[0])
+        || over(dpsi.wrap_angle())
+        || a.q
+            .iter()
+            .zip(&b.q)
+            .take(n_arms)
+            .any(|(qa, qb)| qa.iter().zip(qb).any(|(x, y)| over(*y - *x)))
+}
+
+/// # Safety
+/// `ctl` NULL or valid storage.
+pub(crate) unsafe fn set_trajectory_start<T: Flavour>(
+    ctl: *mut State<T>,
+    t_start: f64,
+) -> comanip_status {
+    // SAFETY: contract of this function.
+    match unsafe { state(ctl) } {
+        Ok(_) if !t_start.is_finite() => S::COMANIP_BAD_ARGUMENT,
+        Ok(st) => {
+            st.t_start = t_start;
+            S::COMANIP_OK
+        }
+        Err(s) => s,
+    }
+}
+
+/// # Safety
+/// `ctl` NULL or valid storage.
+pub(crate) unsafe fn set_jump_limits<T: Flavour>(
+    ctl: *mut State<T>,
+    max_position: T,
+    max_angle: T,
+) -> comanip_status {
+    // SAFETY: contract of this function.
+    match unsafe { state(ctl) } {
+        Ok(st) => {
+            // Infinity (off) is allowed; NaN and non-positive values are not.
+            if max_position > T::ZERO && max_angle > T::ZERO {
+                st.max_jump = [max_position, max_angle];
+                st.jump_check = Real::is_finite(max_position) || Real::is_finite(max_angle);
+                S::COMANIP_OK
+            } else {
+                S::COMANIP_BAD_ARGUMENT
+            }
+        }
+        Err(s) => s,
+    }
 }
 
 /// # Safety
@@ -871,6 +973,9 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         33 => c"limits: bounds in order, limits > 0, initial joints within their range",
         34 => c"storage size smaller than sizeof(comanip_controller_t) (or _f_t)",
         35 => c"storage address not a multiple of COMANIP_STORAGE_ALIGN (8)",
+        36 => c"measurement older than the same robot's previous one (out of order)",
+        37 => c"implausible jump of a position, yaw or joint since the previous step",
+        38 => c"argument out of range (jump limit not > 0, non-finite start time)",
         _ => c"unknown status code",
     }
 }

@@ -1,6 +1,7 @@
 //! The C entry points, called from Rust: the C description round-trips every
 //! example fleet, and the C API's closed loop equals the core's bit for bit in
-//! both flavours (the wrapper adds checks, never arithmetic).
+//! both flavours (the wrapper adds checks, and computes the trajectory time and
+//! the period in `double` before handing them to the core as `T`).
 
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
 use comanip_capi::*;
@@ -68,7 +69,7 @@ fn command_conversions_keep_every_field() {
 type Init<T> = dyn Fn(*mut u64, &comanip_fleet<T>) -> comanip_status;
 type Step<T> = dyn Fn(
     *mut u64,
-    T,
+    f64,
     *const comanip_measurement<T>,
     usize,
     *mut comanip_command<T>,
@@ -95,7 +96,11 @@ fn same_loop<T: Real + std::fmt::Debug>(
     let n = cfg.n_robots;
     let dt = T::of(0.01);
     for k in 0..steps {
-        let t = T::of(k as f64 * 0.01);
+        let t = k as f64 * 0.01;
+        let period = match k {
+            0 => cfg_t.simulation.step,
+            _ => T::of(t - (k - 1) as f64 * 0.01),
+        };
         let meas: Vec<comanip_measurement<T>> = plant
             .states()
             .iter()
@@ -108,7 +113,8 @@ fn same_loop<T: Real + std::fmt::Debug>(
         let mut cmd = vec![comanip_command::from(RobotCommand::zero()); n];
         let s = step(ctl, t, meas.as_ptr(), n, cmd.as_mut_ptr(), n);
         assert_eq!(s, comanip_status::COMANIP_OK, "step {k}");
-        core.step(t, plant.states(), None, &mut out).unwrap();
+        core.step_with_period(T::of(t), period, plant.states(), None, &mut out)
+            .unwrap();
         let cmds: Vec<RobotCommand<T>> = cmd.iter().map(|&c| c.into()).collect();
         assert_eq!(&cmds[..], &out.commands[..n], "step {k}");
         plant.step(&cmds, dt).unwrap();

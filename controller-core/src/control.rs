@@ -136,7 +136,31 @@ impl<T: Real> Controller<T> {
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
-        let r = self.step_inner(t, states, reference, out);
+        let dt = self.period(t);
+        self.step_with_period(t, dt, states, reference, out)
+    }
+
+    /// As [`Controller::step`], with the period `dt` (s) the commands hold for given
+    /// by the caller instead of derived from `t` and the last step's time. For a
+    /// caller whose clock is more precise than `T` (the C API's `double` time in
+    /// the `float` flavour): `t` then only places the trajectory, while `dt` (the
+    /// acceleration limits' period, DESIGN §4.7) stays exact however large `t` is.
+    /// A `dt` that is not finite and > 0 is [`Error::StepSize`].
+    pub fn step_with_period(
+        &mut self,
+        t: T,
+        dt: T,
+        states: &[RobotState<T>],
+        reference: Option<&Reference<T>>,
+        out: &mut Output<T>,
+    ) -> Result<Status, Error> {
+        let r = if !Real::is_finite(t) {
+            Err(Error::NonFinite)
+        } else if Real::is_finite(dt) && dt > T::ZERO {
+            self.step_inner(t, dt, states, reference, out)
+        } else {
+            Err(Error::StepSize)
+        };
         match r {
             Ok(s) => out.status = s,
             Err(_) => {
@@ -166,6 +190,7 @@ impl<T: Real> Controller<T> {
     fn step_inner(
         &self,
         t: T,
+        dt: T,
         states: &[RobotState<T>],
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
@@ -197,7 +222,6 @@ impl<T: Real> Controller<T> {
         let mut status = self
             .coordinator
             .step(t, &ee, reference, out, &mut xdot_ref)?;
-        let dt = self.period(t);
         let mut e = 0;
         for (i, (rc, st)) in robots.iter().zip(states).enumerate() {
             // The robot's slice of the coordinator's output: what its own controller

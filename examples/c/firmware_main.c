@@ -26,7 +26,7 @@
 #define PERIOD_S 0.01f
 
 /* Hardware interface. */
-float board_time(void);                                           /* s, monotonic */
+double board_time(void); /* s, monotonic (e.g. a 64-bit microsecond counter * 1e-6) */
 void board_read(comanip_measurement_f_t *meas, unsigned n);       /* with timestamps */
 void board_apply(const comanip_command_f_t *cmd, unsigned n);     /* velocity setpoints */
 void board_wait_period(void);                                     /* until the next tick */
@@ -76,6 +76,10 @@ int main(void)
 
     describe_fleet(&fleet);
     s = comanip_init_f(&controller, sizeof controller, &fleet);
+    if (s == COMANIP_OK) /* the trajectory starts now, whatever the uptime */
+        s = comanip_set_trajectory_start_f(&controller, board_time());
+    if (s == COMANIP_OK) /* a pose estimate never moves 0.2 m or 0.5 rad in one period */
+        s = comanip_set_jump_limits_f(&controller, 0.2f, 0.5f);
     if (s != COMANIP_OK) {
         board_report(s, 0);
         return 1; /* configuration error: never drive */
@@ -109,7 +113,7 @@ static comanip_measurement_f_t sim[N_ROBOTS];
 static unsigned long sim_tick;
 static unsigned long halts;
 
-float board_time(void) { return (float)sim_tick * PERIOD_S; }
+double board_time(void) { return (double)sim_tick * 0.01; }
 
 void board_read(comanip_measurement_f_t *m, unsigned n)
 {

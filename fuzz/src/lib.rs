@@ -456,7 +456,7 @@ pub mod capi {
         /// The C function's contract (`comanip.h`): valid or NULL pointers, lengths within the arrays.
         unsafe fn step(
             c: *mut Self::Ctl,
-            t: Self,
+            t: f64,
             m: *const comanip_measurement<Self>,
             nm: usize,
             cmd: *mut comanip_command<Self>,
@@ -469,7 +469,7 @@ pub mod capi {
         #[allow(clippy::too_many_arguments)]
         unsafe fn step_external(
             c: *mut Self::Ctl,
-            t: Self,
+            t: f64,
             m: *const comanip_measurement<Self>,
             nm: usize,
             zd: *const Self,
@@ -519,7 +519,7 @@ pub mod capi {
                 }
                 unsafe fn step(
                     c: *mut $ctl,
-                    t: $t,
+                    t: f64,
                     m: *const comanip_measurement<$t>,
                     nm: usize,
                     cmd: *mut comanip_command<$t>,
@@ -529,7 +529,7 @@ pub mod capi {
                 }
                 unsafe fn step_external(
                     c: *mut $ctl,
-                    t: $t,
+                    t: f64,
                     m: *const comanip_measurement<$t>,
                     nm: usize,
                     zd: *const $t,
@@ -714,7 +714,7 @@ pub mod capi {
         let mut meas: Vec<comanip_measurement<T>> = st
             .iter()
             .map(|s| comanip_measurement {
-                timestamp: T::of(t - b.num(0.0, 0.3)),
+                timestamp: t - b.num(0.0, 0.3),
                 pose: s.pose.map(T::of),
                 q: s.q.map(|q| q.map(T::of)),
             })
@@ -722,7 +722,7 @@ pub mod capi {
         meas.resize(
             MAX_ROBOTS,
             comanip_measurement {
-                timestamp: T::ZERO,
+                timestamp: 0.0,
                 pose: [T::ZERO; 3],
                 q: [[T::ZERO; 4]; 2],
             },
@@ -811,7 +811,7 @@ pub mod capi {
                 };
                 T::step_external(
                     cc,
-                    T::of(t),
+                    t,
                     mp,
                     a.n_meas,
                     zp,
@@ -821,7 +821,7 @@ pub mod capi {
                     a.n_cmd,
                 )
             } else {
-                T::step(cc, T::of(t), mp, a.n_meas, cp, a.n_cmd)
+                T::step(cc, t, mp, a.n_meas, cp, a.n_cmd)
             }
         }
     }
