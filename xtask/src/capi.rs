@@ -22,6 +22,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::capi_package::MCU_TARGET;
 use crate::run_output;
 
 const HEADER: &str = "c-api/include/comanip.h";
@@ -29,6 +30,16 @@ const CONFIG_RS: &str = "c-api/src/config.rs";
 const FLEET_TOML: &str = "examples/fleets/paper-3.toml";
 const FLEET_H: &str = "examples/c/paper3_fleet.h";
 const CFLAGS: &[&str] = &["-Wall", "-Wextra", "-Werror", "-pedantic"];
+/// What a C program linking the host staticlib adds (`rustc --print native-static-libs`).
+const HOST_LIBS: &[&str] = &[
+    "-lgcc_s",
+    "-lutil",
+    "-lrt",
+    "-lpthread",
+    "-lm",
+    "-ldl",
+    "-lc",
+];
 /// Closed-loop agreement required between the C example and the native loop (double).
 const TOLERANCE: f64 = 1e-12;
 
@@ -53,11 +64,15 @@ pub fn test(root: &Path) -> Result<(), String> {
     header_compiles(&out, &include)?;
     let libs = build_libraries(root)?;
     symbols(root, &libs.so)?;
+    let (host_a, mcu_a) = hidden_staticlibs(root, &libs, &out)?;
     c_test(root, &out, &include, &libs.release)?;
     header_example(&header_text, &include, &libs.release, &out)?;
-    let [host, firmware_main] = build_examples(root, &out, &include, &libs.staticlib)?;
+    own_libm_host(root, &out, &include, &host_a)?;
+    let [host, firmware_main] = build_examples(root, &out, &include, &host_a)?;
     run_firmware_main(&firmware_main)?;
-    mcu_firmware(root, &include, &libs.target_dir, &out)?;
+    if let Some(mcu_a) = mcu_a {
+        mcu_firmware(root, &include, &mcu_a, &out)?;
+    }
     let c_csv = run_host(&host, &out)?;
     host_loop_equals_native(root, &out, &c_csv)?;
     println!("capi: all C API checks passed");
@@ -166,6 +181,53 @@ fn build_libraries(root: &Path) -> Result<Libraries, String> {
     })
 }
 
+/// The host and (if `arm-none-eabi-ld` is installed) MCU staticlibs with only the
+/// API global (`capi_package::hide_symbols`) in `out/lib/<target>/`; checks with
+/// `nm` that each defines exactly the header's functions as global symbols.
+fn hidden_staticlibs(
+    root: &Path,
+    libs: &Libraries,
+    out: &Path,
+) -> Result<(PathBuf, Option<PathBuf>), String> {
+    use crate::capi_package::{binutils_prefix, global_symbols, hide_symbols};
+    let header = fs::read_to_string(root.join(HEADER)).map_err(|e| format!("{HEADER}: {e}"))?;
+    let declared = declared_functions(&header);
+    let mcu_lib = libs
+        .target_dir
+        .join(MCU_TARGET)
+        .join("release/libcomanip_capi.a");
+    let mut hidden = [None, None];
+    for (slot, (name, lib, triple)) in hidden.iter_mut().zip([
+        ("host", &libs.staticlib, None),
+        (MCU_TARGET, &mcu_lib, Some(MCU_TARGET)),
+    ]) {
+        let prefix = binutils_prefix(triple);
+        if !which(&format!("{prefix}ld")) {
+            println!("capi: {prefix}ld missing; {name} staticlib not checked");
+            continue;
+        }
+        let a = hide_symbols(lib, &out.join("lib").join(name), prefix)?;
+        let globals: BTreeSet<String> = global_symbols(&a, prefix)?.into_iter().collect();
+        if globals != declared {
+            let extra: Vec<_> = globals.difference(&declared).take(20).collect();
+            let missing: Vec<_> = declared.difference(&globals).collect();
+            return Err(format!(
+                "{}: global symbols differ from the header: extra {extra:?}…, missing {missing:?}",
+                a.display()
+            ));
+        }
+        println!(
+            "capi: {name} staticlib: nm -g --defined-only: exactly the {} functions of the header",
+            globals.len()
+        );
+        *slot = Some(a);
+    }
+    match hidden {
+        [Some(h), m] => Ok((h, m)),
+        _ => Err("binutils (ld, objcopy, ar, nm) are required".into()),
+    }
+}
+
 /// Builds the C test against the shared library in `release` and runs it, plain
 /// and under valgrind.
 fn c_test(root: &Path, out: &Path, include: &Path, release: &Path) -> Result<(), String> {
@@ -233,15 +295,6 @@ fn build_examples(
     include: &Path,
     staticlib: &Path,
 ) -> Result<[PathBuf; 2], String> {
-    let libs = [
-        "-lgcc_s",
-        "-lutil",
-        "-lrt",
-        "-lpthread",
-        "-lm",
-        "-ldl",
-        "-lc",
-    ];
     let examples = root.join("examples/c");
     let names = ["host", "firmware_main"];
     for name in names {
@@ -253,7 +306,7 @@ fn build_examples(
                 .arg(include)
                 .arg(examples.join(format!("{name}.c")))
                 .arg(staticlib)
-                .args(libs)
+                .args(HOST_LIBS)
                 .arg("-o")
                 .arg(out.join(name)),
         )?;
@@ -332,65 +385,152 @@ fn native_csv(root: &Path) -> Result<(String, usize), String> {
 /// If `arm-none-eabi-gcc` and `qemu-system-arm` are installed: links
 /// `examples/c/firmware_main.c` with the thumbv7em-none-eabihf staticlib (the C
 /// firmware carries no Rust runtime beyond the library) and runs it on QEMU's
-/// Cortex-M4F board `mps2-an386` with semihosting.
-fn mcu_firmware(root: &Path, include: &Path, target_dir: &Path, out: &Path) -> Result<(), String> {
+/// Cortex-M4F board `mps2-an386` with semihosting; then the same for
+/// `c-api/ctest/own_libm.c` (the program's own libm stays its own).
+fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Result<(), String> {
     if !which("arm-none-eabi-gcc") || !which("qemu-system-arm") {
         println!("capi: arm-none-eabi-gcc or qemu-system-arm missing; MCU firmware run skipped");
         return Ok(());
     }
-    let mcu = root.join("examples/c/mcu");
     let elf = out.join("firmware.elf");
+    let main = root.join("examples/c/firmware_main.c");
+    link_mcu(root, include, &[main], &[staticlib.to_path_buf()], &elf)?;
+    let (ok, text) = run_qemu(&elf, &out.join("firmware_qemu.txt"))?;
+    let last = text.lines().last().unwrap_or("").to_string();
+    if !ok || !last.starts_with("firmware_main: 6000 ticks") {
+        return Err(format!("firmware under QEMU failed:\n{text}"));
+    }
+    println!("capi: firmware_main on QEMU mps2-an386 (Cortex-M4F, thumbv7em staticlib): {last}");
+    let own = own_libm_archive(root, out, "arm-none-eabi-", MCU_CFLAGS)?;
+    let elf = out.join("own_libm.elf");
+    let main = root.join("c-api/ctest/own_libm.c");
+    link_mcu(
+        root,
+        include,
+        &[main],
+        &[staticlib.to_path_buf(), own],
+        &elf,
+    )?;
+    let (ok, text) = run_qemu(&elf, &out.join("own_libm_qemu.txt"))?;
+    if !ok {
+        return Err(format!("own_libm under QEMU failed:\n{text}"));
+    }
+    println!(
+        "capi: QEMU Cortex-M4F: {}",
+        text.lines().last().unwrap_or("")
+    );
+    Ok(())
+}
+
+/// Flags of every C file built for the Cortex-M4F.
+const MCU_CFLAGS: &[&str] = &[
+    "-mcpu=cortex-m4",
+    "-mthumb",
+    "-mfloat-abi=hard",
+    "-mfpu=fpv4-sp-d16",
+];
+
+/// Links `sources` (with `examples/c/mcu/startup.c` and its linker script) and
+/// `libs` (in that order, then newlib's `-lm`) into `elf` for QEMU's mps2-an386.
+fn link_mcu(
+    root: &Path,
+    include: &Path,
+    sources: &[PathBuf],
+    libs: &[PathBuf],
+    elf: &Path,
+) -> Result<(), String> {
+    let mcu = root.join("examples/c/mcu");
     run_output(
         Command::new("arm-none-eabi-gcc")
             .args(["-std=c99", "-O2"])
             .args(CFLAGS)
-            .args([
-                "-mcpu=cortex-m4",
-                "-mthumb",
-                "-mfloat-abi=hard",
-                "-mfpu=fpv4-sp-d16",
-                "--specs=rdimon.specs",
-                "-Wl,--gc-sections",
-            ])
+            .args(MCU_CFLAGS)
+            .args(["--specs=rdimon.specs", "-Wl,--gc-sections"])
             .arg("-I")
             .arg(include)
             .arg("-T")
             .arg(mcu.join("mps2-an386.ld"))
             .arg(mcu.join("startup.c"))
-            .arg(root.join("examples/c/firmware_main.c"))
-            .arg(target_dir.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
+            .args(sources)
+            .args(libs)
             .arg("-lm")
             .arg("-o")
-            .arg(&elf),
+            .arg(elf),
     )?;
-    let log = out.join("firmware_qemu.txt");
-    let file = fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
+    Ok(())
+}
+
+/// Runs `elf` on QEMU's mps2-an386 with semihosting, output to `log`; returns
+/// whether it exited 0, and its output.
+fn run_qemu(elf: &Path, log: &Path) -> Result<(bool, String), String> {
+    let file = fs::File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
     // QEMU's output goes to a file, never a pipe (it can hang when a pipe closes).
     let status = Command::new("timeout")
-        .args([
-            "120",
-            "qemu-system-arm",
-            "-machine",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
-        ])
-        .args([
-            "-nographic",
-            "-semihosting-config",
-            "enable=on,target=native",
-        ])
+        .args(["120", "qemu-system-arm", "-machine", "mps2-an386"])
+        .args(["-cpu", "cortex-m4", "-nographic"])
+        .args(["-semihosting-config", "enable=on,target=native"])
         .arg("-kernel")
-        .arg(&elf)
+        .arg(elf)
         .stdout(file)
         .status()
         .map_err(|e| format!("qemu-system-arm: {e}"))?;
-    let text = fs::read_to_string(&log).unwrap_or_default();
-    let last = text.lines().last().unwrap_or("").to_string();
-    if !status.success() || !last.starts_with("firmware_main: 6000 ticks") {
-        return Err(format!("firmware under QEMU failed ({status}):\n{text}"));
-    }
-    println!("capi: firmware_main on QEMU mps2-an386 (Cortex-M4F, thumbv7em staticlib): {last}");
+    Ok((
+        status.success(),
+        fs::read_to_string(log).unwrap_or_default(),
+    ))
+}
+
+/// `c-api/ctest/own_libm_impl.c` compiled with `{prefix}gcc` into its own archive
+/// `libownm.a` (in `out/<prefix>ownm/`); returns its path.
+fn own_libm_archive(
+    root: &Path,
+    out: &Path,
+    prefix: &str,
+    flags: &[&str],
+) -> Result<PathBuf, String> {
+    let dir = out.join(format!("{prefix}ownm"));
+    fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let obj = dir.join("own_libm_impl.o");
+    let lib = dir.join("libownm.a");
+    run_output(
+        Command::new(format!("{prefix}gcc"))
+            .args(["-std=c99", "-O2", "-fno-builtin", "-c"])
+            .args(CFLAGS)
+            .args(flags)
+            .arg(root.join("c-api/ctest/own_libm_impl.c"))
+            .arg("-o")
+            .arg(&obj),
+    )?;
+    let _ = fs::remove_file(&lib);
+    run_output(
+        Command::new(format!("{prefix}ar"))
+            .arg("rcs")
+            .arg(&lib)
+            .arg(&obj),
+    )?;
+    Ok(lib)
+}
+
+/// `c-api/ctest/own_libm.c` linked with the host staticlib and then its own
+/// libm archive: the program's own `sinf` and `sqrtf` must be the ones that run.
+fn own_libm_host(root: &Path, out: &Path, include: &Path, staticlib: &Path) -> Result<(), String> {
+    let own = own_libm_archive(root, out, "", &[])?;
+    let exe = out.join("own_libm");
+    run_output(
+        Command::new("gcc")
+            .args(["-std=c99", "-O2", "-fno-builtin"])
+            .args(CFLAGS)
+            .arg("-I")
+            .arg(include)
+            .arg(root.join("c-api/ctest/own_libm.c"))
+            .arg(staticlib)
+            .arg(&own)
+            .args(HOST_LIBS)
+            .arg("-o")
+            .arg(&exe),
+    )?;
+    let o = run_output(&mut Command::new(&exe))?;
+    print!("capi: host: {}", String::from_utf8_lossy(&o.stdout));
     Ok(())
 }
 

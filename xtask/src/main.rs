@@ -11,6 +11,7 @@
 mod bench;
 mod capi;
 mod capi_gen;
+mod capi_package;
 mod cross;
 mod decentralized;
 mod demo;
