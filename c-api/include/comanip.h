@@ -70,6 +70,35 @@
  * NaN/Inf values, out-of-range kinds, too many robots, time going backwards each
  * have their own status code; comanip_status_str() gives a message.
  *
+ * Frames, signs and units (SI: m, s, rad; angles in rad, counter-clockwise positive seen
+ * from above):
+ * - World frame: x, y horizontal, z up. A platform pose is (x, y, psi): position of the
+ *   platform's reference point, m, and yaw psi, the angle from the world x axis to the
+ *   platform's forward axis.
+ * - Platform frame: x forward (along psi), y to the left, z up. An arm's `mount` is
+ *   (forward, left) in it, m.
+ * - Commands (`comanip_command_t`): `u` forward speed along the platform's x axis, m/s
+ *   (negative: reversing); `u_lat` lateral speed along its y axis, to the left, m/s
+ *   (omnidirectional only, else 0); `omega` yaw rate d(psi)/dt, rad/s, counter-clockwise
+ *   (to the left) positive; `delta` front-wheel steering angle, rad, positive steering to
+ *   the left, with omega = u tan(delta) / wheelbase (car-like only, else 0); `dq` joint
+ *   rates dq/dt, rad/s, with the joints' signs. The world velocity of the reference point
+ *   is (u cos psi - u_lat sin psi, u sin psi + u_lat cos psi).
+ * - Joints: q1 yaw of the arm about the vertical axis at its mount, relative to the
+ *   platform's forward axis, counter-clockwise positive; q2, q3, q4 pitch of links 2..4,
+ *   each relative to the previous link (q2 to the horizontal), positive raising the
+ *   link's tip. Links: l1 vertical from the mount (on top of the platform `height`),
+ *   l2..l4 in the arm's vertical plane. The end-effector is
+ *   h = (mount + r (cos(psi+q1), sin(psi+q1)), height + l1 + l2 s2 + l3 s23 + l4 s234)
+ *   with r = l2 c2 + l3 c23 + l4 c234 (s23 = sin(q2+q3), ...), world frame, m.
+ * - Formation zeta (3M values): the formation point P = (x, y, z), m (weighted between
+ *   the end-effectors, `weighting`), then per chained pair of end-effectors A -> B the
+ *   shape (d, theta, phi) of B - A: d = |B - A|, m; theta = atan2(dy, dx), the pair's
+ *   heading in the horizontal plane from the world x axis, counter-clockwise, in
+ *   (-pi, pi]; phi = atan2(dz, hypot(dx, dy)), the elevation of B above A, in
+ *   (-pi/2, pi/2). `formation.shape[k]` gives (d, theta, phi) of pair k; the `theta` mode
+ *   says whether theta is held fixed or follows the path's tangent.
+ *
  * Time base: the step time `t` and every measurement timestamp are `double` seconds in
  * both flavours, on one monotonic clock of any origin (e.g. a 64-bit microsecond counter
  * times 1e-6). The library forms every time difference in double: the watchdog age
@@ -85,9 +114,20 @@
  * started at 0 (bit-identical for a period exact in binary, e.g. 1/128 s; within 6e-8
  * at 100 Hz; `c-api/tests/time_base.rs`).
  *
- * Thread safety: calls on different controllers are independent; one controller
- * must not be used from two threads at once. Host builds catch Rust panics at the
- * boundary (COMANIP_PANIC); MCU builds (no_std) abort on a panic.
+ * Storage and alignment: a controller lives in caller storage of `sizeof` its type
+ * (comanip_controller_t / comanip_controller_f_t), at an address that is a multiple of
+ * COMANIP_STORAGE_ALIGN (8); pass the size to comanip_init. Misaligned or short storage is
+ * refused with a status, never written past its size.
+ *
+ * Thread and interrupt safety: the library has no global or static mutable state; all of
+ * a controller's state is in its storage. Calls on different controllers are independent
+ * and may run at the same time (threads, or interrupts of different priorities). Calls
+ * on one controller must not overlap: use it from one thread or interrupt context, or
+ * guard it (a mutex, or disabling the interrupt). No call blocks, allocates, or touches
+ * hardware; an interrupt handler that steps a float controller uses the FPU, so the
+ * interrupted code's FPU registers must be saved (Cortex-M4F lazy stacking, on by default,
+ * does it). comanip_status_str returns static strings. Host builds catch Rust panics at
+ * the boundary (COMANIP_PANIC); MCU builds (no_std) trap on a panic (udf, HardFault).
  */
 
 
@@ -819,11 +859,14 @@ typedef struct {
      */
     double timestamp;
     /**
-     * Platform pose (x, y, psi), m, m, rad.
+     * Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+     * x axis to the platform's forward axis, rad, counter-clockwise positive.
      */
     double pose[3];
     /**
-     * Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+     * Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+     * axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+     * tip (rows past the robot's arm count ignored).
      */
     double q[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_measurement_f64;
@@ -838,23 +881,25 @@ typedef comanip_measurement_f64 comanip_measurement_t;
  */
 typedef struct {
     /**
-     * Forward speed u, m/s.
+     * Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
      */
     double u;
     /**
-     * Lateral speed, m/s (omnidirectional only, else 0).
+     * Lateral speed along the platform's y axis, positive to the left, m/s
+     * (omnidirectional only, else 0).
      */
     double u_lat;
     /**
-     * Yaw rate, rad/s (car-like: the rate that `delta` realises).
+     * Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+     * (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
      */
     double omega;
     /**
-     * Steering angle, rad (car-like only, else 0).
+     * Steering angle, rad, positive steering to the left (car-like only, else 0).
      */
     double delta;
     /**
-     * Joint rates of each arm, rad/s.
+     * Joint rates dq/dt of each arm, rad/s, with the joints' signs.
      */
     double dq[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_command_f64;
@@ -1175,11 +1220,14 @@ typedef struct {
      */
     double timestamp;
     /**
-     * Platform pose (x, y, psi), m, m, rad.
+     * Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+     * x axis to the platform's forward axis, rad, counter-clockwise positive.
      */
     float pose[3];
     /**
-     * Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+     * Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+     * axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+     * tip (rows past the robot's arm count ignored).
      */
     float q[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_measurement_f32;
@@ -1194,23 +1242,25 @@ typedef comanip_measurement_f32 comanip_measurement_f_t;
  */
 typedef struct {
     /**
-     * Forward speed u, m/s.
+     * Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
      */
     float u;
     /**
-     * Lateral speed, m/s (omnidirectional only, else 0).
+     * Lateral speed along the platform's y axis, positive to the left, m/s
+     * (omnidirectional only, else 0).
      */
     float u_lat;
     /**
-     * Yaw rate, rad/s (car-like: the rate that `delta` realises).
+     * Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+     * (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
      */
     float omega;
     /**
-     * Steering angle, rad (car-like only, else 0).
+     * Steering angle, rad, positive steering to the left (car-like only, else 0).
      */
     float delta;
     /**
-     * Joint rates of each arm, rad/s.
+     * Joint rates dq/dt of each arm, rad/s, with the joints' signs.
      */
     float dq[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_command_f32;

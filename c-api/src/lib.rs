@@ -198,9 +198,12 @@ pub struct comanip_measurement<T> {
     /// Time the measurement was taken, s, on the step time's clock; `double` in both
     /// flavours (see "Time base" in the file comment).
     pub timestamp: f64,
-    /// Platform pose (x, y, psi), m, m, rad.
+    /// Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+    /// x axis to the platform's forward axis, rad, counter-clockwise positive.
     pub pose: [T; 3],
-    /// Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+    /// Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+    /// axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+    /// tip (rows past the robot's arm count ignored).
     pub q: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
@@ -208,15 +211,17 @@ pub struct comanip_measurement<T> {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct comanip_command<T> {
-    /// Forward speed u, m/s.
+    /// Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
     pub u: T,
-    /// Lateral speed, m/s (omnidirectional only, else 0).
+    /// Lateral speed along the platform's y axis, positive to the left, m/s
+    /// (omnidirectional only, else 0).
     pub u_lat: T,
-    /// Yaw rate, rad/s (car-like: the rate that `delta` realises).
+    /// Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+    /// (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
     pub omega: T,
-    /// Steering angle, rad (car-like only, else 0).
+    /// Steering angle, rad, positive steering to the left (car-like only, else 0).
     pub delta: T,
-    /// Joint rates of each arm, rad/s.
+    /// Joint rates dq/dt of each arm, rad/s, with the joints' signs.
     pub dq: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
