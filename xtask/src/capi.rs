@@ -9,13 +9,17 @@
 //!
 //! `test` fails if either is stale, then: compiles the header alone as C99 and
 //! C++17 (`-Wall -Wextra -Werror -pedantic`); builds the library (release) for the
-//! host and `thumbv7em-none-eabihf` (`--no-default-features`); builds and runs the
-//! C test `c-api/ctest/test_capi.c` (against the .so) and, if installed, under
-//! valgrind memcheck (0 errors required); builds `examples/c/host.c` and
-//! `examples/c/firmware_main.c` against the staticlib, runs them, and compares the
-//! host's closed loop with the native Rust loop (`comanip_fleet::simulate`) to
-//! 1e-12; checks `nm -u` (only libc/libm/ld/libgcc_s symbols) and
-//! `nm -D --defined-only` (exactly the functions declared in the header).
+//! host and `thumbv7em-none-eabihf` (`--no-default-features`); checks `nm -u` of
+//! the .so (only libc/libm/ld/libgcc_s symbols) and `nm -D --defined-only`
+//! (exactly the functions declared in the header); makes the staticlibs that
+//! export only `comanip_*` (`capi_package`) and checks them with `nm`; writes the
+//! packages (CMake, pkg-config); builds and runs the C test
+//! `c-api/ctest/test_capi.c` (against the .so) and, if installed, under valgrind
+//! memcheck (0 errors required); runs `c-api/ctest/own_libm.c` (host and QEMU);
+//! builds `examples/c/host.c` and `examples/c/firmware_main.c` against the host
+//! staticlib, runs them, compares the host's closed loop with the native Rust loop
+//! (`comanip_fleet::simulate`) to 1e-12; runs the firmware on QEMU's Cortex-M4F;
+//! builds `examples/c/cmake` with CMake and the header example with pkg-config.
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -65,6 +69,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     let libs = build_libraries(root)?;
     symbols(root, &libs.so)?;
     let (host_a, mcu_a) = hidden_staticlibs(root, &libs, &out)?;
+    let packages = write_packages(root, &out, &host_a, mcu_a.as_deref())?;
     c_test(root, &out, &include, &libs.release)?;
     header_example(&header_text, &include, &libs.release, &out)?;
     own_libm_host(root, &out, &include, &host_a)?;
@@ -75,6 +80,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     }
     let c_csv = run_host(&host, &out)?;
     host_loop_equals_native(root, &out, &c_csv)?;
+    cmake_and_pkg_config(root, &out, &packages, &header_text, &c_csv)?;
     println!("capi: all C API checks passed");
     Ok(())
 }
@@ -226,6 +232,97 @@ fn hidden_staticlibs(
         [Some(h), m] => Ok((h, m)),
         _ => Err("binutils (ld, objcopy, ar, nm) are required".into()),
     }
+}
+
+/// `cargo xtask capi-package`: builds the libraries and writes the packages
+/// (`capi_package::package`) for the host and thumbv7em to `target/capi/package/`.
+pub fn package_command(root: &Path) -> Result<(), String> {
+    let out = root.join("target/capi");
+    let libs = build_libraries(root)?;
+    let (host_a, mcu_a) = hidden_staticlibs(root, &libs, &out)?;
+    for dir in write_packages(root, &out, &host_a, mcu_a.as_deref())? {
+        println!("capi: wrote package {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The packages of the host and (if built) MCU staticlibs in `out/package/<target>`.
+fn write_packages(
+    root: &Path,
+    out: &Path,
+    host_a: &Path,
+    mcu_a: Option<&Path>,
+) -> Result<Vec<PathBuf>, String> {
+    use crate::capi_package::{package, HOST_LIBS};
+    let mut dirs = Vec::new();
+    let host = out.join("package/host");
+    package(root, host_a, &host, "host", HOST_LIBS)?;
+    dirs.push(host);
+    if let Some(a) = mcu_a {
+        let mcu = out.join("package").join(MCU_TARGET);
+        package(root, a, &mcu, MCU_TARGET, &["m"])?;
+        dirs.push(mcu);
+    }
+    Ok(dirs)
+}
+
+/// Builds `examples/c/cmake` (plain CMake, `find_package(comanip)` from the host
+/// package) and requires its output to equal the gcc-built host example's `c_csv`;
+/// compiles and runs the header's example with `pkg-config --cflags --libs comanip`.
+fn cmake_and_pkg_config(
+    root: &Path,
+    out: &Path,
+    packages: &[PathBuf],
+    header: &str,
+    c_csv: &str,
+) -> Result<(), String> {
+    let host = packages.first().ok_or("no host package")?;
+    if !which("cmake") || !which("pkg-config") {
+        println!("capi: cmake or pkg-config missing; package checks skipped");
+        return Ok(());
+    }
+    let build = out.join("cmake-build");
+    let _ = fs::remove_dir_all(&build);
+    run_output(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(root.join("examples/c/cmake"))
+            .arg("-B")
+            .arg(&build)
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", host.display())),
+    )?;
+    run_output(Command::new("cmake").arg("--build").arg(&build))?;
+    let o = run_output(&mut Command::new(build.join("comanip_host")))?;
+    if String::from_utf8_lossy(&o.stdout) != c_csv {
+        return Err("the CMake-built host example's output differs from the gcc build's".into());
+    }
+    println!(
+        "capi: examples/c/cmake (find_package(comanip), host package) builds; output = gcc build's"
+    );
+    let pc = run_output(
+        Command::new("pkg-config")
+            .env("PKG_CONFIG_PATH", host.join("lib/pkgconfig"))
+            .args(["--cflags", "--libs", "comanip"]),
+    )?;
+    let flags = String::from_utf8_lossy(&pc.stdout).into_owned();
+    let src = out.join("header_example.c");
+    write(&src, &header_example_code(header)?)?;
+    let exe = out.join("header_example_pc");
+    run_output(
+        Command::new("gcc")
+            .args(["-std=c99", "-O1"])
+            .args(CFLAGS)
+            .arg(&src)
+            .args(flags.split_whitespace())
+            .arg("-o")
+            .arg(&exe),
+    )?;
+    run_output(&mut Command::new(&exe))?;
+    println!(
+        "capi: the header's example builds with `pkg-config --cflags --libs comanip` ({}) and runs",
+        flags.trim()
+    );
+    Ok(())
 }
 
 /// Builds the C test against the shared library in `release` and runs it, plain
@@ -401,6 +498,27 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
         return Err(format!("firmware under QEMU failed:\n{text}"));
     }
     println!("capi: firmware_main on QEMU mps2-an386 (Cortex-M4F, thumbv7em staticlib): {last}");
+    let size = run_output(Command::new("arm-none-eabi-size").arg("-A").arg(&elf))?;
+    let sec = |name: &str| -> u64 {
+        String::from_utf8_lossy(&size.stdout)
+            .lines()
+            .find_map(|l| {
+                let f: Vec<&str> = l.split_whitespace().collect();
+                (f.first() == Some(&name)).then(|| f.get(1).and_then(|x| x.parse().ok()))?
+            })
+            .unwrap_or(0)
+    };
+    let flash: u64 = [".isr_vector", ".text", ".rodata", ".ARM.exidx", ".data"]
+        .iter()
+        .map(|s| sec(s))
+        .sum();
+    println!(
+        "capi: firmware_main.elf: flash {flash} B (vectors + .text + .rodata + .ARM.exidx + .data), \
+         static RAM {} B (.data {} + .bss {}), stack from the top of RAM",
+        sec(".data") + sec(".bss"),
+        sec(".data"),
+        sec(".bss")
+    );
     let own = own_libm_archive(root, out, "arm-none-eabi-", MCU_CFLAGS)?;
     let elf = out.join("own_libm.elf");
     let main = root.join("c-api/ctest/own_libm.c");
@@ -445,7 +563,7 @@ fn link_mcu(
             .args(["-std=c99", "-O2"])
             .args(CFLAGS)
             .args(MCU_CFLAGS)
-            .args(["--specs=rdimon.specs", "-Wl,--gc-sections"])
+            .args(["--specs=rdimon.specs", "-nostartfiles", "-Wl,--gc-sections"])
             .arg("-I")
             .arg(include)
             .arg("-T")
@@ -740,20 +858,26 @@ fn which(tool: &str) -> bool {
         .unwrap_or(false)
 }
 
-/// The example in the header's file comment (between `@code` and `@endcode`),
-/// compiled as C99 against the shared library and run: it must exit 0.
-fn header_example(header: &str, include: &Path, rel: &Path, out: &Path) -> Result<(), String> {
+/// The C source of the example in the header's file comment (between `@code`
+/// and `@endcode`).
+fn header_example_code(header: &str) -> Result<String, String> {
     let body = header
         .split("@code")
         .nth(1)
         .and_then(|s| s.split("@endcode").next())
         .ok_or("the header has no @code example")?;
-    let code: String = body
+    Ok(body
         .lines()
         .map(|l| l.trim_start().strip_prefix('*').unwrap_or(l))
         .map(|l| l.strip_prefix(' ').unwrap_or(l))
         .collect::<Vec<_>>()
-        .join("\n");
+        .join("\n"))
+}
+
+/// The example in the header's file comment (between `@code` and `@endcode`),
+/// compiled as C99 against the shared library and run: it must exit 0.
+fn header_example(header: &str, include: &Path, rel: &Path, out: &Path) -> Result<(), String> {
+    let code = header_example_code(header)?;
     let src = out.join("header_example.c");
     write(&src, &code)?;
     let bin = out.join("header_example");

@@ -171,7 +171,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -223,6 +223,7 @@ fn main() -> ExitCode {
         Some("demo") => demo_command(&args[1..]),
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
+        Some("capi-package") => capi::package_command(&root()),
         Some("footprint") => firmware::footprint(&root()),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),

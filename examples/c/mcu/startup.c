@@ -1,12 +1,22 @@
-/* Minimal Cortex-M4F start-up for firmware_main.c under QEMU (mps2-an386):
- * vector table, FPU enable, then newlib's semihosting crt0 (`_start`, from
- * --specs=rdimon.specs) which zeroes .bss, opens the semihosting stdio, runs main
- * and exits QEMU with main's status. A fault (e.g. the Rust library's panic
- * handler trapping) exits QEMU with status 3. */
+/* Cortex-M4F start-up for firmware_main.c, as on a real board: the vector table's
+ * first word puts the stack at the top of RAM (_estack, from the linker script);
+ * Reset_Handler copies .data from its load address in flash (_sidata) to RAM
+ * (_sdata.._edata), zeroes .bss (_sbss.._ebss), enables the FPU, runs the C
+ * library's constructors and main. No C run-time start file is linked
+ * (-nostartfiles). For the run under QEMU (mps2-an386) the C library's stdio goes
+ * through semihosting (newlib's rdimon: --specs=rdimon.specs, initialised here);
+ * on a board without a debugger, link --specs=nano.specs and retarget _write.
+ * main's return value, or 3 for a fault (e.g. the Rust library's panic trap), or 4
+ * if .data was not copied, ends the QEMU run as its exit status. */
 #include <stdint.h>
 
-extern void _start(void);
-extern uint32_t _estack;
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern int main(void);
+extern void __libc_init_array(void);
+extern void initialise_monitor_handles(void);
+
+/* Initialised data: its value lives in flash until Reset_Handler copies it. */
+static volatile uint32_t data_probe = 0x600dda7au;
 
 static void semihost_exit(uint32_t code)
 {
@@ -21,14 +31,22 @@ static void semihost_exit(uint32_t code)
 
 void Reset_Handler(void)
 {
+    uint32_t *src = &_sidata, *dst = &_sdata;
+    while (dst < &_edata) *dst++ = *src++;
+    for (dst = &_sbss; dst < &_ebss; ++dst) *dst = 0;
     /* CPACR: full access to CP10/CP11 (the FPU) before any float code runs. */
     *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20;
     __asm__ volatile("dsb\n isb" ::: "memory");
-    _start();
-    semihost_exit(0);
+    if (data_probe != 0x600dda7au) semihost_exit(4);
+    initialise_monitor_handles();
+    __libc_init_array();
+    semihost_exit((uint32_t)main());
 }
 
 void Fault_Handler(void) { semihost_exit(3); }
+
+/* newlib's __libc_init_array calls _init (crti.o's, not linked here). */
+void _init(void) {}
 
 #define H(f) ((uintptr_t)(f))
 __attribute__((section(".isr_vector"), used)) static const uintptr_t vectors[16] = {
