@@ -54,6 +54,12 @@ fn main() {
     // (same function, same bits; f32 `Debug` round-trips exactly). The MCU keeps it
     // in flash and never holds the f64 copy or the cast's temporaries in RAM.
     let cfg32: comanip_core::FleetConfig<f32> = fleet.config.cast();
+    // `Debug` prints an infinite limit (the default: off) as `inf`.
+    writeln!(
+        src,
+        "#[allow(non_upper_case_globals, dead_code)]\nconst inf: f32 = f32::INFINITY;"
+    )
+    .unwrap();
     writeln!(
         src,
         "/// The fleet in f32, `cast()` of the host loader's f64 configuration."

@@ -158,13 +158,13 @@ static mut CTL: MaybeUninit<Controller<f32>> = MaybeUninit::uninit();
 static mut PLANT: MaybeUninit<Plant<f32>> = MaybeUninit::uninit();
 
 #[inline(never)]
-fn setup_controller() -> Option<&'static Controller<f32>> {
+fn setup_controller() -> Option<&'static mut Controller<f32>> {
     let c = Controller::new(fleet::FLEET).ok()?;
     // SAFETY: called once, before any reference to CTL exists (single core, no
     // interrupts use it).
     unsafe {
         let slot = &mut *core::ptr::addr_of_mut!(CTL);
-        Some(&*slot.write(c))
+        Some(slot.write(c))
     }
 }
 
@@ -178,12 +178,12 @@ fn setup_plant() -> Option<&'static mut Plant<f32>> {
     }
 }
 
-fn setup() -> Option<(&'static Controller<f32>, &'static mut Plant<f32>)> {
+fn setup() -> Option<(&'static mut Controller<f32>, &'static mut Plant<f32>)> {
     Some((setup_controller()?, setup_plant()?))
 }
 
 #[inline(never)]
-fn run(ctl: &Controller<f32>, plant: &mut Plant<f32>) -> bool {
+fn run(ctl: &mut Controller<f32>, plant: &mut Plant<f32>) -> bool {
     let Ok(mut out) = hio::hstdout() else {
         return false;
     };
