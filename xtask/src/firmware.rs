@@ -382,8 +382,10 @@ struct Row {
     stack: u64,
 }
 
-/// `cargo xtask footprint`: measures and writes the table into docs/BENCHMARKS.md.
-pub fn footprint(root: &Path) -> Result<(), String> {
+/// `cargo xtask footprint [--check]`: measures and writes the table into
+/// docs/BENCHMARKS.md; with `check`, requires the committed table to equal the
+/// fresh measurement instead (QEMU's instruction counts are deterministic).
+pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let cases: [(Board, &str, u32); 4] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
@@ -444,8 +446,25 @@ pub fn footprint(root: &Path) -> Result<(), String> {
         "\nBudgets (paper-4, Cortex-M4F): ≤ {BUDGET_INSTRUCTIONS:.0} instructions / step, \
          flash ≤ {BUDGET_FLASH} B, RAM (static + stack) ≤ {BUDGET_RAM} B."
     );
-    write_section(&root.join("docs").join("BENCHMARKS.md"), &t)?;
-    print!("{t}");
+    let benchmarks = root.join("docs").join("BENCHMARKS.md");
+    if check {
+        let committed = fs::read_to_string(&benchmarks).unwrap_or_default();
+        let body = committed
+            .split(BEGIN)
+            .nth(1)
+            .and_then(|s| s.split(END).next())
+            .map(|s| s.strip_prefix('\n').unwrap_or(s));
+        if body != Some(t.as_str()) {
+            return Err(format!(
+                "docs/BENCHMARKS.md footprint table is stale: run `cargo xtask footprint` \
+                 and commit the result; fresh measurement:\n{t}"
+            ));
+        }
+        eprintln!("xtask: docs/BENCHMARKS.md footprint table equals a fresh measurement");
+    } else {
+        write_section(&benchmarks, &t)?;
+        print!("{t}");
+    }
 
     let p4 = rows
         .iter()
