@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int failures = 0;
@@ -116,8 +117,80 @@ static int any_nonzero(const comanip_command_t *c, int n) { return !all_zero(c, 
         comanip_fleet_t *f = &g_;                                                      \
         make_fleet(f);                                                                 \
         modify;                                                                        \
-        EXPECT(comanip_init(&ctl, f), code);                                           \
+        EXPECT(comanip_init(&ctl, sizeof ctl, f), code);                              \
     } while (0)
+
+/* Every refused init, on a controller that was armed before, leaves it uninitialised. */
+static void expect_init_disarms(comanip_status got, comanip_status code,
+                                const comanip_fleet_t *f, comanip_measurement_t *m)
+{
+    comanip_command_t c[N];
+    ++checks;
+    if (got >= 0 && got < 64) seen[got] = 1;
+    if (got != code) {
+        ++failures;
+        fprintf(stderr, "init: got %d (%s), expected %d (%s)\n", (int)got,
+                comanip_status_str(got), (int)code, comanip_status_str(code));
+    }
+    poison(c, N);
+    EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
+    CHECK(all_zero(c, N));
+    EXPECT(comanip_halt_reason(&ctl), COMANIP_NOT_INITIALIZED);
+    EXPECT(comanip_init(&ctl, sizeof ctl, f), COMANIP_OK); /* armed again for the next case */
+}
+
+/* Storage size and alignment: an error status, never a write past the buffer. */
+static void test_init_storage(const comanip_fleet_t *f, comanip_measurement_t *m)
+{
+    static comanip_controller_t big; /* aligned storage to carve misaligned views from */
+    comanip_command_t c[N];
+    unsigned char *tiny;
+    comanip_controller_t *small;
+    size_t off;
+
+    /* An armed controller: NULL fleet, short size and bad fleets all disarm it. */
+    EXPECT(comanip_init(&ctl, sizeof ctl, f), COMANIP_OK);
+    expect_init_disarms(comanip_init(&ctl, sizeof ctl, NULL), COMANIP_NULL_POINTER, f, m);
+    expect_init_disarms(comanip_init(&ctl, sizeof ctl - 1, f), COMANIP_BAD_STORAGE_SIZE, f, m);
+    expect_init_disarms(comanip_init(&ctl, 4, f), COMANIP_BAD_STORAGE_SIZE, f, m);
+    {
+        comanip_fleet_t g = *f;
+        g.n_robots = 0;
+        expect_init_disarms(comanip_init(&ctl, sizeof ctl, &g), COMANIP_NO_ROBOTS, f, m);
+    }
+    /* Sizes 0..3: nothing can be written, not even the mark (valgrind checks it). */
+    EXPECT(comanip_init(&ctl, 0, f), COMANIP_BAD_STORAGE_SIZE);
+    tiny = (unsigned char *)malloc(1);
+    CHECK(tiny != NULL);
+    EXPECT(comanip_init((comanip_controller_t *)(void *)tiny, 1, f), COMANIP_BAD_STORAGE_SIZE);
+    free(tiny);
+    /* A heap buffer one byte short: refused, no write past it (valgrind checks it). */
+    small = (comanip_controller_t *)malloc(sizeof(comanip_controller_t) - 1);
+    CHECK(small != NULL);
+    EXPECT(comanip_init(small, sizeof(comanip_controller_t) - 1, f), COMANIP_BAD_STORAGE_SIZE);
+    poison(c, N);
+    EXPECT(comanip_step(small, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
+    CHECK(all_zero(c, N));
+    free(small);
+    /* Every misaligned address is refused by init and by every other call. */
+    EXPECT(comanip_init(&big, sizeof big, f), COMANIP_OK);
+    for (off = 1; off < COMANIP_STORAGE_ALIGN; ++off) {
+        comanip_controller_t *mis = (comanip_controller_t *)(void *)((unsigned char *)&big + off);
+        comanip_controller_f_t *mis_f = (comanip_controller_f_t *)(void *)mis;
+        EXPECT(comanip_init(mis, sizeof big - off, f), COMANIP_BAD_ALIGNMENT);
+        poison(c, N);
+        EXPECT(comanip_step(mis, 0.0, m, N, c, N), COMANIP_BAD_ALIGNMENT);
+        CHECK(all_zero(c, N));
+        EXPECT(comanip_rearm(mis), COMANIP_BAD_ALIGNMENT);
+        EXPECT(comanip_halt_reason(mis), COMANIP_BAD_ALIGNMENT);
+        CHECK(comanip_n_zeta(mis) == 0);
+        EXPECT(comanip_rearm_f(mis_f), COMANIP_BAD_ALIGNMENT);
+    }
+    /* The misaligned inits wrote their mark over big's first bytes: not armed any more. */
+    EXPECT(comanip_halt_reason(&big), COMANIP_NOT_INITIALIZED);
+    EXPECT(comanip_init(&big, sizeof big, f), COMANIP_OK);
+    EXPECT(comanip_halt_reason(&big), COMANIP_OK);
+}
 
 static void test_init(void)
 {
@@ -129,8 +202,8 @@ static void test_init(void)
     make_fleet(&f);
     EXPECT(comanip_fleet_defaults(NULL), COMANIP_NULL_POINTER);
     EXPECT(comanip_arm_defaults(NULL), COMANIP_NULL_POINTER);
-    EXPECT(comanip_init(NULL, &f), COMANIP_NULL_POINTER);
-    EXPECT(comanip_init(&ctl, NULL), COMANIP_NULL_POINTER);
+    EXPECT(comanip_init(NULL, sizeof ctl, &f), COMANIP_NULL_POINTER);
+    EXPECT(comanip_init(&ctl, sizeof ctl, NULL), COMANIP_NULL_POINTER);
 
     /* Zeroed storage is not an initialised controller. */
     memset(&ctl, 0, sizeof ctl);
@@ -196,12 +269,14 @@ static void test_init(void)
     EXPECT_INIT(f->control.max_measurement_age = 0.0, COMANIP_BAD_WATCHDOG);
     EXPECT_INIT(f->control.max_measurement_age = NAN, COMANIP_BAD_WATCHDOG);
     EXPECT_INIT(f->control.max_measurement_age = INFINITY, COMANIP_OK);
+    EXPECT_INIT(f->robots[0].arms[0].q_max[1] = 0.55, COMANIP_BAD_LIMITS); /* q0[1] = 0.6 */
 
     /* A refused init leaves the storage uninitialised. */
     EXPECT_INIT(f->n_robots = 0, COMANIP_NO_ROBOTS);
     poison(c, N);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_NOT_INITIALIZED);
     CHECK(all_zero(c, N));
+    test_init_storage(&f, m);
 }
 
 /* Runs `bad` (a step call that must fail with `code`) on a freshly armed controller,
@@ -237,6 +312,60 @@ static void expect_latch(comanip_status got, comanip_status code, comanip_comman
     CHECK(any_nonzero(c, N));
 }
 
+/* Out-of-order measurements and the plausibility limits on jumps between steps. */
+static void test_order_and_jumps(const comanip_fleet_t *f)
+{
+    comanip_measurement_t m[N];
+    comanip_command_t c[N];
+
+    /* A measurement older than the robot's previous one; equal is fine. */
+    measure(f, 4.0, m);
+    EXPECT(comanip_step(&ctl, 4.0, m, N, c, N), COMANIP_OK);
+    EXPECT(comanip_step(&ctl, 4.02, m, N, c, N), COMANIP_OK); /* same sample again */
+    m[1].timestamp = 3.99; /* within the watchdog, but older than 4.0 */
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.04, m, N, c, N), COMANIP_OLDER_MEASUREMENT, c, 1, 4.04);
+
+    /* Bad limits are refused, the limits stay off. */
+    EXPECT(comanip_set_jump_limits(&ctl, 0.0, 0.5), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(&ctl, 0.5, NAN), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(&ctl, -1.0, 0.5), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_jump_limits(NULL, 0.5, 0.5), COMANIP_NULL_POINTER);
+    EXPECT(comanip_set_trajectory_start(&ctl, NAN), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_set_trajectory_start(&ctl, INFINITY), COMANIP_BAD_ARGUMENT);
+    EXPECT(comanip_halt_reason(&ctl), COMANIP_OK); /* setters never halt */
+    measure(f, 4.1, m);
+    m[0].pose[0] += 5.0; /* 5 m jump, limits off: accepted */
+    EXPECT(comanip_step(&ctl, 4.1, m, N, c, N), COMANIP_OK);
+
+    /* Limits on: 0.5 m, 0.3 rad. */
+    EXPECT(comanip_set_jump_limits(&ctl, 0.5, 0.3), COMANIP_OK);
+    measure(f, 4.2, m);
+    poison(c, N); /* back by 5 m */
+    expect_latch(comanip_step(&ctl, 4.2, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.2);
+    /* (the re-armed step at 4.2 was not checked: it is the first after rearm) */
+    measure(f, 4.3, m);
+    m[1].pose[0] += 0.3;
+    m[1].pose[1] += 0.3; /* 0.42 m: plausible */
+    m[0].q[0][2] += 0.29;
+    EXPECT(comanip_step(&ctl, 4.3, m, N, c, N), COMANIP_OK);
+    m[1].pose[1] += 0.4; /* 0.4 m more in y: plausible */
+    m[0].timestamp = m[1].timestamp = 4.4;
+    EXPECT(comanip_step(&ctl, 4.4, m, N, c, N), COMANIP_OK);
+    m[0].q[0][2] -= 0.31; /* a joint by 0.31 rad */
+    m[0].timestamp = m[1].timestamp = 4.5;
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.5, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.5);
+    measure(f, 4.6, m);
+    m[1].pose[2] += 0.31; /* the yaw by 0.31 rad */
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.6, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.6);
+    measure(f, 4.7, m);
+    m[0].pose[2] += 2.0 * 3.14159265358979 - 0.1; /* the same heading less 0.1 rad */
+    EXPECT(comanip_step(&ctl, 4.7, m, N, c, N), COMANIP_OK);
+    EXPECT(comanip_set_jump_limits(&ctl, INFINITY, INFINITY), COMANIP_OK); /* off again */
+}
+
 static void test_step(void)
 {
     comanip_fleet_t f;
@@ -247,7 +376,7 @@ static void test_step(void)
     size_t k;
 
     make_fleet(&f);
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     EXPECT(comanip_halt_reason(&ctl), COMANIP_OK);
     CHECK(comanip_n_zeta(&ctl) == 6);
     EXPECT(comanip_get_zeta(&ctl, z, 6), COMANIP_NO_DATA);
@@ -351,6 +480,8 @@ static void test_step(void)
     m[1] = m[0];
     poison(c, N);
     expect_latch(comanip_step(&ctl, 3.0, m, N, c, N), COMANIP_FORMATION_UNDEFINED, c, 1, 3.0);
+
+    test_order_and_jumps(&f);
 }
 
 static void test_external_and_paper(void)
@@ -362,7 +493,7 @@ static void test_external_and_paper(void)
 
     make_fleet(&f);
     f.trajectory.kind = COMANIP_TRAJECTORY_EXTERNAL;
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     measure(&f, 0.0, m);
     poison(c, N);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_REFERENCE);
@@ -391,7 +522,7 @@ static void test_external_and_paper(void)
     /* Paper mode: an arm pointing straight up has a rank-2 Jacobian. */
     make_fleet(&f);
     f.control.mode = COMANIP_MODE_PAPER;
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     measure(&f, 0.0, m);
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_OK);
     m[0].q[0][1] = 1.5707963267948966;
@@ -434,20 +565,20 @@ static void test_float(void)
     g.trajectory.center[2] = 0.55f;
     g.trajectory.radius = 2.0f;
     g.trajectory.period = 60.0f;
-    EXPECT(comanip_init_f(&ctl_f, &g), COMANIP_OK);
-    EXPECT(comanip_init(&ctl, &f), COMANIP_OK);
+    EXPECT(comanip_init_f(&ctl_f, sizeof ctl_f, &g), COMANIP_OK);
+    EXPECT(comanip_init(&ctl, sizeof ctl, &f), COMANIP_OK);
     CHECK(comanip_n_zeta_f(&ctl_f) == 6);
 
     measure(&f, 0.0, m);
     memset(mf, 0, sizeof mf);
     for (i = 0; i < N; ++i) {
-        mf[i].timestamp = 0.0f;
+        mf[i].timestamp = 0.0;
         for (k = 0; k < 3; ++k) mf[i].pose[k] = (float)m[i].pose[k];
         for (a = 0; a < 2; ++a)
             for (k = 0; k < 4; ++k) mf[i].q[a][k] = (float)m[i].q[a][k];
     }
     EXPECT(comanip_step(&ctl, 0.0, m, N, c, N), COMANIP_OK);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_OK);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_OK);
     for (i = 0; i < N; ++i) {
         CHECK(fabs(c[i].u - cf[i].u) < 1e-4);
         CHECK(fabs(c[i].omega - cf[i].omega) < 1e-4);
@@ -464,25 +595,24 @@ static void test_float(void)
         EXPECT(comanip_get_flags_f(&ctl_f, &fl), COMANIP_OK);
     }
     /* Watchdog in float; latch; re-arm. */
-    mf[0].timestamp = 0.0f;
-    mf[1].timestamp = 0.0f;
-    EXPECT(comanip_step_f(&ctl_f, 0.5f, mf, N, cf, N), COMANIP_STALE_MEASUREMENT);
+    mf[0].timestamp = 0.0;
+    mf[1].timestamp = 0.0;
+    EXPECT(comanip_step_f(&ctl_f, 0.5, mf, N, cf, N), COMANIP_STALE_MEASUREMENT);
     for (i = 0; i < N; ++i) CHECK(cf[i].u == 0.0f && cf[i].omega == 0.0f && cf[i].dq[0][1] == 0.0f);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_HALTED);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_HALTED);
     EXPECT(comanip_halt_reason_f(&ctl_f), COMANIP_STALE_MEASUREMENT);
     EXPECT(comanip_rearm_f(&ctl_f), COMANIP_OK);
-    EXPECT(comanip_step_f(&ctl_f, 0.0f, mf, N, cf, N), COMANIP_OK);
+    EXPECT(comanip_step_f(&ctl_f, 0.0, mf, N, cf, N), COMANIP_OK);
     {
         float zd[6] = {0};
-        EXPECT(comanip_step_external_f(&ctl_f, 0.0f, mf, N, zd, zd, 6, cf, N), COMANIP_REFERENCE);
+        EXPECT(comanip_step_external_f(&ctl_f, 0.0, mf, N, zd, zd, 6, cf, N), COMANIP_REFERENCE);
     }
 }
 
-/* Codes 34..39 belong to another group of statuses; skipped while this build lacks
- * them (their text is then "unknown status code"). */
+/* Code 39 is unused (the robot-controller API's codes start at 40). */
 static int reserved(int a)
 {
-    return a >= 34 && a < 40 && strcmp(comanip_status_str(a), "unknown status code") == 0;
+    return a == 39;
 }
 
 /* The robot-controller API's codes: produced by test_robot.c. */

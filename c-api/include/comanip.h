@@ -43,7 +43,7 @@
  *     fleet.formation.shape[0][0] = 1.2; // bar length d, m
  *     fleet.formation.shape[0][1] = 1.5708; // its heading theta, rad
  *     fleet.trajectory.center[2] = 0.55; // carrying height, m
- *     if (comanip_init(&ctl, &fleet) != COMANIP_OK) return 1;
+ *     if (comanip_init(&ctl, sizeof ctl, &fleet) != COMANIP_OK) return 1;
  *     for (k = 0; k < 100; ++k) { // 1 s at 100 Hz
  *         double t = 0.01 * k;
  *         for (i = 0; i < 2; ++i) { // measured (here: the initial) state, time-stamped
@@ -70,6 +70,65 @@
  * NaN/Inf values, out-of-range kinds, too many robots, time going backwards each
  * have their own status code; comanip_status_str() gives a message.
  *
+ * Frames, signs and units (SI: m, s, rad; angles in rad, counter-clockwise positive seen
+ * from above):
+ * - World frame: x, y horizontal, z up. A platform pose is (x, y, psi): position of the
+ *   platform's reference point, m, and yaw psi, the angle from the world x axis to the
+ *   platform's forward axis.
+ * - Platform frame: x forward (along psi), y to the left, z up. An arm's `mount` is
+ *   (forward, left) in it, m.
+ * - Commands (`comanip_command_t`): `u` forward speed along the platform's x axis, m/s
+ *   (negative: reversing); `u_lat` lateral speed along its y axis, to the left, m/s
+ *   (omnidirectional only, else 0); `omega` yaw rate d(psi)/dt, rad/s, counter-clockwise
+ *   (to the left) positive; `delta` front-wheel steering angle, rad, positive steering to
+ *   the left, with omega = u tan(delta) / wheelbase (car-like only, else 0); `dq` joint
+ *   rates dq/dt, rad/s, with the joints' signs. The world velocity of the reference point
+ *   is (u cos psi - u_lat sin psi, u sin psi + u_lat cos psi).
+ * - Joints: q1 yaw of the arm about the vertical axis at its mount, relative to the
+ *   platform's forward axis, counter-clockwise positive; q2, q3, q4 pitch of links 2..4,
+ *   each relative to the previous link (q2 to the horizontal), positive raising the
+ *   link's tip. Links: l1 vertical from the mount (on top of the platform `height`),
+ *   l2..l4 in the arm's vertical plane. The end-effector is
+ *   h = (mount + r (cos(psi+q1), sin(psi+q1)), height + l1 + l2 s2 + l3 s23 + l4 s234)
+ *   with r = l2 c2 + l3 c23 + l4 c234 (s23 = sin(q2+q3), ...), world frame, m.
+ * - Formation zeta (3M values): the formation point P = (x, y, z), m (weighted between
+ *   the end-effectors, `weighting`), then per chained pair of end-effectors A -> B the
+ *   shape (d, theta, phi) of B - A: d = |B - A|, m; theta = atan2(dy, dx), the pair's
+ *   heading in the horizontal plane from the world x axis, counter-clockwise, in
+ *   (-pi, pi]; phi = atan2(dz, hypot(dx, dy)), the elevation of B above A, in
+ *   (-pi/2, pi/2). `formation.shape[k]` gives (d, theta, phi) of pair k; the `theta` mode
+ *   says whether theta is held fixed or follows the path's tangent.
+ *
+ * Time base: the step time `t` and every measurement timestamp are `double` seconds in
+ * both flavours, on one monotonic clock of any origin (e.g. a 64-bit microsecond counter
+ * times 1e-6). The library forms every time difference in double: the watchdog age
+ * `t - timestamp`, the order checks, the period since the last step and the trajectory
+ * time `tau = t - t_start` (comanip_set_trajectory_start, default 0; `tau` is 0 before
+ * t_start). At uptime t double resolves ulp(t) = 2^-52 t: 2 ns at 1e7 s (116 days), 7 ns
+ * after a year, 0.2 us after 30 years. Only the differences are rounded to the flavour's
+ * scalar: the period to float's 6e-8 relative, and `tau`, which a float controller
+ * resolves to 2^-23 tau: 1.2 us at 10 s, 0.12 ms at 1000 s, 1.9 ms at 16384 s (4.6 h).
+ * So uptime costs no precision; a float-flavour trajectory that runs for hours should be
+ * restarted from time to time (a hold trajectory does not depend on `tau`). A float
+ * controller started at t0 = 1e7 s with t_start = t0 gives the same commands as one
+ * started at 0 (bit-identical for a period exact in binary, e.g. 1/128 s; within 6e-8
+ * at 100 Hz; `c-api/tests/time_base.rs`).
+ *
+ * Storage and alignment: a controller lives in caller storage of `sizeof` its type
+ * (comanip_controller_t / comanip_controller_f_t), at an address that is a multiple of
+ * COMANIP_STORAGE_ALIGN (8); pass the size to comanip_init. Misaligned or short storage is
+ * refused with a status, never written past its size.
+ *
+ * Thread and interrupt safety: the library has no global or static mutable state; all of
+ * a controller's state is in its storage. Calls on different controllers are independent
+ * and may run at the same time (threads, or interrupts of different priorities). Calls
+ * on one controller must not overlap: use it from one thread or interrupt context, or
+ * guard it (a mutex, or disabling the interrupt). No call blocks, allocates, or touches
+ * hardware; an interrupt handler that steps a float controller uses the FPU, so the
+ * interrupted code's FPU registers must be saved (Cortex-M4F lazy stacking, on by default,
+ * does it). comanip_status_str returns static strings. Host builds catch Rust panics at
+ * the boundary (COMANIP_PANIC); MCU builds (no_std) trap on a panic (udf, HardFault).
+ *
  * Decentralized deployment (one controller per robot MCU, fed by a formation
  * coordinator over a network): comanip_robot_init() with that robot's
  * comanip_robot_setup_t only, comanip_robot_step() with the robot's measurement and the
@@ -78,11 +137,8 @@
  * (COMANIP_REPORT_LEN bytes). A refused message returns its status (40..48) but is no
  * error of the step: the command is written, nothing latches. Past
  * `control.reference_timeout` without a fresh reference the robot is brought to rest
- * (COMANIP_FLAG_REFERENCE_STALE). Units: s, m, rad; positions in the inertial frame.
- *
- * Thread safety: calls on different controllers are independent; one controller
- * must not be used from two threads at once. Host builds catch Rust panics at the
- * boundary (COMANIP_PANIC); MCU builds (no_std) abort on a panic.
+ * (COMANIP_FLAG_REFERENCE_STALE). Units: s, m, rad; positions in the world frame. A
+ * robot controller follows the same storage, alignment and thread rules as above.
  */
 
 
@@ -138,6 +194,13 @@
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
  */
 #define COMANIP_N_STATUS 51
+
+/**
+ * Required alignment, bytes, of controller storage (`comanip_controller_t`,
+ * `comanip_controller_f_t`): the address must be a multiple of it. A `static`
+ * or automatic variable of those types, and `malloc`, satisfy it.
+ */
+#define COMANIP_STORAGE_ALIGN 8
 
 /**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
@@ -349,6 +412,31 @@ enum comanip_status
      * `q_min > q_max`, a NaN bound) or an initial joint outside its range.
      */
     COMANIP_BAD_LIMITS = 33,
+    /**
+     * `comanip_init`: the storage size passed is smaller than the flavour's
+     * `sizeof(comanip_controller_t)` / `sizeof(comanip_controller_f_t)`; nothing
+     * past the given size was written.
+     */
+    COMANIP_BAD_STORAGE_SIZE = 34,
+    /**
+     * The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
+     */
+    COMANIP_BAD_ALIGNMENT = 35,
+    /**
+     * A measurement's timestamp is earlier than the same robot's measurement of the
+     * previous successful step (measurements out of order).
+     */
+    COMANIP_OLDER_MEASUREMENT = 36,
+    /**
+     * Plausibility check (`comanip_set_jump_limits`): a robot's position, yaw or a
+     * joint moved more than its limit since the previous successful step.
+     */
+    COMANIP_IMPLAUSIBLE_JUMP = 37,
+    /**
+     * A setter's argument is out of range (a NaN or non-positive jump limit, a
+     * non-finite trajectory start time).
+     */
+    COMANIP_BAD_ARGUMENT = 38,
     /**
      * Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
      */
@@ -854,15 +942,19 @@ typedef struct {
  */
 typedef struct {
     /**
-     * Time the measurement was taken, s (same clock as the step time).
+     * Time the measurement was taken, s, on the step time's clock; `double` in both
+     * flavours (see "Time base" in the file comment).
      */
     double timestamp;
     /**
-     * Platform pose (x, y, psi), m, m, rad.
+     * Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+     * x axis to the platform's forward axis, rad, counter-clockwise positive.
      */
     double pose[3];
     /**
-     * Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+     * Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+     * axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+     * tip (rows past the robot's arm count ignored).
      */
     double q[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_measurement_f64;
@@ -877,23 +969,25 @@ typedef comanip_measurement_f64 comanip_measurement_t;
  */
 typedef struct {
     /**
-     * Forward speed u, m/s.
+     * Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
      */
     double u;
     /**
-     * Lateral speed, m/s (omnidirectional only, else 0).
+     * Lateral speed along the platform's y axis, positive to the left, m/s
+     * (omnidirectional only, else 0).
      */
     double u_lat;
     /**
-     * Yaw rate, rad/s (car-like: the rate that `delta` realises).
+     * Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+     * (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
      */
     double omega;
     /**
-     * Steering angle, rad (car-like only, else 0).
+     * Steering angle, rad, positive steering to the left (car-like only, else 0).
      */
     double delta;
     /**
-     * Joint rates of each arm, rad/s.
+     * Joint rates dq/dt of each arm, rad/s, with the joints' signs.
      */
     double dq[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_command_f64;
@@ -1209,15 +1303,19 @@ typedef struct {
  */
 typedef struct {
     /**
-     * Time the measurement was taken, s (same clock as the step time).
+     * Time the measurement was taken, s, on the step time's clock; `double` in both
+     * flavours (see "Time base" in the file comment).
      */
-    float timestamp;
+    double timestamp;
     /**
-     * Platform pose (x, y, psi), m, m, rad.
+     * Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+     * x axis to the platform's forward axis, rad, counter-clockwise positive.
      */
     float pose[3];
     /**
-     * Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+     * Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+     * axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+     * tip (rows past the robot's arm count ignored).
      */
     float q[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_measurement_f32;
@@ -1232,23 +1330,25 @@ typedef comanip_measurement_f32 comanip_measurement_f_t;
  */
 typedef struct {
     /**
-     * Forward speed u, m/s.
+     * Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
      */
     float u;
     /**
-     * Lateral speed, m/s (omnidirectional only, else 0).
+     * Lateral speed along the platform's y axis, positive to the left, m/s
+     * (omnidirectional only, else 0).
      */
     float u_lat;
     /**
-     * Yaw rate, rad/s (car-like: the rate that `delta` realises).
+     * Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+     * (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
      */
     float omega;
     /**
-     * Steering angle, rad (car-like only, else 0).
+     * Steering angle, rad, positive steering to the left (car-like only, else 0).
      */
     float delta;
     /**
-     * Joint rates of each arm, rad/s.
+     * Joint rates dq/dt of each arm, rad/s, with the joints' signs.
      */
     float dq[COMANIP_MAX_ARMS][COMANIP_JOINTS];
 } comanip_command_f32;
@@ -1442,15 +1542,21 @@ comanip_status comanip_arm_defaults(comanip_arm_t *arm);
 
 /**
  * Validates `*fleet` and initialises the controller in the caller's storage
- * `*ctl` (double flavour). On success the controller is armed, with no output
- * yet. On failure the storage is marked uninitialised (every later call
- * returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
- * `*fleet` is copied; it need not outlive the call.
+ * `*ctl` of `size` bytes (double flavour); pass `sizeof *ctl` (or the size of the
+ * buffer `ctl` points into). On success the controller is armed, with no output
+ * yet. Every failure first marks the storage uninitialised (every later call
+ * returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+ * only if `size >= 4`), then returns the first problem, checked in order: NULL
+ * `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+ * `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_t)`
+ * (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+ * is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
  */
-comanip_status comanip_init(comanip_controller_t *ctl, const comanip_fleet_t *fleet);
+comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comanip_fleet_t *fleet);
 
 /**
- * Runs one control period at time `t` (s) (double flavour).
+ * Runs one control period at time `t` (s, `double` in both flavours; see "Time
+ * base" in the file comment) (double flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -1461,8 +1567,10 @@ comanip_status comanip_init(comanip_controller_t *ctl, const comanip_fleet_t *fl
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
  * `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
  * equal is allowed), per measurement: non-finite values, timestamp later than
- * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
- * then the control law's own errors. Trajectory `EXTERNAL` needs
+ * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+ * timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+ * equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+ * off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
  * `comanip_step_external` (else `COMANIP_REFERENCE`).
  */
 comanip_status comanip_step(comanip_controller_t *ctl,
@@ -1488,6 +1596,31 @@ comanip_status comanip_step_external(comanip_controller_t *ctl,
                                      size_t n_zeta,
                                      comanip_command_t *cmd,
                                      size_t n_cmd);
+
+/**
+ * Sets the trajectory's start time `t_start` (s, on the step time's clock) (double
+ * flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+ * start point, `t - t_start` taken as 0, before `t_start`). `comanip_init` sets 0.
+ * Start a trajectory at the current time to keep `t - t_start` small (the float
+ * flavour evaluates it as `float`; see "Time base" in the file comment).
+ * `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_trajectory_start(comanip_controller_t *ctl, double t_start);
+
+/**
+ * Sets the plausibility limits (double flavour): a step fails with
+ * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+ * a robot's platform moved more than `max_position` (m, horizontal distance), or
+ * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+ * limit off (the default after init); after init or rearm the first step is
+ * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+ * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_jump_limits(comanip_controller_t *ctl,
+                                       double max_position,
+                                       double max_angle);
 
 /**
  * Clears a latched halt (double flavour): the next step runs normally. Also
@@ -1587,15 +1720,23 @@ comanip_status comanip_arm_defaults_f(comanip_arm_f_t *arm);
 
 /**
  * Validates `*fleet` and initialises the controller in the caller's storage
- * `*ctl` (float flavour). On success the controller is armed, with no output
- * yet. On failure the storage is marked uninitialised (every later call
- * returns `COMANIP_NOT_INITIALIZED`) and the status names the first problem.
- * `*fleet` is copied; it need not outlive the call.
+ * `*ctl` of `size` bytes (float flavour); pass `sizeof *ctl` (or the size of the
+ * buffer `ctl` points into). On success the controller is armed, with no output
+ * yet. Every failure first marks the storage uninitialised (every later call
+ * returns `COMANIP_NOT_INITIALIZED`; only the first 4 bytes are written, and
+ * only if `size >= 4`), then returns the first problem, checked in order: NULL
+ * `ctl` (`COMANIP_NULL_POINTER`), an address that is not a multiple of
+ * `COMANIP_STORAGE_ALIGN` (`COMANIP_BAD_ALIGNMENT`), `size < sizeof(comanip_controller_f_t)`
+ * (`COMANIP_BAD_STORAGE_SIZE`), NULL `fleet`, then the fleet's own errors. Nothing
+ * is ever written past `size` bytes. `*fleet` is copied; it need not outlive the call.
  */
-comanip_status comanip_init_f(comanip_controller_f_t *ctl, const comanip_fleet_f_t *fleet);
+comanip_status comanip_init_f(comanip_controller_f_t *ctl,
+                              size_t size,
+                              const comanip_fleet_f_t *fleet);
 
 /**
- * Runs one control period at time `t` (s) (float flavour).
+ * Runs one control period at time `t` (s, `double` in both flavours; see "Time
+ * base" in the file comment) (float flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
@@ -1606,12 +1747,14 @@ comanip_status comanip_init_f(comanip_controller_f_t *ctl, const comanip_fleet_f
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
  * `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
  * equal is allowed), per measurement: non-finite values, timestamp later than
- * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`);
- * then the control law's own errors. Trajectory `EXTERNAL` needs
+ * `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+ * timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
+ * equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
+ * off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
  * `comanip_step_external` (else `COMANIP_REFERENCE`).
  */
 comanip_status comanip_step_f(comanip_controller_f_t *ctl,
-                              float t,
+                              double t,
                               const comanip_measurement_f_t *meas,
                               size_t n_meas,
                               comanip_command_f_t *cmd,
@@ -1625,7 +1768,7 @@ comanip_status comanip_step_f(comanip_controller_f_t *ctl,
  * (`COMANIP_REFERENCE`), with the same safe-stop semantics as every error.
  */
 comanip_status comanip_step_external_f(comanip_controller_f_t *ctl,
-                                       float t,
+                                       double t,
                                        const comanip_measurement_f_t *meas,
                                        size_t n_meas,
                                        const float *zeta_d,
@@ -1633,6 +1776,31 @@ comanip_status comanip_step_external_f(comanip_controller_f_t *ctl,
                                        size_t n_zeta,
                                        comanip_command_f_t *cmd,
                                        size_t n_cmd);
+
+/**
+ * Sets the trajectory's start time `t_start` (s, on the step time's clock) (float
+ * flavour): from now on the planner is evaluated at `t - t_start` (and holds its
+ * start point, `t - t_start` taken as 0, before `t_start`). `comanip_init_f` sets 0.
+ * Start a trajectory at the current time to keep `t - t_start` small (the float
+ * flavour evaluates it as `float`; see "Time base" in the file comment).
+ * `COMANIP_BAD_ARGUMENT` for a non-finite `t_start`, `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_trajectory_start_f(comanip_controller_f_t *ctl, double t_start);
+
+/**
+ * Sets the plausibility limits (float flavour): a step fails with
+ * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
+ * a robot's platform moved more than `max_position` (m, horizontal distance), or
+ * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
+ * limit off (the default after init); after init or rearm the first step is
+ * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
+ * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ */
+comanip_status comanip_set_jump_limits_f(comanip_controller_f_t *ctl,
+                                         float max_position,
+                                         float max_angle);
 
 /**
  * Clears a latched halt (float flavour): the next step runs normally. Also
@@ -1899,7 +2067,7 @@ comanip_status comanip_robot_init_f(comanip_robot_controller_f_t *ctl,
  * older than `max_measurement_age`), the message, the control law.
  */
 comanip_status comanip_robot_step_f(comanip_robot_controller_f_t *ctl,
-                                    float t,
+                                    double t,
                                     const comanip_measurement_f_t *meas,
                                     const uint8_t *msg,
                                     size_t msg_len,

@@ -55,6 +55,11 @@ pub const COMANIP_CONTROLLER_F_WORDS: usize = 1264;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
 pub const COMANIP_N_STATUS: i32 = 51;
+/// Required alignment, bytes, of controller storage (`comanip_controller_t`,
+/// `comanip_controller_f_t`): the address must be a multiple of it. A `static`
+/// or automatic variable of those types, and `malloc`, satisfy it.
+pub const COMANIP_STORAGE_ALIGN: usize = 8;
+const STORAGE_ALIGN: usize = COMANIP_STORAGE_ALIGN;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
 pub const COMANIP_FLAG_DAMPED: u32 = 1;
@@ -89,6 +94,8 @@ const _: () = {
     assert!(align_of::<State<f64>>() <= align_of::<comanip_controller_t>());
     assert!(size_of::<State<f32>>() <= size_of::<comanip_controller_f_t>());
     assert!(align_of::<State<f32>>() <= align_of::<comanip_controller_f_t>());
+    assert!(align_of::<State<f64>>() <= COMANIP_STORAGE_ALIGN);
+    assert!(align_of::<State<f32>>() <= COMANIP_STORAGE_ALIGN);
 };
 
 /// Result of every API call. `COMANIP_OK` is 0; every other value is an error.
@@ -170,6 +177,21 @@ pub enum comanip_status {
     /// Configuration: a limit out of range (negative speed or acceleration limit,
     /// `q_min > q_max`, a NaN bound) or an initial joint outside its range.
     COMANIP_BAD_LIMITS = 33,
+    /// `comanip_init`: the storage size passed is smaller than the flavour's
+    /// `sizeof(comanip_controller_t)` / `sizeof(comanip_controller_f_t)`; nothing
+    /// past the given size was written.
+    COMANIP_BAD_STORAGE_SIZE = 34,
+    /// The controller storage address is not a multiple of `COMANIP_STORAGE_ALIGN`.
+    COMANIP_BAD_ALIGNMENT = 35,
+    /// A measurement's timestamp is earlier than the same robot's measurement of the
+    /// previous successful step (measurements out of order).
+    COMANIP_OLDER_MEASUREMENT = 36,
+    /// Plausibility check (`comanip_set_jump_limits`): a robot's position, yaw or a
+    /// joint moved more than its limit since the previous successful step.
+    COMANIP_IMPLAUSIBLE_JUMP = 37,
+    /// A setter's argument is out of range (a NaN or non-positive jump limit, a
+    /// non-finite trajectory start time).
+    COMANIP_BAD_ARGUMENT = 38,
     /// Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
     COMANIP_BAD_MESSAGE_LENGTH = 40,
     /// Message: does not start with the magic bytes "CM" (not a comanip message).
@@ -203,11 +225,15 @@ use comanip_status as S;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct comanip_measurement<T> {
-    /// Time the measurement was taken, s (same clock as the step time).
-    pub timestamp: T,
-    /// Platform pose (x, y, psi), m, m, rad.
+    /// Time the measurement was taken, s, on the step time's clock; `double` in both
+    /// flavours (see "Time base" in the file comment).
+    pub timestamp: f64,
+    /// Platform pose (x, y, psi) in the world frame: m, m, and the yaw from the world
+    /// x axis to the platform's forward axis, rad, counter-clockwise positive.
     pub pose: [T; 3],
-    /// Joints q1..q4 of each arm, rad (rows past the robot's arm count ignored).
+    /// Joints q1..q4 of each arm, rad: q1 arm yaw relative to the platform's forward
+    /// axis, counter-clockwise positive; q2..q4 link pitches, positive raising the
+    /// tip (rows past the robot's arm count ignored).
     pub q: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
@@ -215,15 +241,17 @@ pub struct comanip_measurement<T> {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct comanip_command<T> {
-    /// Forward speed u, m/s.
+    /// Forward speed u along the platform's forward (x) axis, m/s; negative reverses.
     pub u: T,
-    /// Lateral speed, m/s (omnidirectional only, else 0).
+    /// Lateral speed along the platform's y axis, positive to the left, m/s
+    /// (omnidirectional only, else 0).
     pub u_lat: T,
-    /// Yaw rate, rad/s (car-like: the rate that `delta` realises).
+    /// Yaw rate d(psi)/dt, rad/s, counter-clockwise (to the left) positive
+    /// (car-like: the rate u tan(delta) / wheelbase that `delta` realises).
     pub omega: T,
-    /// Steering angle, rad (car-like only, else 0).
+    /// Steering angle, rad, positive steering to the left (car-like only, else 0).
     pub delta: T,
-    /// Joint rates of each arm, rad/s.
+    /// Joint rates dq/dt of each arm, rad/s, with the joints' signs.
     pub dq: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
@@ -301,10 +329,19 @@ pub(crate) struct State<T> {
     have_output: bool,
     /// A step time has been accepted since init / rearm.
     have_t: bool,
-    /// Time of the last successful step.
-    last_t: T,
+    /// Time of the last successful step, s.
+    last_t: f64,
     /// Watchdog age, s.
-    max_age: T,
+    max_age: f64,
+    /// Trajectory start time, s: the core sees `t - t_start` (clamped at 0).
+    t_start: f64,
+    /// Each robot's measurement timestamp of the last successful step, s.
+    last_ts: [f64; COMANIP_MAX_ROBOTS],
+    /// Plausibility limits between successive steps: position (m) and angle (rad,
+    /// yaw and joints); infinite: off.
+    max_jump: [T; 2],
+    /// Some `max_jump` is finite (the check costs nothing while off).
+    jump_check: bool,
     ctl: Controller<T>,
     out: Output<T>,
     /// Scratch copy of the last measurements (kept here, not on the stack, so a
@@ -403,10 +440,13 @@ fn guarded<F: FnOnce() -> comanip_status>(f: F, on_panic: impl FnOnce()) -> coma
 ///
 /// # Safety
 /// `ctl` is NULL or points to writable storage of at least `size_of::<State<T>>()`
-/// bytes, aligned for `State<T>` (guaranteed by the `comanip_controller*_t` types).
+/// bytes (guaranteed by the `comanip_controller*_t` types); the alignment is checked.
 unsafe fn state<'a, T: Flavour>(ctl: *mut State<T>) -> Result<&'a mut State<T>, comanip_status> {
     if ctl.is_null() {
         return Err(S::COMANIP_NULL_POINTER);
+    }
+    if (ctl as usize) % STORAGE_ALIGN != 0 {
+        return Err(S::COMANIP_BAD_ALIGNMENT);
     }
     // SAFETY: `magic` is the first field of a repr(C) struct in storage the caller
     // owns; reading it as a plain u32 is valid for any bit pattern.
@@ -471,19 +511,44 @@ pub(crate) fn arm_defaults<T: Real>(a: &mut comanip_arm<T>) {
     a.reach = core.reach;
 }
 
+/// Checks the caller's storage for `State<T>`: non-NULL, aligned to
+/// `COMANIP_STORAGE_ALIGN`, and `size` bytes at least `storage_size` (`sizeof` of
+/// the flavour's `comanip_controller*_t`).
+fn check_storage<T>(ctl: *mut State<T>, size: usize, storage_size: usize) -> comanip_status {
+    if ctl.is_null() {
+        S::COMANIP_NULL_POINTER
+    } else if (ctl as usize) % STORAGE_ALIGN != 0 {
+        S::COMANIP_BAD_ALIGNMENT
+    } else if size < storage_size {
+        S::COMANIP_BAD_STORAGE_SIZE
+    } else {
+        S::COMANIP_OK
+    }
+}
+
 /// # Safety
-/// `ctl` NULL or valid storage for `State<T>`; `fleet` NULL or a valid fleet.
+/// `ctl` NULL or valid for `size` bytes of writes; `fleet` NULL or a valid fleet.
 pub(crate) unsafe fn init<T: Flavour>(
     ctl: *mut State<T>,
+    size: usize,
+    storage_size: usize,
     fleet: *const comanip_fleet<T>,
 ) -> comanip_status {
-    if ctl.is_null() || fleet.is_null() {
+    if !ctl.is_null() && size >= size_of::<u32>() {
+        // First of all, whatever follows: the storage is no controller any more.
+        // Unaligned, byte-wise: the alignment is checked only after this.
+        // SAFETY: the caller declared `size >= 4` writable bytes at `ctl`.
+        unsafe { ctl.cast::<[u8; 4]>().write_unaligned([0; 4]) };
+    }
+    let s = check_storage(ctl, size, storage_size);
+    if s != S::COMANIP_OK {
+        return s;
+    }
+    if fleet.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
     guarded(
         || {
-            // SAFETY: ctl is non-NULL storage for State<T> (see the function contract).
-            unsafe { ptr::addr_of_mut!((*ctl).magic).write(0) };
             // SAFETY: fleet is non-NULL and points to a readable fleet.
             let f = unsafe { &*fleet };
             let cfg = match to_config(f) {
@@ -495,14 +560,19 @@ pub(crate) unsafe fn init<T: Flavour>(
                 Err(e) => return config_error(e),
             };
             // Field by field, in place: no second copy of the state on the stack.
-            // SAFETY: storage is large and aligned enough (compile-time asserts above);
-            // every field is written before `magic` marks the state initialised.
+            // SAFETY: the storage is large and aligned enough (checked above against
+            // the storage type, which holds `State<T>`: compile-time asserts); every
+            // field is written before `magic` marks the state initialised.
             unsafe {
                 ptr::addr_of_mut!((*ctl).halt).write(S::COMANIP_OK);
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
-                ptr::addr_of_mut!((*ctl).last_t).write(T::ZERO);
-                ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age);
+                ptr::addr_of_mut!((*ctl).last_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age.to_f64());
+                ptr::addr_of_mut!((*ctl).t_start).write(0.0);
+                ptr::addr_of_mut!((*ctl).last_ts).write([0.0; COMANIP_MAX_ROBOTS]);
+                ptr::addr_of_mut!((*ctl).max_jump).write([T::of(f64::INFINITY); 2]);
+                ptr::addr_of_mut!((*ctl).jump_check).write(false);
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
                 ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
@@ -525,7 +595,7 @@ pub(crate) struct RefArgs<T> {
 /// Pointers NULL or valid for the lengths given with them.
 pub(crate) unsafe fn step<T: Flavour>(
     ctl: *mut State<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
     reference: Option<RefArgs<T>>,
@@ -571,7 +641,7 @@ pub(crate) unsafe fn step<T: Flavour>(
 /// As [`step`].
 unsafe fn step_checked<T: Flavour>(
     st: &mut State<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
     reference: Option<RefArgs<T>>,
@@ -590,18 +660,25 @@ unsafe fn step_checked<T: Flavour>(
     if n_meas != n || n_cmd < n {
         return S::COMANIP_BAD_LENGTH;
     }
-    if !Real::is_finite(t) {
+    if !t.is_finite() {
         return S::COMANIP_NON_FINITE;
     }
     if st.have_t && t < st.last_t {
         return S::COMANIP_TIME_BACKWARDS;
     }
-    for (i, (s, rc)) in st.meas.iter_mut().zip(cfg.robots()).enumerate() {
+    for (i, ((s, rc), last_ts)) in st
+        .meas
+        .iter_mut()
+        .zip(cfg.robots())
+        .zip(&st.last_ts)
+        .enumerate()
+    {
         // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
         let m = unsafe { meas.add(i).read() };
+        let prev = *s;
         s.pose = m.pose;
         s.q = m.q;
-        if !Real::is_finite(m.timestamp) || !s.is_finite(rc.n_arms) {
+        if !m.timestamp.is_finite() || !s.is_finite(rc.n_arms) {
             return S::COMANIP_NON_FINITE;
         }
         if m.timestamp > t {
@@ -609,6 +686,12 @@ unsafe fn step_checked<T: Flavour>(
         }
         if t - m.timestamp > st.max_age {
             return S::COMANIP_STALE_MEASUREMENT;
+        }
+        if st.have_t && m.timestamp < *last_ts {
+            return S::COMANIP_OLDER_MEASUREMENT;
+        }
+        if st.have_t && st.jump_check && jumped(&prev, s, rc.n_arms, st.max_jump) {
+            return S::COMANIP_IMPLAUSIBLE_JUMP;
         }
     }
     let external = cfg.trajectory.kind == TrajectoryKind::External;
@@ -645,7 +728,13 @@ unsafe fn step_checked<T: Flavour>(
         _ => return S::COMANIP_REFERENCE,
     };
     let states = st.meas.get(..n).unwrap_or(&[]);
-    if let Err(e) = st.ctl.step(t, states, rf, &mut st.out) {
+    // Differences in double, then the flavour's scalar: exact for any uptime.
+    let tau = T::of((t - st.t_start).max(0.0));
+    let dt = match st.have_t {
+        true if t > st.last_t => T::of(t - st.last_t),
+        _ => cfg.simulation.step,
+    };
+    if let Err(e) = st.ctl.step_with_period(tau, dt, states, rf, &mut st.out) {
         return step_error(e);
     }
     let cmds = st.out.commands.get(..n).unwrap_or(&[]);
@@ -656,10 +745,70 @@ unsafe fn step_checked<T: Flavour>(
         // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
         unsafe { cmd.add(i).write(c.into()) };
     }
+    for (i, ts) in st.last_ts.iter_mut().enumerate().take(n) {
+        // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
+        *ts = unsafe { ptr::addr_of!((*meas.add(i)).timestamp).read() };
+    }
     st.have_output = true;
     st.have_t = true;
     st.last_t = t;
     S::COMANIP_OK
+}
+
+/// Whether robot state `b` moved more than the limits `[position (m), angle (rad)]`
+/// from `a`: the platform's horizontal distance, its yaw (wrapped to (-pi, pi]) or
+/// any joint of its `n_arms` arms.
+fn jumped<T: Real>(a: &RobotState<T>, b: &RobotState<T>, n_arms: usize, max: [T; 2]) -> bool {
+    let [[xa, ya, pa], [xb, yb, pb]] = [a.pose, b.pose];
+    let (dx, dy, dpsi) = (xb - xa, yb - ya, pb - pa);
+    let over = |d: T| !(d.abs() <= max[1]);
+    !(dx.hypot(dy) <= max[0])
+        || over(dpsi.wrap_angle())
+        || a.q
+            .iter()
+            .zip(&b.q)
+            .take(n_arms)
+            .any(|(qa, qb)| qa.iter().zip(qb).any(|(x, y)| over(*y - *x)))
+}
+
+/// # Safety
+/// `ctl` NULL or valid storage.
+pub(crate) unsafe fn set_trajectory_start<T: Flavour>(
+    ctl: *mut State<T>,
+    t_start: f64,
+) -> comanip_status {
+    // SAFETY: contract of this function.
+    match unsafe { state(ctl) } {
+        Ok(_) if !t_start.is_finite() => S::COMANIP_BAD_ARGUMENT,
+        Ok(st) => {
+            st.t_start = t_start;
+            S::COMANIP_OK
+        }
+        Err(s) => s,
+    }
+}
+
+/// # Safety
+/// `ctl` NULL or valid storage.
+pub(crate) unsafe fn set_jump_limits<T: Flavour>(
+    ctl: *mut State<T>,
+    max_position: T,
+    max_angle: T,
+) -> comanip_status {
+    // SAFETY: contract of this function.
+    match unsafe { state(ctl) } {
+        Ok(st) => {
+            // Infinity (off) is allowed; NaN and non-positive values are not.
+            if max_position > T::ZERO && max_angle > T::ZERO {
+                st.max_jump = [max_position, max_angle];
+                st.jump_check = Real::is_finite(max_position) || Real::is_finite(max_angle);
+                S::COMANIP_OK
+            } else {
+                S::COMANIP_BAD_ARGUMENT
+            }
+        }
+        Err(s) => s,
+    }
 }
 
 /// # Safety
@@ -857,6 +1006,11 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         31 => c"internal error (panic caught at the API boundary)",
         32 => c"simulation step and duration (and time steps) must be finite and > 0",
         33 => c"limits: bounds in order, limits > 0, initial joints within their range",
+        34 => c"storage size smaller than sizeof(comanip_controller_t) (or _f_t)",
+        35 => c"storage address not a multiple of COMANIP_STORAGE_ALIGN (8)",
+        36 => c"measurement older than the same robot's previous one (out of order)",
+        37 => c"implausible jump of a position, yaw or joint since the previous step",
+        38 => c"argument out of range (jump limit not > 0, non-finite start time)",
         40 => c"reference message refused: wrong length (COMANIP_REFERENCE_LEN bytes)",
         41 => c"reference message refused: not a comanip message (magic)",
         42 => c"reference message refused: unknown layout version",
@@ -905,8 +1059,9 @@ mod tests {
     #[test]
     fn status_texts_are_distinct() {
         assert_eq!(status_text(COMANIP_N_STATUS), c"unknown status code");
-        // 34..=39 are another group's codes: skipped while this branch lacks them.
-        let reserved = |a: i32| (34..40).contains(&a) && status_text(a) == c"unknown status code";
+        // 39 is unused: the robot-controller API's codes start at 40.
+        let reserved = |a: i32| a == 39;
+        assert_eq!(status_text(39), c"unknown status code");
         for a in (0..COMANIP_N_STATUS).filter(|&a| !reserved(a)) {
             assert_ne!(status_text(a), c"unknown status code");
             for b in 0..a {

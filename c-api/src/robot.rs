@@ -107,12 +107,12 @@ pub(crate) struct RobotSlot<T> {
     report_seq: u32,
     /// 0-based robot index (of the messages).
     robot: u32,
-    /// Time of the last successful step, s.
-    last_t: T,
+    /// Time of the last successful step, s (double in both flavours, as the fleet API).
+    last_t: f64,
     /// Timestamp of the last successful step's measurement, s.
-    meas_t: T,
+    meas_t: f64,
     /// Watchdog age, s.
-    max_age: T,
+    max_age: f64,
     ctl: RobotController<T>,
     out: RobotOutput<T>,
 }
@@ -282,9 +282,9 @@ pub(crate) unsafe fn robot_init<T: RobotFlavour>(
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
                 ptr::addr_of_mut!((*ctl).report_seq).write(0);
                 ptr::addr_of_mut!((*ctl).robot).write(s.robot_index);
-                ptr::addr_of_mut!((*ctl).last_t).write(T::ZERO);
-                ptr::addr_of_mut!((*ctl).meas_t).write(T::ZERO);
-                ptr::addr_of_mut!((*ctl).max_age).write(s.control.max_measurement_age);
+                ptr::addr_of_mut!((*ctl).last_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).meas_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).max_age).write(s.control.max_measurement_age.to_f64());
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(RobotOutput::zero());
                 ptr::addr_of_mut!((*ctl).magic).write(T::ROBOT_MAGIC);
@@ -321,7 +321,7 @@ unsafe fn slot<'a, T: RobotFlavour>(
 /// `msg_len` reads; `cmd` NULL or writable.
 pub(crate) unsafe fn robot_step<T: RobotFlavour>(
     ctl: *mut RobotSlot<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     msg: *const u8,
     msg_len: usize,
@@ -365,14 +365,14 @@ pub(crate) unsafe fn robot_step<T: RobotFlavour>(
 /// The robot's state from a checked measurement, or the watchdog's verdict.
 fn measured<T: Real>(
     st: &RobotSlot<T>,
-    t: T,
+    t: f64,
     m: &comanip_measurement<T>,
 ) -> Result<RobotState<T>, comanip_status> {
     let s = RobotState {
         pose: m.pose,
         q: m.q,
     };
-    if !Real::is_finite(m.timestamp) || !s.is_finite(st.ctl.config().n_arms) {
+    if !m.timestamp.is_finite() || !s.is_finite(st.ctl.config().n_arms) {
         return Err(S::COMANIP_NON_FINITE);
     }
     if m.timestamp > t {
@@ -417,7 +417,7 @@ unsafe fn offer<T: Real>(
 /// As [`robot_step`].
 unsafe fn step_checked<T: RobotFlavour>(
     st: &mut RobotSlot<T>,
-    t: T,
+    t: f64,
     meas: *const comanip_measurement<T>,
     msg: *const u8,
     msg_len: usize,
@@ -429,7 +429,7 @@ unsafe fn step_checked<T: RobotFlavour>(
     if cmd.is_null() || meas.is_null() || (msg.is_null() && msg_len != 0) {
         return S::COMANIP_NULL_POINTER;
     }
-    if !Real::is_finite(t) {
+    if !t.is_finite() {
         return S::COMANIP_NON_FINITE;
     }
     if st.have_t && t < st.last_t {
@@ -447,7 +447,8 @@ unsafe fn step_checked<T: RobotFlavour>(
         // SAFETY: msg is non-NULL (checked) and valid for msg_len reads (contract).
         unsafe { offer(&mut st.ctl, msg, msg_len) }
     };
-    if let Err(e) = st.ctl.step(t, &state, &mut st.out) {
+    // The robot controller's own clock is the flavour's scalar (DESIGN §12.7).
+    if let Err(e) = st.ctl.step(T::of(t), &state, &mut st.out) {
         return step_error(e);
     }
     if !st.out.command.is_finite() {
@@ -518,7 +519,7 @@ pub(crate) unsafe fn robot_report<T: RobotFlavour>(
         robot: st.robot as usize,
         n_arms: cfg.n_arms,
         seq: st.report_seq,
-        t: st.meas_t,
+        t: T::of(st.meas_t),
         h: st.out.ee,
     };
     let b = wire::encode_report(&rep);
@@ -795,7 +796,7 @@ pub unsafe extern "C" fn comanip_robot_init_f(
 #[no_mangle]
 pub unsafe extern "C" fn comanip_robot_step_f(
     ctl: *mut comanip_robot_controller_f_t,
-    t: f32,
+    t: f64,
     meas: *const comanip_measurement_f_t,
     msg: *const u8,
     msg_len: usize,

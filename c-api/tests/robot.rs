@@ -89,7 +89,7 @@ impl Flavour for f32 {
         len: usize,
         cmd: *mut comanip_command_f_t,
     ) -> S {
-        unsafe { comanip_robot_step_f(c.cast(), t, m, msg, len, cmd) }
+        unsafe { comanip_robot_step_f(c.cast(), f64::from(t), m, msg, len, cmd) }
     }
     unsafe fn report(c: *const Storage, buf: *mut u8, len: usize) -> S {
         unsafe { comanip_robot_report_f(c.cast(), buf, len) }
@@ -117,7 +117,7 @@ fn robot_controller<T: Flavour>(cfg: &FleetConfig<T>, i: usize) -> Box<Storage> 
 
 fn measurement<T: Real>(t: T, s: &comanip_core::RobotState<T>) -> comanip_measurement<T> {
     comanip_measurement {
-        timestamp: t,
+        timestamp: t.to_f64(),
         pose: s.pose,
         q: s.q,
     }

@@ -5,7 +5,6 @@
 #define PAPER3_FLEET_H
 
 #include "comanip.h"
-
 #include <math.h>
 
 /** Control period, s ([simulation] step). */

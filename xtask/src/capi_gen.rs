@@ -251,14 +251,12 @@ pub fn fleet_assignments(fleet: &Fleet) -> String {
     s
 }
 
-/// A C literal of `x` that reads back exactly (`INFINITY` from `<math.h>` for ±∞).
+/// A C expression for `x`: Rust's round-trip decimal, or `INFINITY` (`<math.h>`).
 fn c_num(x: f64) -> String {
-    if x == f64::INFINITY {
-        "INFINITY".into()
-    } else if x == f64::NEG_INFINITY {
-        "-INFINITY".into()
-    } else {
-        format!("{x:?}")
+    match x {
+        f64::INFINITY => "INFINITY".to_string(),
+        f64::NEG_INFINITY => "-INFINITY".to_string(),
+        _ => format!("{x:?}"),
     }
 }
 
@@ -278,11 +276,8 @@ fn assign(s: &mut String, c: &FleetConfig<f64>, at: At) {
         (Some(FieldRef::Reals(_)), shape) => {
             let v = c.values(at).unwrap_or(&[]);
             if shape == Shape::Scalar {
-                let _ = writeln!(
-                    s,
-                    "    {lhs} = {};",
-                    c_num(v.first().copied().unwrap_or(0.0))
-                );
+                let x = v.first().copied().unwrap_or(0.0);
+                let _ = writeln!(s, "    {lhs} = {};", c_num(x));
             } else if shape == Shape::Shapes {
                 for (k, x) in v.iter().enumerate() {
                     let _ = writeln!(s, "    {lhs}[{}][{}] = {};", k / 3, k % 3, c_num(*x));

@@ -7,9 +7,11 @@
 //!   and its end-effectors within 1 mm of the host f64 run, and checks that the
 //!   release firmware (panic-halt) links no `core::panicking` symbol.
 //! - [`footprint`]: flash, RAM, painted stack and instructions per controller
-//!   step (QEMU `-icount shift=0` + SysTick) for M = 2, 4, 8 on the M4F and for
-//!   paper-4 on a Cortex-M0; writes the table into `docs/BENCHMARKS.md` and fails
-//!   when a paper-4 budget is exceeded.
+//!   step (QEMU `-icount shift=0` + SysTick) for M = 2, 4, 8 and the limits fleet
+//!   on the M4F; writes the table into `docs/BENCHMARKS.md` and fails when a
+//!   paper-4 budget is exceeded. (The Cortex-M0 row is gone: the firmware's RAM,
+//!   static + stack, no longer fits the micro:bit's 16 KiB, the only Cortex-M0
+//!   board QEMU 7.2 emulates; see docs/BENCHMARKS.md.)
 //!
 //! Needs `qemu-system-arm`, the rustup targets `thumbv7em-none-eabihf`,
 //! `thumbv7m-none-eabi`, `thumbv6m-none-eabi`, `riscv32imac-unknown-none-elf` and
@@ -62,13 +64,6 @@ const M4F: Board = Board {
     cpu: "cortex-m4",
     target: "thumbv7em-none-eabihf",
     instr_per_tick: 40.0,
-};
-const M0: Board = Board {
-    label: "Cortex-M0 (microbit)",
-    machine: "microbit",
-    cpu: "cortex-m0",
-    target: "thumbv6m-none-eabi",
-    instr_per_tick: 62.5,
 };
 
 /// One firmware build: board, fleet file, step count.
@@ -382,14 +377,15 @@ struct Row {
     stack: u64,
 }
 
-/// `cargo xtask footprint`: measures and writes the table into docs/BENCHMARKS.md.
-pub fn footprint(root: &Path) -> Result<(), String> {
-    let cases: [(Board, &str, u32); 5] = [
+/// `cargo xtask footprint [--check]`: measures and writes the table into
+/// docs/BENCHMARKS.md; with `check`, requires the committed table to equal the
+/// fresh measurement instead (QEMU's instruction counts are deterministic).
+pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
+    let cases: [(Board, &str, u32); 4] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
         (M4F, "limits", 6000),
         (M4F, "m8", 6000),
-        (M0, "paper-4", 1000),
     ];
     let mut rows = Vec::new();
     for (board, name, steps) in cases {
@@ -417,7 +413,7 @@ pub fn footprint(root: &Path) -> Result<(), String> {
     let _ = writeln!(
         t,
         "Measured by `cargo xtask footprint` (release firmware, opt-level 2, fat LTO, f32; \
-         QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2, 62.5 on the micro:bit, baseline removed; \
+         QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2, baseline removed; \
          mean over the run's steps).\n"
     );
     let _ = writeln!(
@@ -445,8 +441,25 @@ pub fn footprint(root: &Path) -> Result<(), String> {
         "\nBudgets (paper-4, Cortex-M4F): ≤ {BUDGET_INSTRUCTIONS:.0} instructions / step, \
          flash ≤ {BUDGET_FLASH} B, RAM (static + stack) ≤ {BUDGET_RAM} B."
     );
-    write_section(&root.join("docs").join("BENCHMARKS.md"), &t)?;
-    print!("{t}");
+    let benchmarks = root.join("docs").join("BENCHMARKS.md");
+    if check {
+        let committed = fs::read_to_string(&benchmarks).unwrap_or_default();
+        let body = committed
+            .split(BEGIN)
+            .nth(1)
+            .and_then(|s| s.split(END).next())
+            .map(|s| s.strip_prefix('\n').unwrap_or(s));
+        if body != Some(t.as_str()) {
+            return Err(format!(
+                "docs/BENCHMARKS.md footprint table is stale: run `cargo xtask footprint` \
+                 and commit the result; fresh measurement:\n{t}"
+            ));
+        }
+        eprintln!("xtask: docs/BENCHMARKS.md footprint table equals a fresh measurement");
+    } else {
+        write_section(&benchmarks, &t)?;
+        print!("{t}");
+    }
 
     let p4 = rows
         .iter()

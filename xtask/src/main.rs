@@ -12,6 +12,7 @@ mod bench;
 mod capi;
 mod capi_gen;
 mod capi_robot;
+mod capi_package;
 mod cross;
 mod decentralized;
 mod demo;
@@ -171,7 +172,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|footprint-robot|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -223,8 +224,10 @@ fn main() -> ExitCode {
         Some("demo") => demo_command(&args[1..]),
         Some("bless") => fmu::bless(&root()),
         Some("capi-header") => capi::header(&root()),
+        Some("capi-package") => capi::package_command(&root()),
         Some("footprint") => {
-            firmware::footprint(&root()).and_then(|()| capi_robot::footprint(&root()))
+            let check = args.get(1).is_some_and(|a| a == "--check");
+            firmware::footprint(&root(), check).and_then(|()| capi_robot::footprint(&root()))
         }
         Some("footprint-robot") => capi_robot::footprint(&root()),
         Some("bench") => bench::bench(&root()),
