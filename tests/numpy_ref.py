@@ -229,14 +229,19 @@ def desired(fleet, t):
 
 # ---- kinematic layer (DESIGN §4) ----
 
-def solve(J, w_inv, rhs, nu, damping):
-    """v = J#·rhs + (I − J# J) ν, J# = W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (KDL-style λ)."""
+def solve(J, w_inv, rhs, nu, damping, info=None):
+    """v = J#·rhs + (I − J# J) ν, J# = W⁻¹Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ (KDL-style λ).
+    `info` (a list), if given, receives this solve's λ² (0: undamped)."""
     A = J @ np.diag(w_inv) @ J.T
+    lam2 = 0.0
     if damping is not None:
         eps, lmax = damping
         smin2 = max(np.linalg.eigvalsh(A).min(), 0.0)
         if smin2 < eps * eps:
-            A = A + (1 - smin2 / (eps * eps)) * lmax * lmax * np.eye(len(A))
+            lam2 = (1 - smin2 / (eps * eps)) * lmax * lmax
+            A = A + lam2 * np.eye(len(A))
+    if info is not None:
+        info.append(lam2)
     Jsharp = np.diag(w_inv) @ J.T @ np.linalg.inv(A)
     return Jsharp @ rhs + (np.eye(J.shape[1]) - Jsharp @ J) @ nu
 
@@ -281,7 +286,11 @@ def null_space(fleet, robot, state, fk):
     return nu
 
 
-def robot_velocity(fleet, robot, state, fk, target):
+def robot_velocity(fleet, robot, state, fk, target, info=None):
+    """The robot's velocity vector [v_p; q̇…]. `info` (a dict), if given, receives the
+    intermediate values: W⁻¹ diagonal, ν, each solve's λ², the unclamped solution,
+    whether the car-like yaw clamp and the velocity scaling acted."""
+    info = {} if info is None else info
     J = robot_jacobian(robot, [f[2] for f in fk])
     rhs = np.concatenate(target)
     p = PLATFORM_INPUTS[robot["platform"]]
@@ -292,19 +301,22 @@ def robot_velocity(fleet, robot, state, fk, target):
     w_inv = np.array([1 / rp["platform_weight"]] * p + [1 / rp["joint_weight"]] * (n - p))
     nu = null_space(fleet, robot, state, fk)
     damping = (rp["damping_threshold"], rp["damping_max"])
-    v = solve(J, w_inv, rhs, nu, damping)
+    info["w_inv"], info["nu"], info["lambda2"] = w_inv, nu, []
+    v = solve(J, w_inv, rhs, nu, damping, info["lambda2"])
+    info["v_solve"], info["yaw_clamped"] = v.copy(), False
     oi = p - 1
     if robot["platform"] == "car-like":
         L, dmax = robot["wheelbase"], robot["max_steer"]
         lim = abs(v[0]) * math.tan(dmax) / L
         if abs(v[oi]) > lim:
+            info["yaw_clamped"] = True
             wc = max(-lim, min(lim, v[oi]))
             J2 = J.copy()
             rhs2 = rhs - J[:, oi] * wc
             J2[:, oi] = 0.0
             nu2 = nu.copy()
             nu2[oi] = 0.0
-            v = solve(J2, w_inv, rhs2, nu2, damping)
+            v = solve(J2, w_inv, rhs2, nu2, damping, info["lambda2"])
             lim2 = abs(v[0]) * math.tan(dmax) / L
             v[oi] = max(-lim2, min(lim2, wc))
     limits = [rp["max_speed"]] * (p - 1) + [rp["max_yaw_rate"]] + [rp["max_joint_rate"]] * (n - p)
@@ -312,6 +324,7 @@ def robot_velocity(fleet, robot, state, fk, target):
     for x, lim in zip(np.abs(v), limits):
         if x * s > lim:
             s = lim / x
+    info["scaled"] = s < 1
     return v * s if s < 1 else v
 
 
