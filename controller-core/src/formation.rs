@@ -272,3 +272,169 @@ pub fn formation_law<T: Real>(
     }
     Ok(cond)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+
+    #[test]
+    fn wrap_error_wraps_only_the_angles_of_the_first_m_shapes() {
+        let mut e = [4.0; MAX_ZETA];
+        wrap_error(3, &mut e);
+        let w = 4.0 - 2.0 * PI;
+        // P (0..3) and d_k (3, 6) untouched; θ_k, φ_k wrapped; past 3m untouched
+        assert_eq!(&e[..9], &[4.0, 4.0, 4.0, 4.0, w, w, 4.0, w, w]);
+        assert!(e[9..].iter().all(|x| *x == 4.0));
+        let mut e = [-3.5; MAX_ZETA];
+        wrap_error(2, &mut e);
+        assert_eq!(&e[3..6], &[-3.5, 2.0 * PI - 3.5, 2.0 * PI - 3.5]);
+    }
+
+    #[test]
+    fn weights_of_the_chain() {
+        let mid = Formation {
+            m: 4,
+            weighting: Weighting::Midpoint,
+        };
+        let cen = Formation {
+            m: 4,
+            weighting: Weighting::Centroid,
+        };
+        for k in 1..4 {
+            assert_eq!(mid.alpha::<f64>(k), 0.5);
+            assert_eq!(cen.alpha::<f64>(k), 1.0 / (k as f64 + 1.0));
+        }
+    }
+
+    /// Three end-effectors, pair 1 pointing along −x (θ near ±π).
+    fn three() -> [Vec3<f64>; 3] {
+        [[1.0, 0.01, 0.5], [-0.2, -0.02, 0.6], [0.3, 0.9, 0.4]]
+    }
+
+    #[test]
+    fn formation_law_has_3m_rows_and_wraps_the_error() {
+        let f = Formation {
+            m: 3,
+            weighting: Weighting::Midpoint,
+        };
+        let h = three();
+        let mut zeta = [0.0; MAX_ZETA];
+        f.forward(&h, &mut zeta).unwrap();
+        assert!(zeta[4] < -3.0, "θ_1 = {}", zeta[4]);
+        // desired: θ_1 just below +π (raw error ≈ 2π), all other entries offset
+        let mut zd = zeta;
+        for (k, z) in zd.iter_mut().enumerate().take(9) {
+            *z += 0.01 * (k as f64 + 1.0);
+        }
+        zd[4] = PI - 0.05;
+        let mut zdd = [0.0; MAX_ZETA];
+        zdd[8] = 0.3;
+        let gains = Gains::uniform(0.5, 2.0, 0.5, 1.0);
+        let (mut z, mut err, mut v) = ([0.0; MAX_ZETA], [9.0; MAX_ZETA], 0.0);
+        let (mut hd, mut xr) = ([[0.0; 3]; MAX_EE], [[0.0; 3]; MAX_EE]);
+        let out = LawOutput {
+            zeta: &mut z,
+            error: &mut err,
+            lyapunov: &mut v,
+            ee_d: &mut hd,
+            xdot_ref: &mut xr,
+        };
+        formation_law(&f, &gains, &h, &zd, &zdd, out).unwrap();
+        // ζ̃ = ζ_d − ζ wrapped, every one of the 9 entries
+        let mut want = [0.0; 9];
+        for k in 0..9 {
+            want[k] = zd[k] - zeta[k];
+        }
+        want[4] -= 2.0 * PI;
+        for k in 0..9 {
+            assert!((err[k] - want[k]).abs() < 1e-12, "ζ̃[{k}] = {}", err[k]);
+        }
+        assert!(err[9..].iter().all(|x| *x == 9.0), "past 3m untouched");
+        let v_want: f64 = want.iter().map(|e| 0.5 * e * e).sum();
+        assert!((v - v_want).abs() < 1e-14, "V = {v}, want {v_want}");
+        // h_d = f⁻¹(ζ_d): forward of h_d gives ζ_d back
+        let mut back = [0.0; MAX_ZETA];
+        f.forward(&hd, &mut back).unwrap();
+        for k in 0..9 {
+            let d = Real::wrap_angle(back[k] - zd[k]);
+            assert!(d.abs() < 1e-12, "f(h_d)[{k}]");
+        }
+        // J_F ẋ_ref = ζ̇_d + K1 tanh(K2 ζ̃), every row
+        let mut jx = [0.0; MAX_ZETA];
+        f.jacobian_apply(&h, &xr, &mut jx).unwrap();
+        for k in 0..9 {
+            let xi = zdd[k] + 0.5 * f64::tanh(2.0 * want[k]);
+            assert!((jx[k] - xi).abs() < 1e-12, "row {k}: {} vs {xi}", jx[k]);
+        }
+    }
+
+    fn law(h: &[Vec3<f64>], zd: &Zeta<f64>, zdd: &Zeta<f64>) -> Result<Conditioning, Error> {
+        let f = Formation {
+            m: 2,
+            weighting: Weighting::Midpoint,
+        };
+        let (mut z, mut err, mut v) = ([0.0; MAX_ZETA], [0.0; MAX_ZETA], 0.0);
+        let (mut hd, mut xr) = ([[0.0; 3]; MAX_EE], [[0.0; 3]; MAX_EE]);
+        let out = LawOutput {
+            zeta: &mut z,
+            error: &mut err,
+            lyapunov: &mut v,
+            ee_d: &mut hd,
+            xdot_ref: &mut xr,
+        };
+        formation_law(&f, &Gains::uniform(0.5, 1.0, 0.5, 1.0), h, zd, zdd, out)
+    }
+
+    #[test]
+    fn formation_law_overflow_of_any_output_is_an_error() {
+        let mut zd = [0.0; MAX_ZETA];
+        zd[3..6].copy_from_slice(&[1.0, 0.0, 0.0]);
+        let zdd = [0.0; MAX_ZETA];
+        // V overflows (ζ̃ ~ 1e200), ẋ_ref and h_d finite
+        let far = [[0.0; 3], [1e200, 1.0, 0.0]];
+        assert_eq!(law(&far, &zd, &zdd), Err(Error::NonFinite));
+        // ẋ_ref overflows (d = 1e300 turning at 1e10 rad/s), V and h_d finite
+        let h = [[0.0; 3], [1e300, 0.0, 0.0]];
+        let mut zd = [0.0; MAX_ZETA];
+        zd[0] = 5e299;
+        zd[3] = 1e300;
+        let mut zdd = [0.0; MAX_ZETA];
+        zdd[4] = 1e10;
+        assert_eq!(law(&h, &zd, &zdd), Err(Error::NonFinite));
+        // (h_d alone cannot overflow: h_d = f⁻¹(ζ_d) with ζ_d near ζ = f(h) stays near h)
+        // and a sane one is fine
+        assert!(law(&[[0.0; 3], [1.0, 0.0, 0.0]], &zd_of(1.0), &[0.0; MAX_ZETA]).is_ok());
+    }
+
+    fn zd_of(d: f64) -> Zeta<f64> {
+        let mut zd = [0.0; MAX_ZETA];
+        zd[3] = d;
+        zd
+    }
+
+    #[test]
+    fn near_singular_is_reported_at_short_pairs_and_steep_pairs_only() {
+        let f = Formation {
+            m: 2,
+            weighting: Weighting::Midpoint,
+        };
+        let mut z = [0.0; MAX_ZETA];
+        let cases = [
+            ([1.0, 0.0, 0.0], false),
+            ([0.9e-3, 0.0, 0.0], true),
+            ([1.1e-3, 0.0, 0.0], false),
+            ([0.0009, 0.0, 1.0], true),  // cos φ < 1e-3
+            ([0.0011, 0.0, 1.0], false), // cos φ > 1e-3
+        ];
+        for (b, want) in cases {
+            let c = f.forward(&[[0.0; 3], b], &mut z).unwrap();
+            assert_eq!(c.near_singular, want, "{b:?}");
+        }
+        // exactly vertical: undefined
+        assert_eq!(
+            f.forward(&[[0.0; 3], [0.0, 0.0, 1.0]], &mut z),
+            Err(Error::FormationUndefined { k: 0 })
+        );
+    }
+}

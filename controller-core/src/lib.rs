@@ -58,6 +58,10 @@ pub mod signals;
 pub mod status;
 pub mod wire;
 
+#[cfg(test)]
+#[path = "tests/numpy_golden.rs"]
+mod numpy_golden;
+
 pub use config::{
     ArmConfig, At, ConfigError, ControlConfig, FleetConfig, FormationConfig, Gains, ParamId,
     RobotConfig, SimulationConfig, Trajectory, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_SHAPES,

@@ -272,4 +272,139 @@ mod tests {
         let want = 2.0 - f64::sqrt(2.0);
         assert!((min_eigenvalue(&a3) - want).abs() < 1e-12);
     }
+
+    /// A rotated diagonal matrix with eigenvalues `d` (Givens rotations `rot`).
+    fn rotated<const N: usize>(d: [f64; N], rot: &[(usize, usize, f64)]) -> SMatrix<f64, N, N> {
+        let mut q = SMatrix::<f64, N, N>::identity();
+        for &(i, j, ang) in rot {
+            let mut g = SMatrix::<f64, N, N>::identity();
+            g[(i, i)] = f64::cos(ang);
+            g[(j, j)] = f64::cos(ang);
+            g[(i, j)] = -f64::sin(ang);
+            g[(j, i)] = f64::sin(ang);
+            q *= g;
+        }
+        q * SMatrix::<f64, N, N>::from_diagonal(&SVector::<f64, N>::from(d)) * q.transpose()
+    }
+
+    #[test]
+    fn products_match_nalgebra_bit_for_bit() {
+        let a = SMatrix::<f64, 3, 5>::from_fn(|i, j| f64::sin(1.0 + i as f64 * 5.0 + j as f64));
+        let b = SMatrix::<f64, 3, 5>::from_fn(|i, j| f64::cos(0.3 * i as f64 - j as f64));
+        let y = SVector::<f64, 3>::new(0.7, -1.3, 2.1);
+        let x = SVector::<f64, 5>::new(0.1, 0.2, -0.3, 0.4, -0.5);
+        assert_eq!(mul_abt(&a, &b), a * b.transpose());
+        assert_eq!(mul_atv(&a, &y), a.transpose() * y);
+        assert_eq!(mul_av(&a, &x), a * x);
+    }
+
+    #[test]
+    fn element_access_outside_is_ignored() {
+        let mut m = Matrix3::<f64>::identity();
+        assert_eq!(at(&m, 3, 0), 0.0);
+        put(&mut m, 0, 3, 5.0);
+        add_at(&mut m, 3, 3, 5.0);
+        assert_eq!(m, Matrix3::identity());
+        put(&mut m, 1, 2, 5.0);
+        add_at(&mut m, 1, 2, 0.5);
+        assert_eq!(m[(1, 2)], 5.5);
+    }
+
+    #[test]
+    fn cholesky_factor_is_lower_and_reproduces_the_matrix() {
+        let a = rotated(
+            [0.3, 1.0, 4.0, 2.0],
+            &[(0, 1, 0.4), (2, 3, -0.9), (1, 3, 0.2)],
+        );
+        let l = cholesky(&a).unwrap();
+        for i in 0..4 {
+            assert!(l[(i, i)] > 0.0);
+            for j in (i + 1)..4 {
+                assert_eq!(l[(i, j)], 0.0, "upper entry ({i}, {j})");
+            }
+        }
+        assert!((l * l.transpose() - a).norm() < 1e-14);
+        let b = SVector::<f64, 4>::new(1.0, -2.0, 0.5, 3.0);
+        let x = cholesky_solve(&l, &b);
+        let want = a.try_inverse().unwrap() * b;
+        assert!((x - want).norm() < 1e-13 * want.norm(), "{x} vs {want}");
+    }
+
+    #[test]
+    fn cholesky_pivot_tolerance_is_64_eps_of_the_largest_diagonal() {
+        let tol = 64.0 * f64::EPSILON * 4.0;
+        let with = |p: f64| Matrix3::from_diagonal(&Vector3::new(4.0, 1.0, p));
+        assert!(cholesky(&with(1.01 * tol)).is_some());
+        assert!(cholesky(&with(0.99 * tol)).is_none());
+        assert!(cholesky(&with(-1.0)).is_none(), "indefinite");
+        assert!(cholesky(&with(f64::NAN)).is_none());
+        assert!(cholesky(&with(f64::INFINITY)).is_none());
+        // the pivot after elimination counts, not the diagonal entry
+        let a = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0 + 1e-3, 0.0, 0.0, 0.0, 1.0);
+        let l = cholesky(&a).unwrap();
+        assert!((l[(1, 1)] - f64::sqrt(1e-3)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn eigenvalues_above_agrees_with_the_eigenvalues() {
+        let rot = [(0, 1, 0.3), (1, 2, 1.1), (0, 2, -0.5)];
+        for lo in [1e-4, 0.01, 0.5] {
+            let a = rotated([lo, 2.0, 5.0], &rot);
+            assert!(eigenvalues_above(&a, 0.99 * lo), "λ_min = {lo}");
+            assert!(
+                !eigenvalues_above(&a, lo),
+                "λ_min = {lo} is not above itself"
+            );
+            assert!(!eigenvalues_above(&a, 1.01 * lo));
+            // and min_eigenvalue agrees to the precision the margin assumes
+            let m = min_eigenvalue(&a);
+            assert!((m - lo).abs() < 64.0 * f64::EPSILON * 7.0, "{m} vs {lo}");
+        }
+        let indefinite = rotated([-0.1, 2.0, 5.0], &rot);
+        assert!(!eigenvalues_above(&indefinite, 0.0));
+        assert!(!eigenvalues_above(&Matrix3::from_element(f64::NAN), 0.0));
+        // an off-diagonal entry decides (positive diagonal, negative eigenvalue)
+        let a = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert!(!eigenvalues_above(&a, 0.0));
+        let b = Matrix3::new(2.0, 1.0, 0.5, 1.0, 2.0, 1.0, 0.5, 1.0, 2.0);
+        let bmin = b.symmetric_eigenvalues().min();
+        assert!(eigenvalues_above(&b, 0.99 * bmin) && !eigenvalues_above(&b, 1.001 * bmin));
+    }
+
+    #[test]
+    fn min_eigenvalue_precision() {
+        // small eigenvalues next to large ones, clusters, and a nearly diagonal matrix
+        // (the θ > 1e15 branch of the rotation)
+        let cases: [[f64; 6]; 3] = [
+            [1e-8, 3.0, 3.0 + 1e-9, 7.0, 0.5, 2.0],
+            [2.0, 2.0, 2.0, 2.0, 2.0, 1.999_999],
+            [0.25, 9.0, 4.0, 1.0, 16.0, 0.3],
+        ];
+        let rot = [
+            (0, 3, 0.7),
+            (1, 4, -1.2),
+            (2, 5, 0.1),
+            (0, 5, 0.9),
+            (3, 4, 2.0),
+        ];
+        for d in cases {
+            let a = rotated(d, &rot);
+            let want = d.iter().copied().fold(f64::INFINITY, f64::min);
+            let got = min_eigenvalue(&a);
+            let exact = a.symmetric_eigenvalues().min();
+            assert!((got - want).abs() < 1e-14 * 16.0, "{got} vs {want}");
+            assert!(
+                (got - exact).abs() < 1e-14 * 16.0,
+                "{got} vs nalgebra {exact}"
+            );
+        }
+        let near_diag = Matrix3::new(1.0, 1e-16, 0.0, 1e-16, 3.0, 2e-16, 0.0, 2e-16, 0.5);
+        assert!((min_eigenvalue(&near_diag) - 0.5).abs() < 1e-15);
+        let m = Matrix3::new(2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 1.5);
+        assert!(
+            (min_eigenvalue(&m) - 1.0).abs() < 1e-15,
+            "{}",
+            min_eigenvalue(&m)
+        );
+    }
 }

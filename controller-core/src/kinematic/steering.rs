@@ -93,3 +93,170 @@ pub fn limit_steer_rate<T: Real>(
         cmd.omega = cmd.u * Real::tan(delta) / rc.wheelbase;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ArmConfig;
+    use crate::kinds::Platform;
+    use nalgebra::{SMatrix, SVector};
+
+    fn car() -> RobotConfig<f64> {
+        let mut r = RobotConfig::new(
+            Platform::CarLike,
+            0.3,
+            [0.0; 3],
+            ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]),
+        );
+        r.wheelbase = 0.5;
+        r.max_steer = 0.4;
+        r
+    }
+
+    #[test]
+    fn steer_realises_the_yaw_rate_within_the_limit() {
+        let rc = car();
+        let mut st = Status::default();
+        // within the limit: δ = atan(L ω / u), ω unchanged, no flag
+        let (d, w) = steer(&rc, 1.5, 0.4, &mut st);
+        assert!((d - f64::atan(0.5 * 0.4 / 1.5)).abs() < 1e-15);
+        assert!((w - 0.4).abs() < 1e-15, "{w}");
+        assert!(!st.has(Status::STEER_CLAMPED));
+        // reversing: δ of the opposite sign realises the same ω
+        let (d, w) = steer(&rc, -1.5, 0.4, &mut st);
+        assert!(d < 0.0 && (w - 0.4).abs() < 1e-15);
+        assert!(!st.has(Status::STEER_CLAMPED));
+        // beyond the limit: δ = ±δmax, ω = u tan δmax / L, flag set
+        let (d, w) = steer(&rc, 0.5, -3.0, &mut st);
+        assert_eq!(d, -0.4);
+        assert!((w - 0.5 * f64::tan(-0.4) / 0.5).abs() < 1e-15);
+        assert!(st.has(Status::STEER_CLAMPED));
+    }
+
+    #[test]
+    fn steer_at_zero_speed_turns_the_wheels_to_the_stop() {
+        let rc = car();
+        for (omega, want) in [(0.7, 0.4), (-0.7, -0.4), (0.0, 0.0)] {
+            let mut st = Status::default();
+            let (d, w) = steer(&rc, 0.0, omega, &mut st);
+            assert_eq!(d, want, "ω = {omega}");
+            assert_eq!(w, 0.0, "no yaw rate without speed");
+            // exactly at the stop: not beyond it, no clamp reported
+            assert!(!st.has(Status::STEER_CLAMPED));
+        }
+    }
+
+    /// A 1-row problem whose task only ω and u can realise: `[0.3 1 | 0.5]`.
+    fn problem() -> Problem<f64, 1, 3> {
+        Problem::new(
+            SMatrix::<f64, 1, 3>::new(0.3, 1.0, 0.5),
+            SVector::<f64, 1>::new(2.0),
+            SVector::<f64, 3>::new(1.0, 1.0, 1.0),
+            SVector::<f64, 3>::zeros(),
+            None,
+        )
+    }
+
+    #[test]
+    fn yaw_clamp_only_when_beyond_the_steering_bound() {
+        let rc = car();
+        let bound = |u: f64| u.abs() * f64::tan(0.4) / 0.5;
+        // within: unchanged, no flag, nothing fixed
+        let mut p = problem();
+        let v = SVector::<f64, 3>::new(1.0, 0.5 * bound(1.0), 0.2);
+        let mut st = Status::default();
+        assert_eq!(clamp_yaw(&rc, &mut p, v, &mut st).unwrap(), v);
+        assert!(!st.has(Status::STEER_CLAMPED) && p.fixed == [None; 3]);
+        // beyond: ω clamped to the bound at the re-solved speed, the others re-solved
+        // for the task with ω fixed
+        let mut p = problem();
+        let (v, _) = p.solve().unwrap();
+        assert!(v[1].abs() > bound(v[0]));
+        let mut st = Status::default();
+        let v2 = clamp_yaw(&rc, &mut p, v, &mut st).unwrap();
+        assert!(st.has(Status::STEER_CLAMPED) && !st.has(Status::DAMPED));
+        // ω at the bound of the first solve's speed (the re-solved one is faster)
+        let omega_c = bound(v[0]).copysign(v[1]);
+        assert_eq!(v2[1], omega_c);
+        assert!(v2[1].abs() <= bound(v2[0]));
+        assert_eq!(p.fixed[1], Some(v2[1]));
+        // u and the joint realise what the clamp refused: minimum-norm solve of
+        // 0.3 u + 0.5 q = 2 − ω_c
+        let rest = 2.0 - omega_c;
+        let (u, q) = (0.3 * rest / 0.34, 0.5 * rest / 0.34);
+        assert!(
+            (v2[0] - u).abs() < 1e-12 && (v2[2] - q).abs() < 1e-12,
+            "{v2}"
+        );
+    }
+
+    #[test]
+    fn yaw_clamp_reports_damping_of_the_re_solve() {
+        let rc = car();
+        let mut p = problem();
+        p.damping = Some((10.0, 0.5)); // σ_min < ε always: damped
+        let (v, damped) = p.solve().unwrap();
+        assert!(damped);
+        let mut st = Status::default();
+        clamp_yaw(&rc, &mut p, v, &mut st).unwrap();
+        assert!(st.has(Status::DAMPED) && st.has(Status::STEER_CLAMPED));
+    }
+
+    #[test]
+    fn steer_rate_limit_moves_delta_by_at_most_the_rate_times_dt() {
+        let mut rc = car();
+        rc.max_steer_rate = 2.0; // 0.02 rad per 10 ms
+        let mut prev = RobotCommand::zero();
+        prev.delta = 0.1;
+        let mut cmd = RobotCommand::zero();
+        cmd.u = 1.0;
+        cmd.delta = 0.3;
+        let mut st = Status::default();
+        limit_steer_rate(&rc, &prev, 0.01, 100.0, &mut cmd, &mut st);
+        assert!((cmd.delta - 0.12).abs() < 1e-15, "{}", cmd.delta);
+        assert!((cmd.omega - f64::tan(0.12) / 0.5).abs() < 1e-15);
+        assert!(st.has(Status::ACCEL_LIMITED));
+        // downwards as well
+        cmd.delta = -0.3;
+        limit_steer_rate(&rc, &prev, 0.01, 100.0, &mut cmd, &mut st);
+        assert!((cmd.delta - 0.08).abs() < 1e-15, "{}", cmd.delta);
+        // within the window: untouched, no flag
+        let mut st = Status::default();
+        cmd.delta = 0.11;
+        cmd.omega = 7.0;
+        limit_steer_rate(&rc, &prev, 0.01, 100.0, &mut cmd, &mut st);
+        assert_eq!((cmd.delta, cmd.omega), (0.11, 7.0));
+        assert!(!st.has(Status::ACCEL_LIMITED));
+    }
+
+    #[test]
+    fn steer_rate_limit_keeps_the_yaw_rate_limit_and_the_stop() {
+        let mut rc = car();
+        rc.max_steer_rate = f64::INFINITY;
+        let prev = RobotCommand::zero();
+        let mut cmd = RobotCommand::zero();
+        cmd.u = -2.0;
+        cmd.delta = 0.39;
+        let mut st = Status::default();
+        // yaw limit 1 rad/s at |u| = 2: |δ| ≤ atan(0.5 · 1 / 2)
+        limit_steer_rate(&rc, &prev, 0.01, 1.0, &mut cmd, &mut st);
+        let dy = f64::atan(0.25);
+        assert!((cmd.delta - dy).abs() < 1e-15, "{}", cmd.delta);
+        assert!((cmd.omega.abs() - 1.0).abs() < 1e-12, "{}", cmd.omega);
+        assert!(st.has(Status::ACCEL_LIMITED));
+        // the yaw window does not overlap the rate window: the rate window wins
+        rc.max_steer_rate = 1.0;
+        let mut prev = RobotCommand::zero();
+        prev.delta = 0.38;
+        cmd.delta = 0.1;
+        limit_steer_rate(&rc, &prev, 0.01, 1.0, &mut cmd, &mut st);
+        assert!((cmd.delta - 0.37).abs() < 1e-15, "{}", cmd.delta);
+        // at zero speed only the rate window and the stop count
+        prev.delta = 0.395;
+        cmd.u = 0.0;
+        cmd.delta = 0.5;
+        limit_steer_rate(&rc, &prev, 0.01, 1.0, &mut cmd, &mut st);
+        assert_eq!(cmd.delta, 0.4);
+        assert_eq!(cmd.omega, 0.0);
+    }
+}

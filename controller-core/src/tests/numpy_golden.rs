@@ -3,20 +3,20 @@
 //! ζ, ζ_d, the wrapped error ζ̃ (3M entries), V, h_d, ẋ_ref of eq. 7; each robot's task
 //! velocity, W⁻¹, ν, λ², the robust solve and the command of eq. 8; and the DAMPED,
 //! STEER_CLAMPED and LIMITED flags, each seen both set and clear over the cases.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::indexing_slicing,
-    clippy::panic,
-    clippy::needless_range_loop
-)] // test code
-use comanip_core::kinematic::{damping, null_space, solve, weights, RobotTask};
-use comanip_core::robot::{arm_kinematics, ArmKinematics};
-use comanip_core::*;
+//!
+//! A unit-test module of the crate (not an integration test) so that mutation testing
+//! rebuilds one test binary per mutant.
+#![allow(clippy::needless_range_loop)] // test code: index loops mirror the maths
+use crate::kinematic::{damping, null_space, solve, weights, RobotTask};
+use crate::robot::{arm_kinematics, ArmKinematics};
+use crate::*;
 use nalgebra::{SMatrix, SVector};
 use std::collections::HashMap;
+use std::string::{String, ToString};
+use std::vec::Vec;
+use std::{format, vec};
 
-const FIXTURE: &str = include_str!("fixtures/numpy_golden.txt");
+const FIXTURE: &str = include_str!("../../tests/fixtures/numpy_golden.txt");
 const TOL: f64 = 1e-9;
 
 /// One `case` block: the fleet's name, the time and its keyed rows.
