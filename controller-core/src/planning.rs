@@ -111,3 +111,86 @@ pub fn desired<T: Real>(
         *z = v;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+
+    #[test]
+    fn figure_eight_has_the_period_and_shape_of_a_lemniscate() {
+        let tr = Trajectory::figure_eight([1.0, -1.0, 0.5], 2.0, 8.0);
+        let at = |t: f64| path(&tr, t).p;
+        // one lap per period, through the centre twice (t = 0, T/2)
+        assert_eq!(at(0.0), [1.0, -1.0, 0.5]);
+        let half = at(4.0);
+        assert!((half[0] - 1.0).abs() < 1e-12 && (half[1] + 1.0).abs() < 1e-12);
+        // x extremes ±R at T/4, 3T/4 with y back at the centre
+        let q = at(2.0);
+        assert!(
+            (q[0] - 3.0).abs() < 1e-12 && (q[1] + 1.0).abs() < 1e-12,
+            "{q:?}"
+        );
+        // y extreme R/2 at T/8: R sin(π/4) cos(π/4) = R/2
+        let e = at(1.0);
+        assert!((e[1] - (-1.0 + 1.0)).abs() < 1e-12, "{e:?}");
+        let p = at(3.3);
+        let lap = at(3.3 + 8.0);
+        for k in 0..3 {
+            assert!((p[k] - lap[k]).abs() < 1e-12);
+        }
+        let pp = path(&tr, 0.0);
+        let w = 2.0 * PI / 8.0;
+        assert!((pp.v[0] - 2.0 * w).abs() < 1e-12 && (pp.v[1] - 2.0 * w).abs() < 1e-12);
+    }
+
+    #[test]
+    fn circle_and_line_positions() {
+        let tr = Trajectory::circle([1.0, 2.0, 0.3], 0.5, 10.0);
+        let p = path(&tr, 2.5).p; // a quarter lap
+        assert!((p[0] - 1.0).abs() < 1e-12 && (p[1] - 2.5).abs() < 1e-12 && p[2] == 0.3);
+        let tr = Trajectory::line([1.0, 2.0, 0.3], [0.1, -0.2, 0.05]);
+        let pp = path(&tr, 2.0);
+        assert_eq!(pp.p, [1.0 + 0.2, 2.0 - 0.4, 0.3 + 0.1]);
+        assert_eq!(pp.v, [0.1, -0.2, 0.05]);
+        assert_eq!(pp.a, [0.0; 3]);
+        let ext = path(&Trajectory::<f64>::external(), 3.0);
+        assert_eq!((ext.p, ext.v, ext.a), ([0.0; 3], [0.0; 3], [0.0; 3]));
+    }
+
+    #[test]
+    fn desired_adds_the_heading_to_theta_only_in_tangent_mode() {
+        let tr = Trajectory::line([0.0; 3], [0.0, 1.0, 0.0]); // heading π/2
+        let mut f = FormationConfig::<f64>::default();
+        f.shape[0] = [1.0, 3.0, 0.2];
+        f.shape[1] = [2.0, -0.5, -3.5];
+        f.theta = ThetaMode::Tangent;
+        let (mut zd, mut zdd) = ([9.0; 12], [9.0; 12]);
+        desired(&tr, &f, 3, 1.0, &mut zd, &mut zdd);
+        let w = |x: f64| Real::wrap_angle(x);
+        assert_eq!(
+            &zd[..9],
+            &[
+                0.0,
+                1.0,
+                0.0,
+                1.0,
+                w(3.0 + PI / 2.0),
+                0.2,
+                2.0,
+                PI / 2.0 - 0.5,
+                w(-3.5)
+            ]
+        );
+        assert_eq!(&zdd[..9], &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(&zd[9..], &[9.0; 3], "past 3m untouched");
+        f.theta = ThetaMode::Fixed;
+        desired(&tr, &f, 2, 1.0, &mut zd, &mut zdd);
+        assert_eq!(zd[4], 3.0);
+        // tangent θ̇ on a circle: the path's turn rate 2π/T
+        let tr = Trajectory::circle([0.0; 3], 1.0, 10.0);
+        f.theta = ThetaMode::Tangent;
+        desired(&tr, &f, 2, 1.3, &mut zd, &mut zdd);
+        assert!((zdd[4] - 2.0 * PI / 10.0).abs() < 1e-12, "{}", zdd[4]);
+    }
+}

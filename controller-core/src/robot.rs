@@ -249,3 +249,112 @@ pub fn state_derivative<T: Real>(
     }
     d
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> ArmConfig<f64> {
+        ArmConfig::new([0.2, -0.1], [0.1, 0.35, 0.3, 0.15], [0.0, 0.6, -0.9, 0.3])
+    }
+
+    fn robot(platform: Platform) -> RobotConfig<f64> {
+        let mut r = RobotConfig::new(platform, 0.3, [0.0; 3], arm());
+        r.wheelbase = 0.5;
+        r.max_steer = 0.4;
+        r
+    }
+
+    #[test]
+    fn reach_is_the_horizontal_distance_from_mount_to_end_effector() {
+        let a = arm();
+        for q in [
+            [0.3, 0.6, -0.9, 0.3],
+            [-1.0, 1.2, 0.4, -0.7],
+            [2.0, -0.3, -1.5, 2.5],
+        ] {
+            let pose = [0.4, -0.2, 0.9];
+            let k = arm_kinematics(0.3, &a, &pose, &q);
+            let r = arm_reach(&a.links, &q);
+            assert_eq!(k.r, r);
+            let dist = f64::hypot(k.h[0] - k.mount[0], k.h[1] - k.mount[1]);
+            assert!((dist - r.abs()).abs() < 1e-15, "{dist} vs {r}");
+            // and the arm's direction is ψ + q1 (r signed)
+            let dir = f64::atan2((k.h[1] - k.mount[1]) * r, (k.h[0] - k.mount[0]) * r);
+            assert!((Real::wrap_angle(dir - pose[2] - q[0])).abs() < 1e-12);
+            // height: mount height + l1 + vertical chain
+            let z = 0.3
+                + 0.1
+                + 0.35 * q[1].sin()
+                + 0.3 * (q[1] + q[2]).sin()
+                + 0.15 * (q[1] + q[2] + q[3]).sin();
+            assert!((k.h[2] - z).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn state_derivative_of_each_platform() {
+        let mut st = RobotState::zero();
+        st.pose = [1.0, 2.0, 0.7];
+        let mut c = RobotCommand::zero();
+        (c.u, c.u_lat, c.omega, c.delta) = (0.8, 0.3, -0.4, 0.2);
+        c.dq = [[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8]];
+        let (s, co) = (0.7f64.sin(), 0.7f64.cos());
+        let d = state_derivative(&robot(Platform::Unicycle), &st, &c);
+        assert_eq!(d.pose, [0.8 * co, 0.8 * s, -0.4]);
+        assert_eq!(d.q[0], c.dq[0]);
+        assert_eq!(d.q[1], [0.0; 4], "one arm: the second arm's rows stay zero");
+        let d = state_derivative(&robot(Platform::Omnidirectional), &st, &c);
+        assert_eq!(d.pose, [0.8 * co - 0.3 * s, 0.8 * s + 0.3 * co, -0.4]);
+        let car = robot(Platform::CarLike);
+        let d = state_derivative(&car, &st, &c);
+        // x, y move along the heading at u (u_lat and ω ignored), ψ̇ = u tan δ / L
+        assert_eq!(d.pose, [0.8 * co, 0.8 * s, 0.8 * 0.2f64.tan() / 0.5]);
+        // δ beyond the stop acts as the stop
+        c.delta = -1.0;
+        let d = state_derivative(&car, &st, &c);
+        assert_eq!(d.pose[2], 0.8 * (-0.4f64).tan() / 0.5);
+        let mut two = robot(Platform::Unicycle);
+        two.n_arms = 2;
+        two.arms[1] = arm();
+        assert_eq!(state_derivative(&two, &st, &c).q, c.dq);
+    }
+
+    #[test]
+    fn finiteness_counts_only_the_robots_arms() {
+        let mut st = RobotState::<f64>::zero();
+        st.q[1][2] = f64::NAN;
+        assert!(st.is_finite(1) && !st.is_finite(2));
+        st.pose[1] = f64::INFINITY;
+        assert!(!st.is_finite(1));
+        let mut c = RobotCommand::<f64>::zero();
+        assert!(c.is_finite());
+        c.delta = f64::NAN;
+        assert!(!c.is_finite());
+        c.delta = 0.0;
+        c.dq[1][3] = f64::NEG_INFINITY;
+        assert!(!c.is_finite());
+    }
+
+    #[test]
+    fn initial_state_and_fleet_kinematics() {
+        let mut cfg = FleetConfig::<f64>::empty();
+        let mut a = robot(Platform::Unicycle);
+        a.pose0 = [1.0, 2.0, 0.5];
+        a.n_arms = 2;
+        a.arms[1] = ArmConfig::new([0.0, 0.3], [0.1, 0.3, 0.3, 0.1], [0.5, 0.1, 0.2, 0.3]);
+        let b = robot(Platform::Omnidirectional);
+        cfg.push_robot(a).unwrap();
+        cfg.push_robot(b).unwrap();
+        let s0 = RobotState::initial(&a);
+        assert_eq!(s0.pose, [1.0, 2.0, 0.5]);
+        assert_eq!(s0.q, [a.arms[0].q0, a.arms[1].q0]);
+        let states = [s0, RobotState::initial(&b)];
+        let mut kin = [None; MAX_EE];
+        assert_eq!(fleet_kinematics(&cfg, &states, &mut kin), 3);
+        let want = arm_kinematics(0.3, &a.arms[1], &s0.pose, &s0.q[1]).h;
+        assert_eq!(kin[1].unwrap().h, want);
+        assert!(kin[3].is_none());
+        assert_eq!(fleet_kinematics(&cfg, &states[..1], &mut kin), 2);
+    }
+}
