@@ -397,4 +397,159 @@ mod tests {
         limit_change(&w, &mut slow, &mut st);
         assert!(!st.has(Status::ACCEL_LIMITED) && slow[0] == 0.205);
     }
+
+    #[test]
+    fn vector_of_places_each_input() {
+        let mut c = RobotCommand::<f64>::zero();
+        (c.u, c.u_lat, c.omega, c.delta) = (1.0, 2.0, 3.0, 4.0);
+        c.dq = [[5.0, 6.0, 7.0, 8.0], [9.0, 10.0, 11.0, 12.0]];
+        let mut rc = robot();
+        assert_eq!(
+            &vector_of(&rc, &c)[..7],
+            &[1.0, 3.0, 5.0, 6.0, 7.0, 8.0, 0.0]
+        );
+        rc.platform = Platform::Omnidirectional;
+        rc.n_arms = 2;
+        let want = [1.0, 2.0, 3.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0];
+        assert_eq!(vector_of(&rc, &c), want);
+    }
+
+    #[test]
+    fn window_of_the_platform_and_the_joints() {
+        let c = ControlConfig::<f64> {
+            max_speed: 1.0,
+            max_yaw_rate: 2.0,
+            ..Default::default()
+        };
+        let mut rc = robot();
+        rc.platform = Platform::Omnidirectional;
+        rc.max_accel = 4.0;
+        rc.max_yaw_accel = 8.0;
+        rc.max_yaw_rate = 1.5;
+        rc.arms[0].ddq_max = [10.0, 20.0, 30.0, 40.0];
+        rc.arms[0].q_min = [-1.0; 4];
+        rc.arms[0].q_max = [1.0; 4];
+        let mut prev = RobotCommand::zero();
+        prev.omega = 0.5;
+        let w = Window::new(&c, &rc, &RobotState::initial(&rc), &prev, 0.01);
+        assert_eq!(&w.speed[..3], &[1.0, 1.0, 1.5]);
+        assert_eq!(&w.change[..7], &[0.04, 0.04, 0.08, 0.1, 0.2, 0.3, 0.4]);
+        assert_eq!(w.prev[2], 0.5);
+        assert_eq!(&w.range_lo[..3], &[f64::NEG_INFINITY; 3]);
+        // q2 = 0.6 of [-1, 1] with 20 rad/s²: braking speeds towards each bound
+        assert_eq!(w.range_hi[4], braking_speed(0.4, 20.0, 0.01));
+        assert_eq!(w.range_lo[4], -braking_speed(1.6, 20.0, 0.01));
+        assert_eq!(platform_speed_limits(&c, &rc), (1.0, 1.5));
+    }
+
+    #[test]
+    fn bounds_intersect_and_the_range_wins_when_they_do_not() {
+        let c = ControlConfig::<f64>::default();
+        let rc = robot();
+        let mut w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        w.speed[2] = 2.0;
+        w.range_lo[2] = -0.5;
+        w.range_hi[2] = 1.0;
+        w.prev[2] = 0.2;
+        w.change[2] = 0.1;
+        assert_eq!(w.bounds(2), (0.1, 0.30000000000000004));
+        w.prev[2] = 3.0; // the change window [2.9, 3.1] misses the range
+        assert_eq!(w.bounds(2), (-0.5, 1.0));
+        w.change[2] = 0.0;
+        w.prev[2] = 0.5; // an empty change window of one point is kept
+        assert_eq!(w.bounds(2), (0.5, 0.5));
+    }
+
+    #[test]
+    fn joint_ranges_hold_a_joint_and_re_solve_the_others() {
+        let c = ControlConfig::<f64>::default();
+        let rc = robot();
+        let mut w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        // one task row served by u and the joints; joint 3 (input 3) bounded above
+        let j = nalgebra::SMatrix::<f64, 1, 6>::new(1.0, 0.0, 0.0, 2.0, 0.0, 1.0);
+        let mut p = Problem::new(
+            j,
+            nalgebra::SVector::<f64, 1>::new(6.0),
+            SVector::<f64, 6>::repeat(1.0),
+            SVector::<f64, 6>::zeros(),
+            None,
+        );
+        let (v, _) = p.solve().unwrap();
+        let mut st = Status::default();
+        assert_eq!(joint_ranges(&w, 2, &mut p, v, &mut st).unwrap(), v);
+        assert!(!st.has(Status::JOINT_LIMITED), "no bound: nothing held");
+        w.range_hi[3] = 0.5;
+        let mut p2 = p;
+        let v2 = joint_ranges(&w, 2, &mut p2, v, &mut st).unwrap();
+        assert!(st.has(Status::JOINT_LIMITED));
+        assert_eq!(v2[3], 0.5);
+        assert_eq!(p2.fixed[3], Some(0.5));
+        // the others realise the rest: u + q̇4 = 6 − 2·0.5, minimum norm
+        assert!(
+            (v2[0] - 2.5).abs() < 1e-12 && (v2[5] - 2.5).abs() < 1e-12,
+            "{v2}"
+        );
+        // a platform input is never held by a joint range
+        w.range_hi[0] = 0.1;
+        let mut p3 = p;
+        let v3 = joint_ranges(&w, 2, &mut p3, v, &mut st).unwrap();
+        assert!(v3[0] > 0.1 && p3.fixed[0].is_none());
+        // below the lower bound too
+        let mut w = w;
+        w.range_hi = [f64::INFINITY; MAX_INPUTS];
+        w.range_lo[5] = 2.0;
+        let mut p4 = p;
+        let v4 = joint_ranges(&w, 2, &mut p4, v, &mut st).unwrap();
+        assert_eq!(v4[5], 2.0);
+    }
+
+    #[test]
+    fn clamp_to_window_names_the_limit_that_moved_a_value() {
+        let c = ControlConfig::<f64>::default();
+        let rc = robot();
+        let w0 = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        let run = |w: &Window<f64>, x: f64| {
+            let mut v = SVector::<f64, 6>::zeros();
+            v[3] = x;
+            let mut st = Status::default();
+            clamp_to_window(w, &mut v, &mut st);
+            (v[3], st)
+        };
+        // within: untouched, no flag
+        let (y, st) = run(&w0, 2.0);
+        assert_eq!((y, st), (2.0, Status::default()));
+        // beyond the speed limit 3: LIMITED
+        let (y, st) = run(&w0, 3.5);
+        assert_eq!(y, 3.0);
+        assert_eq!(st, Status(Status::LIMITED));
+        // beyond a range bound: JOINT_LIMITED
+        let mut w = w0;
+        w.range_hi[3] = 1.0;
+        assert_eq!(run(&w, 1.5), (1.0, Status(Status::JOINT_LIMITED)));
+        // beyond the change window: ACCEL_LIMITED
+        let mut w = w0;
+        w.change[3] = 0.5;
+        assert_eq!(run(&w, -0.8), (-0.5, Status(Status::ACCEL_LIMITED)));
+        // by rounding only: clamped, not reported
+        let (y, st) = run(&w0, 3.0 + 4.0 * f64::EPSILON);
+        assert_eq!((y, st), (3.0, Status::default()));
+    }
 }

@@ -118,3 +118,79 @@ pub fn objective<T: Real, const C: usize>(
     }
     nu
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ArmConfig;
+
+    fn control() -> ControlConfig<f64> {
+        ControlConfig {
+            limit_margin: 0.2,
+            limit_gain: 3.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn bound_repulsion_inside_the_margin_only() {
+        let c = control();
+        let r = |q| bound_repulsion(&c, q, -1.0, 1.0);
+        assert_eq!(r(0.0), 0.0);
+        assert_eq!(r(0.8), 0.0);
+        assert_eq!(r(-0.8), 0.0);
+        assert!((r(0.9) + 3.0 * 0.1).abs() < 1e-15, "{}", r(0.9));
+        assert!((r(-0.95) - 3.0 * 0.15).abs() < 1e-15, "{}", r(-0.95));
+        assert!((r(1.2) + 3.0 * 0.4).abs() < 1e-15, "beyond the bound");
+        assert_eq!(
+            bound_repulsion(&c, 5.0, f64::NEG_INFINITY, f64::INFINITY),
+            0.0
+        );
+    }
+
+    #[test]
+    fn objective_adds_the_repulsion_to_the_joint_terms() {
+        let c = control();
+        let q0 = [0.0, 0.6, -0.9, 0.3];
+        let mut rc = RobotConfig::new(
+            Platform::Unicycle,
+            0.3,
+            [0.0; 3],
+            ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], q0),
+        );
+        let mut st = RobotState::initial(&rc);
+        st.q[0] = [0.1, 0.7, -0.9, 0.3];
+        let kins = [
+            Some(crate::robot::arm_kinematics(
+                0.3,
+                &rc.arms[0],
+                &st.pose,
+                &st.q[0],
+            )),
+            None,
+        ];
+        let free = objective::<f64, 6>(&c, &rc, &st, &kins);
+        // q2 at 0.7 of a range ending at 0.8: pushed back by 3 · (0.7 − 0.6)
+        rc.arms[0].q_max[1] = 0.8;
+        // q1 at 0.1 of a range starting at 0: pushed up by 3 · 0.1
+        rc.arms[0].q_min[0] = 0.0;
+        let near = objective::<f64, 6>(&c, &rc, &st, &kins);
+        let d = near - free;
+        // inputs [u, ω, q̇1, q̇2, q̇3, q̇4]
+        assert!(
+            (d[2] - 0.3).abs() < 1e-15 && (d[3] + 0.3).abs() < 1e-15,
+            "{d}"
+        );
+        assert!(
+            d[0] == 0.0 && d[1] == 0.0 && d[4] == 0.0 && d[5] == 0.0,
+            "{d}"
+        );
+        // centring of q2..q4 (not q1): ν = posture_gain (q_nominal − q)
+        assert!((free[3] - c.posture_gain * (0.6 - 0.7)).abs() < 1e-15);
+        assert_eq!(free[4], 0.0);
+        assert_eq!(
+            free[2], 0.0,
+            "q1 has no centring term: the base follows instead"
+        );
+    }
+}
