@@ -238,3 +238,134 @@ impl<T: Real> Controller<T> {
         Ok(status)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{ArmConfig, RobotConfig, Trajectory};
+    use crate::kinds::{Platform, TrajectoryKind};
+
+    fn fleet() -> FleetConfig<f64> {
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut cfg = FleetConfig::empty();
+        let mut a = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, -0.6, 1.5], arm);
+        a.max_accel = 1.0;
+        let b = RobotConfig::new(Platform::Omnidirectional, 0.3, [0.1, 0.7, 1.6], arm);
+        cfg.push_robot(a).unwrap();
+        cfg.push_robot(b).unwrap();
+        cfg.formation.shape[0] = [1.2, 1.5, 0.0];
+        cfg.trajectory = Trajectory::hold([1.0, 0.3, 0.6]);
+        cfg
+    }
+
+    fn states(cfg: &FleetConfig<f64>) -> [RobotState<f64>; 2] {
+        [
+            RobotState::initial(&cfg.robots[0]),
+            RobotState::initial(&cfg.robots[1]),
+        ]
+    }
+
+    #[test]
+    fn the_period_is_the_time_since_the_last_step() {
+        let cfg = fleet();
+        let st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        // first step: [simulation] step = 0.01 s at 1 m/s² from rest: |u| ≤ 0.01
+        ctl.step(0.0, &st, None, &mut out).unwrap();
+        assert!(out.robot_status[0].has(Status::ACCEL_LIMITED));
+        assert!((out.commands[0].u.abs() - 0.01).abs() < 1e-12);
+        assert_eq!(ctl.history().t, Some(0.0));
+        assert_eq!(ctl.history().commands[0], out.commands[0]);
+        let u0 = out.commands[0].u;
+        // 0.05 s later: the change may be 0.05 m/s
+        ctl.step(0.05, &st, None, &mut out).unwrap();
+        assert!((out.commands[0].u - u0 - 0.05 * u0.signum()).abs() < 1e-12);
+        // the same time again: not a zero period, the configured step
+        let u1 = out.commands[0].u;
+        ctl.step(0.05, &st, None, &mut out).unwrap();
+        assert!((out.commands[0].u - u1 - 0.01 * u1.signum()).abs() < 1e-12);
+        // set_history: the limits act on the change from the commands given
+        let mut h = *ctl.history();
+        h.commands[0].u = 0.0;
+        h.t = Some(0.0);
+        ctl.set_history(h);
+        assert_eq!(ctl.history(), &h);
+        ctl.step(0.02, &st, None, &mut out).unwrap();
+        assert!((out.commands[0].u.abs() - 0.02).abs() < 1e-12);
+        // reset: at rest, no time
+        ctl.reset();
+        assert_eq!(ctl.history(), &History::rest());
+        ctl.step(0.03, &st, None, &mut out).unwrap();
+        assert!((out.commands[0].u.abs() - 0.01).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_error_stops_every_robot_and_is_remembered() {
+        let cfg = fleet();
+        let mut st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        ctl.step(0.0, &st, None, &mut out).unwrap();
+        assert!(out.commands[1].u != 0.0);
+        st[1].q[0][2] = f64::NAN;
+        assert_eq!(ctl.step(0.01, &st, None, &mut out), Err(Error::NonFinite));
+        assert_eq!(out.commands, [RobotCommand::zero(); MAX_ROBOTS]);
+        assert_eq!(out.status, Status::default());
+        assert_eq!(out.robot_status, [Status::default(); MAX_ROBOTS]);
+        assert_eq!(ctl.history().commands, [RobotCommand::zero(); MAX_ROBOTS]);
+        assert_eq!(ctl.history().t, Some(0.01));
+        assert_eq!(
+            ctl.step(0.02, &st[..1], None, &mut out),
+            Err(Error::Count {
+                expected: 2,
+                given: 1
+            })
+        );
+        // a non-finite time is not remembered
+        let st = states(&cfg);
+        assert_eq!(
+            ctl.step(f64::NAN, &st, None, &mut out),
+            Err(Error::NonFinite)
+        );
+        assert_eq!(ctl.history().t, Some(0.02));
+    }
+
+    #[test]
+    fn retune_changes_the_gains_and_keeps_the_rest() {
+        let cfg = fleet();
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut c2 = cfg;
+        c2.gains.k1 = [0.9; crate::config::MAX_ZETA];
+        c2.robots[0].height = 5.0; // geometry: not tunable, stays
+        ctl.retune(&c2).unwrap();
+        assert_eq!(ctl.config().gains.k1, c2.gains.k1);
+        assert_eq!(ctl.config().robots[0].height, 0.3);
+        assert_eq!(ctl.coordinator().config(), ctl.config());
+        let mut bad = cfg;
+        bad.control.platform_weight = -1.0;
+        assert!(ctl.retune(&bad).is_err());
+        assert_eq!(ctl.config().gains.k1, c2.gains.k1, "unchanged on error");
+        assert_eq!(ctl.formation().m, 2);
+    }
+
+    #[test]
+    fn external_reference_is_required_and_checked() {
+        let mut cfg = fleet();
+        cfg.trajectory = Trajectory::external();
+        assert_eq!(cfg.trajectory.kind, TrajectoryKind::External);
+        let st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        assert_eq!(ctl.step(0.0, &st, None, &mut out), Err(Error::Reference));
+        let mut r = Reference::zero();
+        r.zeta_d[..6].copy_from_slice(&[1.0, 0.3, 0.6, 1.2, 1.5, 0.0]);
+        ctl.step(0.0, &st, Some(&r), &mut out).unwrap();
+        assert_eq!(out.zeta_d, r.zeta_d);
+        r.zeta_d_dot[5] = f64::INFINITY;
+        assert_eq!(
+            ctl.step(0.0, &st, Some(&r), &mut out),
+            Err(Error::NonFinite)
+        );
+    }
+}

@@ -431,6 +431,9 @@ mod tests {
             let c = f.forward(&[[0.0; 3], b], &mut z).unwrap();
             assert_eq!(c.near_singular, want, "{b:?}");
         }
+        // nearly vertical: undefined below ε (1 + d) of horizontal distance, for any d
+        assert!(pair_forward([0.0; 3], [1e-17, 0.0, 1e-3], 0.5).is_none());
+        assert!(pair_forward([0.0; 3], [3e-16, 0.0, 1e-3], 0.5).is_some());
         // exactly vertical: undefined
         assert_eq!(
             f.forward(&[[0.0; 3], [0.0, 0.0, 1.0]], &mut z),
