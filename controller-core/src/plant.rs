@@ -155,3 +155,113 @@ fn rk4<T: Real>(
     }
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ArmConfig;
+    use crate::kinds::Platform;
+    use crate::robot::arm_kinematics;
+
+    fn fleet() -> FleetConfig<f64> {
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut cfg = FleetConfig::empty();
+        let mut a = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, 0.0, 0.0], arm);
+        a.n_arms = 2;
+        a.arms[1] = arm;
+        let mut b = RobotConfig::new(Platform::CarLike, 0.3, [1.0, 2.0, 0.5], arm);
+        b.wheelbase = 0.5;
+        b.max_steer = 0.6;
+        cfg.push_robot(a).unwrap();
+        cfg.push_robot(b).unwrap();
+        cfg.formation.shape[0] = [1.0, 0.0, 0.0];
+        cfg.formation.shape[1] = [1.0, 1.0, 0.0];
+        cfg
+    }
+
+    #[test]
+    fn rk4_integrates_a_constant_turn_to_the_closed_form() {
+        let cfg = fleet();
+        let mut plant = Plant::new(cfg, 0).unwrap();
+        assert_eq!(plant.substeps(), 1, "0 sub-steps are taken as 1");
+        let mut cmds = [RobotCommand::zero(); 2];
+        (cmds[0].u, cmds[0].omega) = (0.5, 0.25);
+        cmds[0].dq = [[0.1, -0.2, 0.05, 0.0], [0.0, 0.0, 0.3, 0.0]];
+        (cmds[1].u, cmds[1].delta) = (0.4, 0.3);
+        for _ in 0..50 {
+            plant.step(&cmds, 0.2).unwrap();
+        }
+        let t = 10.0;
+        let s = plant.states()[0];
+        // an arc of radius u/ω; RK4's error at h = 0.2 is O(h⁴)
+        let rr = 0.5 / 0.25;
+        assert!((s.pose[0] - rr * f64::sin(0.25 * t)).abs() < 1e-6, "{s:?}");
+        assert!((s.pose[1] - rr * (1.0 - f64::cos(0.25 * t))).abs() < 1e-6);
+        assert!((s.pose[2] - 0.25 * t).abs() < 1e-12);
+        assert!((s.q[0][1] - (0.6 - 0.2 * t)).abs() < 1e-12);
+        assert!((s.q[1][2] - (-0.9 + 0.3 * t)).abs() < 1e-12);
+        // the car: ψ̇ = u tan δ / L, an arc of radius L / tan δ from (1, 2, 0.5)
+        let c = plant.states()[1];
+        let w = 0.4 * f64::tan(0.3) / 0.5;
+        let r = 0.4 / w;
+        let psi = 0.5 + w * t;
+        assert!((c.pose[2] - psi).abs() < 1e-12);
+        assert!((c.pose[0] - (1.0 + r * (psi.sin() - 0.5f64.sin()))).abs() < 1e-6);
+        assert!((c.pose[1] - (2.0 - r * (psi.cos() - 0.5f64.cos()))).abs() < 1e-6);
+        // more sub-steps: closer to the closed form
+        let mut fine = Plant::new(cfg, 4).unwrap();
+        for _ in 0..50 {
+            fine.step(&cmds, 0.2).unwrap();
+        }
+        let f = fine.states()[0];
+        let err = |p: &RobotState<f64>| (p.pose[0] - rr * f64::sin(0.25 * t)).abs();
+        assert!(err(&f) < err(&s) / 100.0, "{} vs {}", err(&f), err(&s));
+        // end-effectors: the forward kinematics of the state
+        let mut h = [[0.0; 3]; MAX_EE];
+        assert_eq!(plant.ee_positions(&mut h), 3);
+        let k = arm_kinematics(0.3, &cfg.robots[1].arms[0], &c.pose, &c.q[0]);
+        assert_eq!(h[2], k.h);
+    }
+
+    #[test]
+    fn bad_steps_and_states_are_errors_that_change_nothing() {
+        let cfg = fleet();
+        let mut plant = Plant::new(cfg, 2).unwrap();
+        let before = *plant.states().first().unwrap();
+        let cmds = [RobotCommand::zero(); 2];
+        for dt in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert_eq!(plant.step(&cmds, dt), Err(Error::StepSize));
+        }
+        assert_eq!(
+            plant.step(&cmds[..1], 0.1),
+            Err(Error::Count {
+                expected: 2,
+                given: 1
+            })
+        );
+        let mut nan = cmds;
+        nan[1].dq[0][0] = f64::NAN;
+        assert_eq!(plant.step(&nan, 0.1), Err(Error::NonFinite));
+        // a finite command whose integration overflows
+        let mut huge = cmds;
+        huge[0].u = 1e308;
+        huge[0].omega = 1e-300;
+        assert_eq!(plant.step(&huge, 1e10), Err(Error::NonFinite));
+        assert_eq!(plant.states()[0], before);
+        let mut s = before;
+        s.q[1][0] = f64::NAN;
+        assert_eq!(plant.set_state(0, s), Err(Error::NonFinite));
+        assert_eq!(
+            plant.set_state(2, before),
+            Err(Error::NoSuchRobot { robot: 2 })
+        );
+        s.q[1][0] = 0.5;
+        plant.set_state(0, s).unwrap();
+        assert_eq!(plant.states()[0], s);
+        assert_eq!(plant.states().len(), 2);
+        assert_eq!(plant.config(), &cfg);
+        let mut invalid = cfg;
+        invalid.n_robots = 0;
+        assert!(Plant::new(invalid, 1).is_err());
+    }
+}
