@@ -6,6 +6,8 @@
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 //! - `cargo xtask decentralized [--check]` — `docs/DECENTRALIZED.md`: the decentralized
 //!   FMUs of paper-4 under delay and loss, and a coordinator silence (see `decentralized.rs`).
+//! - `cargo xtask mutants [-j N] [--shard K/N] [FILE…]` — mutation testing of the core's mathematics
+//!   modules with cargo-mutants; the table goes into `docs/TESTING.md` (see `mutants.rs`).
 //! - `cargo xtask sweep FILE [--scheduler ADDR] [--workers N] [--out DIR]` — a Monte-Carlo
 //!   or gain sweep of the FMU closed loop on Dask (see `sweep.rs`).
 mod bench;
@@ -19,6 +21,7 @@ mod fmu;
 mod fmu_doc;
 mod fuzz;
 mod imports;
+mod mutants;
 mod platforms;
 mod png;
 mod robustness;
@@ -86,9 +89,10 @@ pub fn cargo() -> Command {
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
-const PARTS: [&str; 7] = [
+const PARTS: [&str; 8] = [
     "lint",
     "rust",
+    "mutants-diff",
     "embedded",
     "capi",
     "fmu",
@@ -122,6 +126,11 @@ fn test(only: &[String]) -> Result<(), String> {
     }
     if wanted("rust") {
         run(cargo().args(["test", "--workspace", "--release"]))?;
+    }
+    if wanted("mutants-diff") {
+        // cargo-mutants on the core lines of the latest commit: each mutant caught by
+        // a core test or explained in docs/mutants-equivalent.txt.
+        mutants::in_diff(&root())?;
     }
     if wanted("embedded") {
         // The core for thumbv7em/thumbv7m/thumbv6m/riscv32imac, the no-panic probe,
@@ -170,7 +179,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|footprint|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -233,6 +242,7 @@ fn main() -> ExitCode {
             decentralized::decentralized(&root(), args.get(1).is_some_and(|a| a == "--check"))
         }
         Some("sweep") => sweep::sweep(&root(), &args[1..]),
+        Some("mutants") => mutants::table(&root(), &args[1..]),
         _ => Err(usage()),
     };
     match result {

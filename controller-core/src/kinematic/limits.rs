@@ -507,7 +507,6 @@ mod tests {
         let v3 = joint_ranges(&w, 2, &mut p3, v, &mut st).unwrap();
         assert!(v3[0] > 0.1 && p3.fixed[0].is_none());
         // below the lower bound too
-        let mut w = w;
         w.range_hi = [f64::INFINITY; MAX_INPUTS];
         w.range_lo[5] = 2.0;
         let mut p4 = p;
