@@ -434,6 +434,8 @@ mod tests {
         // nearly vertical: undefined below ε (1 + d) of horizontal distance, for any d
         assert!(pair_forward([0.0; 3], [1e-17, 0.0, 1e-3], 0.5).is_none());
         assert!(pair_forward([0.0; 3], [3e-16, 0.0, 1e-3], 0.5).is_some());
+        assert!(pair_forward([0.0; 3], [1e-12, 0.0, 1e6], 0.5).is_none());
+        assert!(pair_forward([0.0; 3], [1e-9, 0.0, 1e6], 0.5).is_some());
         // exactly vertical: undefined
         assert_eq!(
             f.forward(&[[0.0; 3], [0.0, 0.0, 1.0]], &mut z),

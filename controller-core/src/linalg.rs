@@ -360,6 +360,10 @@ mod tests {
             let m = min_eigenvalue(&a);
             assert!((m - lo).abs() < 64.0 * f64::EPSILON * 7.0, "{m} vs {lo}");
         }
+        // the margin includes 1024 ε trace(a): a positive λ_min below it is not "above 0"
+        let tiny = rotated([1e-13, 1.0, 2.0], &rot);
+        assert!(!eigenvalues_above(&tiny, 0.0));
+        assert!(eigenvalues_above(&rotated([1e-11, 1.0, 2.0], &rot), 0.0));
         let indefinite = rotated([-0.1, 2.0, 5.0], &rot);
         assert!(!eigenvalues_above(&indefinite, 0.0));
         assert!(!eigenvalues_above(&Matrix3::from_element(f64::NAN), 0.0));

@@ -193,4 +193,42 @@ mod tests {
         desired(&tr, &f, 2, 1.3, &mut zd, &mut zdd);
         assert!((zdd[4] - 2.0 * PI / 10.0).abs() < 1e-12, "{}", zdd[4]);
     }
+
+    #[test]
+    fn velocity_and_acceleration_are_the_derivatives_of_the_path() {
+        let trs = [
+            Trajectory::circle([1.0, 2.0, 0.3], 0.7, 9.0),
+            Trajectory::figure_eight([1.0, -1.0, 0.5], 2.0, 8.0),
+            Trajectory::line([0.1, 0.2, 0.3], [0.4, -0.5, 0.6]),
+        ];
+        let h = 1e-5;
+        for tr in trs {
+            for t in [0.3, 1.7, 5.2] {
+                let (a, b, c) = (path(&tr, t - h), path(&tr, t), path(&tr, t + h));
+                for k in 0..3 {
+                    let v = (c.p[k] - a.p[k]) / (2.0 * h);
+                    let acc = (c.v[k] - a.v[k]) / (2.0 * h);
+                    assert!((v - b.v[k]).abs() < 1e-8, "{:?} t {t} v[{k}]", tr.kind);
+                    assert!((acc - b.a[k]).abs() < 1e-8, "{:?} t {t} a[{k}]", tr.kind);
+                }
+                let (chi0, _) = heading(&a);
+                let (chi1, rate) = heading(&b);
+                let (chi2, _) = heading(&c);
+                assert!((chi1 - f64::atan2(b.v[1], b.v[0])).abs() < 1e-15);
+                let fd = Real::wrap_angle(chi2 - chi0) / (2.0 * h);
+                assert!(
+                    (fd - rate).abs() < 1e-6,
+                    "{:?} t {t}: χ̇ {rate} vs {fd}",
+                    tr.kind
+                );
+            }
+        }
+        // no planar speed: no heading
+        let pp = PathPoint {
+            p: [0.0; 3],
+            v: [0.0, 0.0, 1.0],
+            a: [1.0, 1.0, 0.0],
+        };
+        assert_eq!(heading(&pp), (0.0, 0.0));
+    }
 }
