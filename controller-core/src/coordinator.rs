@@ -160,3 +160,52 @@ impl<T: Real> Coordinator<T> {
         Some(r)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{ArmConfig, RobotConfig, MAX_EE};
+    use crate::kinds::Platform;
+
+    fn coordinator() -> Coordinator<f64> {
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut cfg = FleetConfig::empty();
+        for y in [-0.6, 0.6] {
+            let r = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, y, 1.5], arm);
+            cfg.push_robot(r).unwrap();
+        }
+        cfg.formation.shape[0] = [1.2, 1.5, 0.0];
+        Coordinator::new(cfg).unwrap()
+    }
+
+    #[test]
+    fn bad_inputs_and_the_near_singular_flag() {
+        let c = coordinator();
+        let (mut out, mut xr) = (Output::zero(), [[0.0; 3]; MAX_EE]);
+        let h = [[0.0, 0.0, 0.5], [0.1, 1.2, 0.5]];
+        let s = c.step(0.0, &h, None, &mut out, &mut xr).unwrap();
+        assert!(!s.has(Status::NEAR_SINGULAR));
+        assert_eq!(
+            c.step(f64::NAN, &h, None, &mut out, &mut xr),
+            Err(Error::NonFinite)
+        );
+        assert_eq!(
+            c.step(0.0, &h[..1], None, &mut out, &mut xr),
+            Err(Error::NonFinite)
+        );
+        let mut bad = h;
+        bad[1][2] = f64::INFINITY;
+        assert_eq!(
+            c.step(0.0, &bad, None, &mut out, &mut xr),
+            Err(Error::NonFinite)
+        );
+        let close = [[0.0, 0.0, 0.5], [0.0005, 0.0, 0.5]];
+        let s = c.step(0.0, &close, None, &mut out, &mut xr).unwrap();
+        assert_eq!(s, Status(Status::NEAR_SINGULAR));
+        // the reference of robot 1 is end-effector 1 (0-based) of the step
+        let r = c.reference(1, 0.5, 9, &out, &xr).unwrap();
+        assert_eq!((r.robot, r.n_arms, r.seq, r.t), (1, 1, 9, 0.5));
+        assert_eq!((r.h_d[0], r.hdot_ref[0]), (out.ee_d[1], xr[1]));
+        assert_eq!(c.formation().m, 2);
+    }
+}

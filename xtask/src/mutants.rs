@@ -264,7 +264,8 @@ fn write_section(
 /// `cargo xtask mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]`: `--shard`
 /// tests every N-th mutant (round-robin, from the K-th), `--from` renders the
 /// outcomes of earlier cargo-mutants runs (their `--output` directories, e.g. shards
-/// run elsewhere) instead of running.
+/// run elsewhere, or a re-test of the survivors, whose outcome replaces the earlier
+/// one) instead of running.
 pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
     let mut jobs = 1;
     let mut shard: Option<String> = None;
@@ -308,11 +309,18 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
         }
         from.push(out);
     }
-    let mut outcomes: BTreeMap<&str, Vec<Mutant>> = BTreeMap::new();
+    // a later directory's outcome of a mutant (a re-test) replaces an earlier one
+    let mut latest: BTreeMap<String, (&str, Mutant)> = BTreeMap::new();
     for dir in &from {
         for (k, v) in read_outcomes(dir)? {
-            outcomes.entry(k).or_default().extend(v);
+            for m in v {
+                latest.insert(m.line.clone(), (k, m));
+            }
         }
+    }
+    let mut outcomes: BTreeMap<&str, Vec<Mutant>> = BTreeMap::new();
+    for (k, m) in latest.into_values() {
+        outcomes.entry(k).or_default().push(m);
     }
     let equiv = equivalents(root)?;
     let mut fresh: BTreeMap<String, (String, Vec<String>)> = BTreeMap::new();
