@@ -331,6 +331,15 @@ mod tests {
     }
 
     #[test]
+    fn cholesky_of_a_diagonal_is_its_square_root_to_the_bit() {
+        let d = nalgebra::Vector4::new(2.0, 3.0, 7.0, 13.0);
+        let l = cholesky(&SMatrix::<f64, 4, 4>::from_diagonal(&d)).unwrap();
+        for i in 0..4 {
+            assert_eq!(l[(i, i)], d[i].sqrt(), "pivot {i}");
+        }
+    }
+
+    #[test]
     fn cholesky_pivot_tolerance_is_64_eps_of_the_largest_diagonal() {
         let tol = 64.0 * f64::EPSILON * 4.0;
         let with = |p: f64| Matrix3::from_diagonal(&Vector3::new(4.0, 1.0, p));
