@@ -436,3 +436,37 @@ pub fn in_diff(root: &Path) -> Result<(), String> {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rendered_table_reads_back_and_keys_drop_the_position() {
+        let m =
+            parse_line("controller-core/src/linalg.rs:213:40: replace < with <= in min_eigenvalue")
+                .unwrap();
+        assert_eq!(m.file, "controller-core/src/linalg.rs");
+        assert_eq!(
+            m.key,
+            "controller-core/src/linalg.rs: replace < with <= in min_eigenvalue"
+        );
+        let row = Row {
+            caught: 9,
+            missed: 1,
+            timeout: 0,
+            unviable: 2,
+        };
+        let line = row.line(&m.file);
+        assert_eq!(
+            line,
+            "| controller-core/src/linalg.rs | 12 | 9 | 1 | 2 | 0 | 90 % |"
+        );
+        let survivor = format!("- `{}` — why", m.line);
+        let mut rows = BTreeMap::new();
+        rows.insert("000 x".to_string(), (line.clone(), vec![survivor.clone()]));
+        let text = render(&rows, "cargo xtask mutants");
+        let back = existing_rows(&text);
+        assert_eq!(back.get(&m.file), Some(&(line, vec![survivor])));
+    }
+}
