@@ -59,7 +59,8 @@ FLEETS = {
             dict(platform="omnidirectional", height=0.25, pose=[0.2, 0.9, -1.5],
                  arm=[arm([0.15, 0.05], LINKS_B, Q0)]),
         ]),
-    # m = 4: dual-arm robots (the dual-arm ν term, 6-row solves), centroid weighting.
+    # m = 4: dual-arm robots (the dual-arm ν term, 6-row solves), centroid weighting;
+    # mounts not symmetric about the platform's axes (the mean mount point matters).
     "duo": dict(
         trajectory=dict(kind="figure-eight", center=[0.0, 0.0, 0.6], radius=0.8, period=30.0),
         formation=dict(weighting="centroid", theta="fixed",
@@ -67,10 +68,10 @@ FLEETS = {
         control=dict(mode="robust"),
         robot=[
             dict(platform="unicycle", height=0.3, pose=[-0.2, -0.3, 0.2],
-                 arm=[arm([0.2, -0.25], LINKS_A, Q0), arm([0.2, 0.25], LINKS_B, Q0)]),
+                 arm=[arm([0.2, -0.25], LINKS_A, Q0), arm([0.25, 0.35], LINKS_B, Q0)]),
             dict(platform="omnidirectional", height=0.3, pose=[0.2, 0.5, 3.0],
                  arm=[arm([0.1, 0.3], LINKS_A, [0.3, 0.5, -0.8, 0.2]),
-                      arm([0.1, -0.3], LINKS_B, Q0)]),
+                      arm([0.15, -0.2], LINKS_B, Q0)]),
         ]),
     # paper mode: W = I, no damping, no ν, the car-like steering clamped after the solve.
     "paper": dict(

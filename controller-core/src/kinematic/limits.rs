@@ -490,6 +490,12 @@ mod tests {
         let mut st = Status::default();
         assert_eq!(joint_ranges(&w, 2, &mut p, v, &mut st).unwrap(), v);
         assert!(!st.has(Status::JOINT_LIMITED), "no bound: nothing held");
+        // exactly at its bounds: not held either
+        let mut at_bound = w;
+        at_bound.range_hi[3] = v[3];
+        at_bound.range_lo[5] = v[5];
+        assert_eq!(joint_ranges(&at_bound, 2, &mut p, v, &mut st).unwrap(), v);
+        assert!(!st.has(Status::JOINT_LIMITED) && p.fixed == [None; 6]);
         w.range_hi[3] = 0.5;
         let mut p2 = p;
         let v2 = joint_ranges(&w, 2, &mut p2, v, &mut st).unwrap();
