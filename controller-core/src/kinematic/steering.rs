@@ -251,7 +251,14 @@ mod tests {
         cmd.delta = 0.1;
         limit_steer_rate(&rc, &prev, 0.01, 1.0, &mut cmd, &mut st);
         assert!((cmd.delta - 0.37).abs() < 1e-15, "{}", cmd.delta);
+        // the yaw window cuts only the lower end of the rate window [−0.4, 0.1]
+        rc.max_steer_rate = 25.0;
+        prev.delta = -0.15;
+        cmd.delta = -0.39;
+        limit_steer_rate(&rc, &prev, 0.01, 1.0, &mut cmd, &mut st);
+        assert!((cmd.delta + dy).abs() < 1e-15, "{}", cmd.delta);
         // at zero speed only the rate window and the stop count
+        rc.max_steer_rate = 1.0;
         prev.delta = 0.395;
         cmd.u = 0.0;
         cmd.delta = 0.5;
