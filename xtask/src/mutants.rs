@@ -152,20 +152,29 @@ struct Row {
     missed: usize,
     timeout: usize,
     unviable: usize,
+    /// Survivors explained as equivalent.
+    equivalent: usize,
 }
 
 impl Row {
     fn line(&self, file: &str) -> String {
         let total = self.caught + self.missed + self.timeout + self.unviable;
         let viable = self.caught + self.missed + self.timeout;
-        let pct = if viable == 0 {
-            "–".to_string()
-        } else {
-            format!("{:.0} %", 100.0 * self.caught as f64 / viable as f64)
+        let pct = |n: usize| {
+            if n == 0 {
+                "–".to_string()
+            } else {
+                format!("{:.0} %", 100.0 * self.caught as f64 / n as f64)
+            }
         };
         format!(
-            "| {file} | {total} | {} | {} | {} | {} | {pct} |",
-            self.caught, self.missed, self.unviable, self.timeout
+            "| {file} | {total} | {} | {} | {} | {} | {} | {} |",
+            self.caught,
+            self.missed,
+            self.unviable,
+            self.timeout,
+            pct(viable),
+            pct(viable - self.equivalent.min(viable))
         )
     }
 }
@@ -181,8 +190,10 @@ fn render(rows: &BTreeMap<String, (String, Vec<String>)>, command: &str) -> Stri
     s.push_str(
         ", the core's unit tests in the `mutants` profile; a timeout counts as not caught).\n\n",
     );
-    s.push_str("| file | mutants | caught | missed | unviable | timeouts | caught / viable |\n");
-    s.push_str("|---|---|---|---|---|---|---|\n");
+    s.push_str(
+        "| file | mutants | caught | missed | unviable | timeouts | caught / viable | caught / viable not equivalent |\n",
+    );
+    s.push_str("|---|---|---|---|---|---|---|---|\n");
     for (row, _) in rows.values() {
         s.push_str(row);
         s.push('\n');
@@ -331,11 +342,13 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
                 .map(|v| v.iter().filter(|m| &m.file == f).collect())
                 .unwrap_or_default()
         };
+        let survived = || of("missed").into_iter().chain(of("timeout"));
         let row = Row {
             caught: of("caught").len(),
             missed: of("missed").len(),
             timeout: of("timeout").len(),
             unviable: of("unviable").len(),
+            equivalent: survived().filter(|m| equiv.contains_key(&m.key)).count(),
         };
         let mut survivors = Vec::new();
         for m in of("missed").into_iter().chain(of("timeout")) {
@@ -363,6 +376,15 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
 /// commit, all of them caught or explained.
 pub fn in_diff(root: &Path) -> Result<(), String> {
     check_installed(root)?;
+    let parent = Command::new("git")
+        .args(["rev-parse", "--verify", "--quiet", "HEAD~1"])
+        .current_dir(root)
+        .output()
+        .map_err(|e| format!("cannot run git: {e}"))?;
+    if !parent.status.success() {
+        eprintln!("xtask: mutants-diff: no parent commit (a shallow clone?); nothing to compare");
+        return Ok(());
+    }
     let diff = crate::run_output(
         Command::new("git")
             .args(["diff", "HEAD~1", "--", "controller-core/src"])
