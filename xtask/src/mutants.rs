@@ -478,11 +478,12 @@ mod tests {
             missed: 1,
             timeout: 0,
             unviable: 2,
+            equivalent: 1,
         };
         let line = row.line(&m.file);
         assert_eq!(
             line,
-            "| controller-core/src/linalg.rs | 12 | 9 | 1 | 2 | 0 | 90 % |"
+            "| controller-core/src/linalg.rs | 12 | 9 | 1 | 2 | 0 | 90 % | 100 % |"
         );
         let survivor = format!("- `{}` — why", m.line);
         let mut rows = BTreeMap::new();
