@@ -59,6 +59,9 @@ pub mod status;
 pub mod wire;
 
 #[cfg(test)]
+#[path = "tests/decentralized.rs"]
+mod decentralized_tests;
+#[cfg(test)]
 #[path = "tests/numpy_golden.rs"]
 mod numpy_golden;
 

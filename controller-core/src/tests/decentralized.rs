@@ -1,0 +1,156 @@
+//! The decentralized deployment (DESIGN §12) against the centralized controller: robot
+//! controllers fed by the coordinator's references reproduce its commands and flags,
+//! and a stale reference brings a robot to a stop. A unit-test module of the crate
+//! (it uses the coordinator, the robot controllers and the controller together).
+use crate::config::{ArmConfig, FleetConfig, RobotConfig, Trajectory};
+use crate::control::Controller;
+use crate::coordinator::Coordinator;
+use crate::error::Error;
+use crate::kinds::{ControlMode, Platform};
+use crate::output::Output;
+use crate::robot::{arm_kinematics, RobotCommand, RobotState};
+use crate::robot_controller::{RobotController, RobotOutput};
+use crate::status::Status;
+
+fn fleet() -> FleetConfig<f64> {
+    let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+    let mut cfg = FleetConfig::empty();
+    let mut a = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, -0.6, 1.5], arm);
+    a.n_arms = 2;
+    a.arms[1] = ArmConfig::new([0.2, 0.2], [0.1, 0.35, 0.3, 0.1], [0.3, 0.6, -0.9, 0.3]);
+    let mut b = RobotConfig::new(Platform::CarLike, 0.3, [0.1, 0.7, 1.6], arm);
+    b.wheelbase = 0.5;
+    b.max_steer = 0.5;
+    cfg.push_robot(a).unwrap();
+    cfg.push_robot(b).unwrap();
+    cfg.formation.shape[0] = [0.3, 0.5, 0.0];
+    cfg.formation.shape[1] = [1.2, 1.5, 0.0];
+    cfg.trajectory = Trajectory::circle([0.3, 0.1, 0.5], 0.4, 20.0);
+    cfg
+}
+
+fn states(cfg: &FleetConfig<f64>) -> [RobotState<f64>; 2] {
+    let mut s = [
+        RobotState::initial(&cfg.robots[0]),
+        RobotState::initial(&cfg.robots[1]),
+    ];
+    s[0].q[0][1] += 0.1;
+    s[1].pose[2] -= 0.2;
+    s
+}
+
+#[test]
+fn robot_controllers_reproduce_the_centralized_step() {
+    for mode in [ControlMode::Paper, ControlMode::Robust] {
+        let mut cfg = fleet();
+        cfg.control.mode = mode;
+        cfg.robots[1].max_accel = 2.0; // the robust limits act on the change
+        let st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let coord = Coordinator::new(cfg).unwrap();
+        let mut rcs = [
+            RobotController::new(&cfg, 0).unwrap(),
+            RobotController::new(&cfg, 1).unwrap(),
+        ];
+        for (n, t) in [0.0, 0.01, 0.02].into_iter().enumerate() {
+            let mut out = Output::zero();
+            let status = ctl.step(t, &st, None, &mut out).unwrap();
+            let mut co = Output::zero();
+            let mut ee = [[0.0; 3]; crate::config::MAX_EE];
+            ee[..3].copy_from_slice(&out.ee[..3]);
+            let mut xr = [[0.0; 3]; crate::config::MAX_EE];
+            coord.step(t, &ee, None, &mut co, &mut xr).unwrap();
+            let mut merged = Status::default();
+            for (i, rc) in rcs.iter_mut().enumerate() {
+                let r = coord.reference(i, t, n as u32 + 1, &co, &xr).unwrap();
+                assert_eq!((r.robot, r.n_arms, r.t), (i, [2, 1][i], t));
+                rc.accept(&r).unwrap();
+                let mut ro = RobotOutput::zero();
+                let s = rc.step(t, &st[i], &mut ro).unwrap();
+                assert_eq!(ro.command, out.commands[i], "{mode:?} robot {i} t {t}");
+                assert_eq!(s, out.robot_status[i]);
+                assert_eq!(ro.reference_age, 0.0);
+                let e0 = [0, 2][i];
+                assert_eq!(ro.h_d[..rc.config().n_arms], out.ee_d[e0..e0 + [2, 1][i]]);
+                merged.merge(s);
+            }
+            assert_eq!(merged, status);
+        }
+        assert!(coord
+            .reference(
+                2,
+                0.0,
+                1,
+                &Output::zero(),
+                &[[0.0; 3]; crate::config::MAX_EE]
+            )
+            .is_none());
+    }
+}
+
+#[test]
+fn a_stale_reference_brings_the_robot_to_a_stop() {
+    for mode in [ControlMode::Paper, ControlMode::Robust] {
+        let mut cfg = fleet();
+        cfg.control.mode = mode;
+        cfg.control.reference_timeout = 0.1;
+        cfg.robots[0].max_accel = 1.0;
+        let st = states(&cfg);
+        let mut rc = RobotController::new(&cfg, 0).unwrap();
+        let mut out = RobotOutput::zero();
+        // no reference yet: stop, age ∞, h_d = the measured end-effectors
+        let s = rc.step(0.0, &st[0], &mut out).unwrap();
+        assert!(s.has(Status::REFERENCE_STALE));
+        assert_eq!(out.reference_age, f64::INFINITY);
+        assert_eq!(out.h_d, out.ee);
+        assert_eq!(out.command, RobotCommand::zero());
+        let coord = Coordinator::new(cfg).unwrap();
+        let mut co = Output::zero();
+        let mut xr = [[0.0; 3]; crate::config::MAX_EE];
+        coord
+            .step(0.0, &out_ee(&cfg, &st), None, &mut co, &mut xr)
+            .unwrap();
+        rc.accept(&coord.reference(0, 0.0, 1, &co, &xr).unwrap())
+            .unwrap();
+        let s = rc.step(0.1, &st[0], &mut out).unwrap();
+        assert!(
+            !s.has(Status::REFERENCE_STALE),
+            "age = timeout is still fresh"
+        );
+        let moving = out.command;
+        assert!(moving.u != 0.0);
+        let s = rc.step(0.15, &st[0], &mut out).unwrap();
+        assert!(s.has(Status::REFERENCE_STALE));
+        assert!((out.reference_age - 0.15).abs() < 1e-15);
+        if mode == ControlMode::Paper {
+            assert_eq!(out.command, RobotCommand::zero());
+        } else {
+            // braking at 1 m/s² over the 0.05 s period (from the limited 0.1 m/s)
+            assert!((moving.u.abs() - 0.1).abs() < 1e-12, "{}", moving.u);
+            assert!((out.command.u - 0.5 * moving.u).abs() < 1e-12);
+            assert!(s.has(Status::ACCEL_LIMITED));
+        }
+        assert_eq!(rc.memory().prev, out.command);
+        // an error zeroes the command, and the zero is remembered
+        let mut bad = st[0];
+        bad.pose[0] = f64::NAN;
+        assert_eq!(rc.step(0.3, &bad, &mut out), Err(Error::NonFinite));
+        assert_eq!(out.command, RobotCommand::zero());
+        assert_eq!(rc.memory().prev, RobotCommand::zero());
+        assert_eq!(rc.memory().last_t, Some(0.3));
+        rc.reset();
+        assert!(rc.reference().is_none() && rc.memory().last_t.is_none());
+    }
+}
+
+fn out_ee(cfg: &FleetConfig<f64>, st: &[RobotState<f64>; 2]) -> [[f64; 3]; crate::config::MAX_EE] {
+    let mut h = [[0.0; 3]; crate::config::MAX_EE];
+    let mut e = 0;
+    for (r, s) in cfg.robots().iter().zip(st) {
+        for (a, q) in r.arms().iter().zip(s.q.iter()) {
+            h[e] = arm_kinematics(r.height, a, &s.pose, q).h;
+            e += 1;
+        }
+    }
+    h
+}
