@@ -188,13 +188,21 @@ mod tests {
         assert!(
             weighted_solve(&js, &w, &Vector2::new(1.0, 1.0), &Vector3::zeros(), None).is_none()
         );
-        assert!(weighted_solve(
+        // λ_max = 0 at a singular J: λ² is raised just above the pivot tolerance, so
+        // the result is the least-squares one, v₁ = (1·1 + 2·1)/5, flagged as damped (to
+        // ~ε/λ² ≈ 1e-4: the part of the target outside J's range is divided by λ²)
+        let (v, damped) = weighted_solve(
             &js,
             &w,
             &Vector2::new(1.0, 1.0),
             &Vector3::zeros(),
-            Some((0.05, 0.0))
+            Some((0.05, 0.0)),
         )
-        .is_some());
+        .unwrap();
+        assert!(damped);
+        assert!(
+            (v[0] - 0.6).abs() < 1e-3 && v[1] == 0.0 && v[2] == 0.0,
+            "{v}"
+        );
     }
 }
