@@ -146,6 +146,27 @@ mod tests {
         }
     }
 
+    #[test]
+    fn steer_reports_a_clamp_beyond_rounding_only() {
+        let rc = car(); // L = 0.5, δmax = 0.4
+        let (dmax, tol) = (0.4f64, f64::EPSILON * 0.4);
+        let mut beyond = false;
+        let mut x = dmax;
+        for _ in 0..12 {
+            x = f64::from_bits(x.to_bits() + 1);
+            let omega = f64::tan(x) / 0.5; // u = 1: δ = atan(L ω)
+            let raw: f64 = Real::atan(0.5 * omega);
+            let mut st = Status::default();
+            let (d, _) = steer(&rc, 1.0, omega, &mut st);
+            assert_eq!(d, dmax);
+            if raw > dmax + 2.0 * tol && raw < dmax + 0.5 * f64::EPSILON / dmax {
+                assert!(st.has(Status::STEER_CLAMPED), "{raw} beyond the stop");
+                beyond = true;
+            }
+        }
+        assert!(beyond, "no case a few ulps beyond the stop");
+    }
+
     /// A 1-row problem whose task only ω and u can realise: `[0.3 1 | 0.5]`.
     fn problem() -> Problem<f64, 1, 3> {
         Problem::new(
