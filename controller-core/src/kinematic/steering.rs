@@ -188,6 +188,10 @@ mod tests {
         let mut st = Status::default();
         assert_eq!(clamp_yaw(&rc, &mut p, v, &mut st).unwrap(), v);
         assert!(!st.has(Status::STEER_CLAMPED) && p.fixed == [None; 3]);
+        // exactly at the bound: not clamped either
+        let v = SVector::<f64, 3>::new(1.0, bound(1.0), 0.2);
+        assert_eq!(clamp_yaw(&rc, &mut p, v, &mut st).unwrap(), v);
+        assert!(!st.has(Status::STEER_CLAMPED) && p.fixed == [None; 3]);
         // beyond: ω clamped to the bound at the re-solved speed, the others re-solved
         // for the task with ω fixed
         let mut p = problem();
