@@ -204,5 +204,11 @@ mod tests {
             (v[0] - 0.6).abs() < 1e-3 && v[1] == 0.0 && v[2] == 0.0,
             "{v}"
         );
+        // the floor scales with J W⁻¹ Jᵀ: a 1000× larger J still solves, v 1000× smaller
+        let big = js * 1000.0;
+        let rhs = Vector2::new(1.0, 1.0);
+        let (v, damped) =
+            weighted_solve(&big, &w, &rhs, &Vector3::zeros(), Some((0.05, 0.0))).unwrap();
+        assert!(damped && (v[0] - 0.6e-3).abs() < 1e-6, "{v}");
     }
 }
