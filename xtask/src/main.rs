@@ -13,8 +13,8 @@
 mod bench;
 mod capi;
 mod capi_gen;
-mod capi_robot;
 mod capi_package;
+mod capi_robot;
 mod cross;
 mod decentralized;
 mod demo;
