@@ -236,7 +236,12 @@ fn main() -> ExitCode {
         Some("capi-package") => capi::package_command(&root()),
         Some("footprint") => {
             let check = args.get(1).is_some_and(|a| a == "--check");
-            firmware::footprint(&root(), check).and_then(|()| capi_robot::footprint(&root()))
+            // Both tables are measured even when the fleet's budget check fails.
+            let fleet = firmware::footprint(&root(), check);
+            match (fleet, capi_robot::footprint(&root())) {
+                (Err(a), Err(b)) => Err(format!("{a}; {b}")),
+                (a, b) => a.and(b),
+            }
         }
         Some("footprint-robot") => capi_robot::footprint(&root()),
         Some("bench") => bench::bench(&root()),
