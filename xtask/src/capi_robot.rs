@@ -301,7 +301,7 @@ fn measure_robot(
                 "-mfloat-abi=hard",
                 "-mfpu=fpv4-sp-d16",
             ])
-            .args(["--specs=rdimon.specs", "-Wl,--gc-sections"])
+            .args(["--specs=rdimon.specs", "-nostartfiles", "-Wl,--gc-sections"])
             .arg(format!("-Wl,-Map={}", map.display()))
             .arg("-I")
             .arg(root.join("c-api/include"))
