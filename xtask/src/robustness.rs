@@ -34,6 +34,11 @@ fn randomised(s: &str) -> bool {
 /// Runs the sweep (`args`: `--scheduler ADDR`, `--workers N`) and the single-run
 /// table, and writes `docs/ROBUSTNESS.md` under `root`.
 pub fn robustness(root: &Path, args: &[String]) -> Result<(), String> {
+    if args.iter().any(|a| a == "--table-only") {
+        let section = committed_sweep_section(root)?;
+        let rows = table(root)?;
+        return write(root, &section, &rows);
+    }
     let mut sweep_args: Vec<String> = [root.join(SWEEP), "--out".into(), root.join(SWEEP_OUT)]
         .iter()
         .map(|p| p.display().to_string())
@@ -49,6 +54,21 @@ pub fn robustness(root: &Path, args: &[String]) -> Result<(), String> {
     )?;
     let rows = table(root)?;
     write(root, &section, &rows)
+}
+
+/// The sweep's section of the committed `docs/ROBUSTNESS.md` (from its `## Sweep`
+/// heading to the single-run table's), for `--table-only`: the single-run table is
+/// regenerated without rerunning the Monte-Carlo sweep.
+fn committed_sweep_section(root: &Path) -> Result<String, String> {
+    let path = root.join("docs/ROBUSTNESS.md");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let start = text
+        .find("\n## Sweep ")
+        .ok_or_else(|| format!("{}: no sweep section", path.display()))?;
+    let end = text[start..]
+        .find("\n## The deterministic single-run table")
+        .ok_or_else(|| format!("{}: no single-run table", path.display()))?;
+    Ok(text[start + 1..start + end].to_string())
 }
 
 /// One row of the single-run table: fleet, scenario, worst result over the seeds.
