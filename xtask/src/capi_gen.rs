@@ -185,27 +185,49 @@ pub fn rust_source() -> String {
          if dst.set_index(v as usize) {\n        Ok(())\n    } else {\n        Err(comanip_status::COMANIP_BAD_KIND)\n    }\n}\n\n",
     );
     write_conversions(&mut s);
-    s.push_str(
-        "/// The core's configuration from the C description (not yet validated).\n\
-         pub(crate) fn to_core<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, comanip_status> {\n    \
-         let mut cfg = FleetConfig::<T>::empty();\n    cfg.n_robots = f.n_robots as usize;\n    \
-         for (r, c) in cfg.robots.iter_mut().zip(&f.robots) {\n        robot_to_core(c, r)?;\n    }\n",
-    );
-    for (section, _, _, _) in SECTIONS.iter().take(5) {
-        let n = section.name();
-        let _ = writeln!(s, "    {n}_to_core(&f.{n}, &mut cfg.{n})?;");
-    }
-    s.push_str(
-        "    Ok(cfg)\n}\n\n/// The C description of a core configuration.\n\
-         pub(crate) fn from_core<T: Real>(cfg: &FleetConfig<T>) -> comanip_fleet<T> {\n    \
-         comanip_fleet {\n        n_robots: cfg.n_robots as u32,\n        robots: cfg.robots.each_ref().map(robot_from_core),\n",
-    );
-    for (section, _, _, _) in SECTIONS.iter().take(5) {
-        let n = section.name();
-        let _ = writeln!(s, "        {n}: {n}_from_core(&cfg.{n}),");
-    }
-    s.push_str("    }\n}\n");
+    write_to_core(&mut s);
+    write_from_core(&mut s);
     s
+}
+
+/// `to_core`: the whole fleet from its C description, section by section.
+fn write_to_core(s: &mut String) {
+    let sections: String = SECTIONS
+        .iter()
+        .take(5)
+        .map(|(section, _, _, _)| {
+            let n = section.name();
+            format!("    {n}_to_core(&f.{n}, &mut cfg.{n})?;\n")
+        })
+        .collect();
+    let _ = write!(
+        s,
+        "/// The core's configuration from the C description (not yet validated).\n\
+         pub(crate) fn to_core<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, comanip_status> {{\n    \
+         let mut cfg = FleetConfig::<T>::empty();\n    cfg.n_robots = f.n_robots as usize;\n    \
+         for (r, c) in cfg.robots.iter_mut().zip(&f.robots) {{\n        robot_to_core(c, r)?;\n    }}\n\
+         {sections}    Ok(cfg)\n}}\n\n"
+    );
+}
+
+/// `from_core`: the C description of a whole fleet.
+fn write_from_core(s: &mut String) {
+    let sections: String = SECTIONS
+        .iter()
+        .take(5)
+        .map(|(section, _, _, _)| {
+            let n = section.name();
+            format!("        {n}: {n}_from_core(&cfg.{n}),\n")
+        })
+        .collect();
+    let _ = write!(
+        s,
+        "/// The C description of a core configuration.\n\
+         pub(crate) fn from_core<T: Real>(cfg: &FleetConfig<T>) -> comanip_fleet<T> {{\n    \
+         comanip_fleet {{\n        n_robots: cfg.n_robots as u32,\n        \
+         robots: cfg.robots.each_ref().map(robot_from_core),\n\
+         {sections}    }}\n}}\n"
+    );
 }
 
 /// [`rust_source`] formatted by rustfmt (as `cargo fmt` would leave it).
