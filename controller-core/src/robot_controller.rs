@@ -358,12 +358,14 @@ impl<T: Real> RobotController<T> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::config::{ArmConfig, Trajectory};
     use crate::kinds::Platform;
 
-    fn fleet() -> FleetConfig<f64> {
+    /// Two robots (a two-arm unicycle and a car-like robot) on a circle; also the
+    /// fleet of the crate's decentralized-against-centralized tests.
+    pub(crate) fn fleet() -> FleetConfig<f64> {
         let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
         let mut cfg = FleetConfig::empty();
         let mut a = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, -0.6, 1.5], arm);

@@ -2,32 +2,16 @@
 //! controllers fed by the coordinator's references reproduce its commands and flags,
 //! and a stale reference brings a robot to a stop. A unit-test module of the crate
 //! (it uses the coordinator, the robot controllers and the controller together).
-use crate::config::{ArmConfig, FleetConfig, RobotConfig, Trajectory};
+use crate::config::FleetConfig;
 use crate::control::Controller;
 use crate::coordinator::Coordinator;
 use crate::error::Error;
-use crate::kinds::{ControlMode, Platform};
+use crate::kinds::ControlMode;
 use crate::output::Output;
 use crate::robot::{arm_kinematics, RobotCommand, RobotState};
+use crate::robot_controller::tests::fleet;
 use crate::robot_controller::{RobotController, RobotOutput};
 use crate::status::Status;
-
-fn fleet() -> FleetConfig<f64> {
-    let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
-    let mut cfg = FleetConfig::empty();
-    let mut a = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, -0.6, 1.5], arm);
-    a.n_arms = 2;
-    a.arms[1] = ArmConfig::new([0.2, 0.2], [0.1, 0.35, 0.3, 0.1], [0.3, 0.6, -0.9, 0.3]);
-    let mut b = RobotConfig::new(Platform::CarLike, 0.3, [0.1, 0.7, 1.6], arm);
-    b.wheelbase = 0.5;
-    b.max_steer = 0.5;
-    cfg.push_robot(a).unwrap();
-    cfg.push_robot(b).unwrap();
-    cfg.formation.shape[0] = [0.3, 0.5, 0.0];
-    cfg.formation.shape[1] = [1.2, 1.5, 0.0];
-    cfg.trajectory = Trajectory::circle([0.3, 0.1, 0.5], 0.4, 20.0);
-    cfg
-}
 
 fn states(cfg: &FleetConfig<f64>) -> [RobotState<f64>; 2] {
     let mut s = [
