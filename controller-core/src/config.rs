@@ -538,6 +538,22 @@ impl<T: Real> RobotConfig<T> {
     pub fn n_inputs(&self) -> usize {
         self.platform.inputs() + JOINTS * self.n_arms
     }
+    /// True when some active arm has a finite joint bound (`q_min` or `q_max`).
+    pub fn has_joint_ranges(&self) -> bool {
+        self.arms()
+            .iter()
+            .any(|a| a.q_min.iter().chain(&a.q_max).any(|x| Real::is_finite(*x)))
+    }
+    /// True when the platform or an active arm has a finite acceleration limit
+    /// (`max_accel`, `max_yaw_accel` or a `ddq_max`).
+    pub fn has_accel_limits(&self) -> bool {
+        Real::is_finite(self.max_accel)
+            || Real::is_finite(self.max_yaw_accel)
+            || self
+                .arms()
+                .iter()
+                .any(|a| a.ddq_max.iter().any(|x| Real::is_finite(*x)))
+    }
 }
 
 impl<T: Real> Trajectory<T> {

@@ -170,10 +170,12 @@ impl<T: Real> Controller<T> {
             }
         }
         if Real::is_finite(t) {
-            self.history = History {
-                commands: out.commands,
-                t: Some(t),
-            };
+            // Only the fleet's robots: the entries past them stay at rest.
+            let n = self.config().n_robots;
+            for (h, c) in self.history.commands.iter_mut().zip(&out.commands).take(n) {
+                *h = *c;
+            }
+            self.history.t = Some(t);
         }
         r
     }

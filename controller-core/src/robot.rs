@@ -178,42 +178,52 @@ impl<T: Real> ArmKinematics<T> {
         arm: &ArmConfig<T>,
         arm_index: usize,
     ) -> [[T; 3]; MAX_INPUTS] {
+        let mut cols = [[T::ZERO; 3]; MAX_INPUTS];
+        self.jacobian_columns(platform, arm, arm_index, |c, col| {
+            if let Some(x) = cols.get_mut(c) {
+                *x = col;
+            }
+        });
+        cols
+    }
+
+    /// The nonzero columns of [`ArmKinematics::jacobian`], each given to `put` with its
+    /// input index: the platform's, then this arm's four joints (the caller's
+    /// matrix keeps the other arm's zeros, and no 3 × `MAX_INPUTS` copy is made).
+    pub fn jacobian_columns(
+        &self,
+        platform: Platform,
+        arm: &ArmConfig<T>,
+        arm_index: usize,
+        mut put: impl FnMut(usize, [T; 3]),
+    ) {
         let z = T::ZERO;
-        let mut cols = [[z; 3]; MAX_INPUTS];
         let [sp, cp] = self.s_psi;
         let [spq, cpq] = self.s_psiq;
         let [mx, my] = arm.mount;
         let r = self.r;
-        let col_u = [cp, sp, z];
+        put(0, [cp, sp, z]);
+        let mut c = 1;
+        if platform == Platform::Omnidirectional {
+            put(c, [-sp, cp, z]);
+            c += 1;
+        }
         let col_psi = [
             -(mx * sp + my * cp) - r * spq,
             (mx * cp - my * sp) + r * cpq,
             z,
         ];
-        let p = platform.inputs();
-        let mut it = cols.iter_mut();
-        if let Some(c) = it.next() {
-            *c = col_u;
-        }
-        if platform == Platform::Omnidirectional {
-            if let Some(c) = it.next() {
-                *c = [-sp, cp, z];
-            }
-        }
-        if let Some(c) = it.next() {
-            *c = col_psi;
-        }
+        put(c, col_psi);
         let joints = [
             [-r * spq, r * cpq, z],
             [cpq * self.dr[0], spq * self.dr[0], self.dz[0]],
             [cpq * self.dr[1], spq * self.dr[1], self.dz[1]],
             [cpq * self.dr[2], spq * self.dr[2], self.dz[2]],
         ];
-        let start = p + JOINTS * arm_index;
-        for (c, j) in cols.iter_mut().skip(start).zip(joints) {
-            *c = j;
+        let start = platform.inputs() + JOINTS * arm_index;
+        for (k, j) in joints.into_iter().enumerate() {
+            put(start + k, j);
         }
-        cols
     }
 }
 

@@ -35,6 +35,11 @@ pub struct Window<T> {
     pub prev: [T; MAX_INPUTS],
     /// Largest change from `prev` in one period: acceleration limit × period (∞: none).
     pub change: [T; MAX_INPUTS],
+    /// False when every `range_lo`/`range_hi` entry is ∓∞ (no joint range): the range
+    /// passes are skipped, which gives the same result without their cost.
+    pub ranged: bool,
+    /// False when every `change` entry is ∞ (no acceleration limit): as `ranged`.
+    pub changing: bool,
 }
 
 /// The velocity vector `[u, (u_lat,) ω, q̇…]` of a robot's command.
@@ -104,6 +109,8 @@ pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConf
 
 impl<T: Real> Window<T> {
     /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`.
+    /// A robot without joint ranges or acceleration limits gets ∓∞ there without
+    /// evaluating their formulas (which give ∓∞ too).
     pub fn new(
         control: &ControlConfig<T>,
         rc: &RobotConfig<T>,
@@ -121,30 +128,62 @@ impl<T: Real> Window<T> {
             range_hi: [inf; MAX_INPUTS],
             prev: vector_of(rc, prev),
             change: [inf; MAX_INPUTS],
+            ranged: rc.has_joint_ranges(),
+            changing: rc.has_accel_limits(),
         };
         for c in 0..p {
-            let yaw = c == p - 1;
-            let (speed, accel) = if yaw {
-                (max_yaw_rate, rc.max_yaw_accel)
-            } else {
-                (max_speed, rc.max_accel)
-            };
+            let speed = if c == p - 1 { max_yaw_rate } else { max_speed };
             put_at(&mut w.speed, c, speed);
-            put_at(&mut w.change, c, accel * dt);
         }
+        for (a, arm) in rc.arms().iter().enumerate() {
+            for (k, dq_max) in arm.dq_max.iter().enumerate() {
+                put_at(
+                    &mut w.speed,
+                    p + JOINTS * a + k,
+                    or(*dq_max, control.max_joint_rate),
+                );
+            }
+        }
+        if w.ranged {
+            w.joint_range_bounds(rc, st, dt);
+        }
+        if w.changing {
+            w.change_limits(rc, dt);
+        }
+        w
+    }
+
+    /// `range_lo`/`range_hi` of every joint at state `st`.
+    fn joint_range_bounds(&mut self, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
+        let p = rc.platform.inputs();
         for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
             for k in 0..JOINTS {
                 let c = p + JOINTS * a + k;
                 let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
-                let accel = g(&arm.ddq_max);
-                let (lo, hi) = joint_rate_bounds(g(q), g(&arm.q_min), g(&arm.q_max), accel, dt);
-                put_at(&mut w.speed, c, or(g(&arm.dq_max), control.max_joint_rate));
-                put_at(&mut w.range_lo, c, lo);
-                put_at(&mut w.range_hi, c, hi);
-                put_at(&mut w.change, c, accel * dt);
+                let (lo, hi) =
+                    joint_rate_bounds(g(q), g(&arm.q_min), g(&arm.q_max), g(&arm.ddq_max), dt);
+                put_at(&mut self.range_lo, c, lo);
+                put_at(&mut self.range_hi, c, hi);
             }
         }
-        w
+    }
+
+    /// `change`: every input's acceleration limit times the period `dt`.
+    fn change_limits(&mut self, rc: &RobotConfig<T>, dt: T) {
+        let p = rc.platform.inputs();
+        for c in 0..p {
+            let accel = if c == p - 1 {
+                rc.max_yaw_accel
+            } else {
+                rc.max_accel
+            };
+            put_at(&mut self.change, c, accel * dt);
+        }
+        for (a, arm) in rc.arms().iter().enumerate() {
+            for (k, ddq) in arm.ddq_max.iter().enumerate() {
+                put_at(&mut self.change, p + JOINTS * a + k, *ddq * dt);
+            }
+        }
     }
 
     fn get(v: &[T; MAX_INPUTS], c: usize) -> T {
@@ -156,6 +195,9 @@ impl<T: Real> Window<T> {
     /// over the change limit: a joint never moves past its range.
     pub fn bounds(&self, c: usize) -> (T, T) {
         let s = Self::get(&self.speed, c);
+        if !self.ranged && !self.changing {
+            return (-s, s);
+        }
         let (rl, rh) = (Self::get(&self.range_lo, c), Self::get(&self.range_hi, c));
         let (pv, dc) = (Self::get(&self.prev, c), Self::get(&self.change, c));
         let lo = (-s).max_of(rl).max_of(pv - dc);
@@ -185,6 +227,9 @@ pub fn joint_ranges<T: Real, const R: usize, const C: usize>(
     mut v: SVector<T, C>,
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
+    if !window.ranged {
+        return Some(v);
+    }
     for _ in platform_inputs..C {
         let mut held = false;
         for c in platform_inputs..C {
@@ -236,6 +281,9 @@ pub fn limit_change<T: Real, const C: usize>(
     v: &mut SVector<T, C>,
     status: &mut Status,
 ) {
+    if !window.changing {
+        return;
+    }
     let mut s = T::ONE;
     for c in 0..C {
         let lim = Window::get(&window.change, c);
@@ -453,6 +501,7 @@ mod tests {
             &RobotCommand::zero(),
             0.01,
         );
+        (w.ranged, w.changing) = (true, true); // the fields are set by hand below
         w.speed[2] = 2.0;
         w.range_lo[2] = -0.5;
         w.range_hi[2] = 1.0;
@@ -488,6 +537,8 @@ mod tests {
         );
         let (v, _) = p.solve().unwrap();
         let mut st = Status::default();
+        assert!(!w.ranged, "the robot has no joint range");
+        w.ranged = true; // range_lo/range_hi are set by hand below
         assert_eq!(joint_ranges(&w, 2, &mut p, v, &mut st).unwrap(), v);
         assert!(!st.has(Status::JOINT_LIMITED), "no bound: nothing held");
         // exactly at its bounds: not held either
@@ -524,13 +575,14 @@ mod tests {
     fn clamp_to_window_names_the_limit_that_moved_a_value() {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
-        let w0 = Window::new(
+        let mut w0 = Window::new(
             &c,
             &rc,
             &RobotState::initial(&rc),
             &RobotCommand::zero(),
             0.01,
         );
+        (w0.ranged, w0.changing) = (true, true); // the fields are set by hand below
         let run = |w: &Window<f64>, x: f64| {
             let mut v = SVector::<f64, 6>::zeros();
             v[3] = x;
@@ -556,5 +608,45 @@ mod tests {
         // by rounding only: clamped, not reported
         let (y, st) = run(&w0, 3.0 + 4.0 * f64::EPSILON);
         assert_eq!((y, st), (3.0, Status::default()));
+    }
+
+    #[test]
+    fn without_ranges_and_accel_limits_the_passes_are_skipped_with_the_same_result() {
+        let c = ControlConfig::<f64>::default();
+        let mut rc = robot();
+        let st = RobotState::initial(&rc);
+        let prev = RobotCommand::zero();
+        let fast = Window::new(&c, &rc, &st, &prev, 0.01);
+        assert!(!fast.ranged && !fast.changing);
+        let mut full = fast;
+        (full.ranged, full.changing) = (true, true);
+        // the general formulas give ∓∞ too: the same window apart from the flags
+        full.joint_range_bounds(&rc, &st, 0.01);
+        full.change_limits(&rc, 0.01);
+        assert_eq!(
+            (full.range_lo, full.range_hi),
+            (fast.range_lo, fast.range_hi)
+        );
+        assert_eq!(full.change, fast.change);
+        // and the same clamped velocity, flags included
+        for x in [-7.0, -3.0, -0.4, 0.0, 2.9, 3.0, 3.5, 9.0] {
+            let v0 = SVector::<f64, 6>::from_column_slice(&[x, -x, 0.5 * x, x, 0.1, -x]);
+            let (mut a, mut b) = (v0, v0);
+            let (mut sa, mut sb) = (Status::default(), Status::default());
+            for (w, v, st) in [(&fast, &mut a, &mut sa), (&full, &mut b, &mut sb)] {
+                scale_to_limits(w, v, st);
+                limit_change(w, v, st);
+                clamp_to_window(w, v, st);
+            }
+            assert_eq!((a, sa), (b, sb), "x = {x}");
+        }
+        // a finite bound of either kind turns its pass on
+        rc.arms[0].q_max[2] = 0.0;
+        assert!(Window::new(&c, &rc, &st, &prev, 0.01).ranged);
+        rc.max_yaw_accel = 2.0;
+        assert!(Window::new(&c, &rc, &st, &prev, 0.01).changing);
+        rc.max_yaw_accel = f64::INFINITY;
+        rc.arms[0].ddq_max[3] = 4.0;
+        assert!(Window::new(&c, &rc, &st, &prev, 0.01).changing);
     }
 }

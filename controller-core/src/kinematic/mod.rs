@@ -20,6 +20,7 @@ use crate::config::{ControlConfig, Gains, RobotConfig, JOINTS, MAX_ARMS};
 use crate::error::Error;
 use crate::formation::Vec3;
 use crate::kinds::{ControlMode, Platform};
+use crate::linalg::put;
 use crate::robot::{ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
 use crate::status::Status;
@@ -158,48 +159,46 @@ fn command_of<T: Real>(
     cmd
 }
 
-/// The robot's Jacobian `J` (`R` = 3 rows per arm, `C` inputs) and task vector.
+/// The robot's Jacobian `J` (`R` = 3 rows per arm, `C` inputs) and task vector,
+/// written into `problem` (whose other entries are left as they are).
 fn task_system<T: Real, const R: usize, const C: usize>(
     task: &RobotTask<'_, T>,
-) -> (SMatrix<T, R, C>, SVector<T, R>) {
+    problem: &mut solve::Problem<T, R, C>,
+) {
     let rc = task.config;
-    let mut cols = [[[T::ZERO; 3]; MAX_INPUTS]; MAX_ARMS];
-    for (a, (c, k)) in cols.iter_mut().zip(task.kins.iter()).enumerate() {
-        if let (Some(k), Some(arm)) = (k, rc.arms().get(a)) {
-            *c = k.jacobian(rc.platform, arm, a);
+    for (a, (k, arm)) in task.kins.iter().zip(rc.arms()).enumerate() {
+        if let Some(k) = k {
+            k.jacobian_columns(rc.platform, arm, a, |c, col| {
+                for (ax, x) in col.into_iter().enumerate() {
+                    put(&mut problem.j, 3 * a + ax, c, x);
+                }
+            });
         }
     }
-    let j = SMatrix::<T, R, C>::from_fn(|r, c| {
-        cols.get(r / 3)
-            .and_then(|cs| cs.get(c))
-            .and_then(|col| col.get(r % 3))
-            .copied()
-            .unwrap_or(T::ZERO)
-    });
-    let rhs = SVector::<T, R>::from_fn(|r, _| {
-        task.target
-            .get(r / 3)
-            .and_then(|t| t.get(r % 3))
-            .copied()
-            .unwrap_or(T::ZERO)
-    });
-    (j, rhs)
+    for (r, x) in task.target.iter().flatten().take(R).enumerate() {
+        put(&mut problem.rhs, r, 0, *x);
+    }
 }
 
 /// Solves eq. 8 for one robot. Returns the robot's velocity vector (first `C`
 /// entries) or `None` when the undamped system is singular or the result not finite.
+/// Paper mode: W = I, ν = 0, no damping; robust mode: [`robust_solve`].
 fn solve_robot<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
     status: &mut Status,
 ) -> Option<[T; MAX_INPUTS]> {
-    let (j, rhs) = task_system::<T, R, C>(task);
-    let v = match control.mode {
-        ControlMode::Paper => {
-            let w_inv = SVector::<T, C>::repeat(T::ONE);
-            solve::weighted_solve(&j, &w_inv, &rhs, &SVector::zeros(), None)?.0
-        }
-        ControlMode::Robust => robust_solve(control, task, &j, &rhs, status)?,
+    let mut problem = solve::Problem::<T, R, C>::new(
+        SMatrix::zeros(),
+        SVector::zeros(),
+        SVector::repeat(T::ONE),
+        SVector::zeros(),
+        None,
+    );
+    task_system(task, &mut problem);
+    let v: SVector<T, C> = match control.mode {
+        ControlMode::Paper => problem.solve()?.0,
+        ControlMode::Robust => robust_solve(control, task, &mut problem, status)?,
     };
     let mut out = [T::ZERO; MAX_INPUTS];
     for (o, x) in out.iter_mut().zip(v.iter()) {
@@ -214,28 +213,23 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
 fn robust_solve<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
-    j: &SMatrix<T, R, C>,
-    rhs: &SVector<T, R>,
+    problem: &mut solve::Problem<T, R, C>,
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
     let rc = task.config;
     let p = rc.platform.inputs();
-    let mut problem = solve::Problem::new(
-        *j,
-        *rhs,
-        weights::w_inv::<T, C>(p, control),
-        null_space::objective::<T, C>(control, rc, task.state, &task.kins),
-        Some((control.damping_threshold, control.damping_max)),
-    );
+    problem.w_inv = weights::w_inv::<T, C>(p, control);
+    problem.nu = null_space::objective::<T, C>(control, rc, task.state, &task.kins);
+    problem.damping = Some((control.damping_threshold, control.damping_max));
     let (mut v, damped) = problem.solve()?;
     if damped {
         status.set(Status::DAMPED);
     }
     if rc.platform == Platform::CarLike {
-        v = steering::clamp_yaw(rc, &mut problem, v, status)?;
+        v = steering::clamp_yaw(rc, problem, v, status)?;
     }
     let window = limits::Window::new(control, rc, task.state, task.prev, task.dt);
-    v = limits::joint_ranges(&window, p, &mut problem, v, status)?;
+    v = limits::joint_ranges(&window, p, problem, v, status)?;
     limits::scale_to_limits(&window, &mut v, status);
     limits::limit_change(&window, &mut v, status);
     limits::clamp_to_window(&window, &mut v, status);
