@@ -96,19 +96,26 @@ pub fn desired<T: Real>(
         ThetaMode::Fixed => (T::ZERO, T::ZERO),
     };
     let shapes = formation.shape.iter().take(m.saturating_sub(1));
-    let values = pp.p.into_iter().chain(
-        shapes
-            .clone()
-            .flat_map(|s| [s[0], Real::wrap_angle(s[1] + chi), Real::wrap_angle(s[2])]),
-    );
-    for (z, v) in zeta_d.iter_mut().zip(values) {
-        *z = v;
+    let mut rows = zeta_d
+        .chunks_exact_mut(3)
+        .zip(zeta_d_dot.chunks_exact_mut(3));
+    if let Some((z, r)) = rows.next() {
+        fill(z, pp.p);
+        fill(r, pp.v);
     }
-    let rates =
-        pp.v.into_iter()
-            .chain(shapes.flat_map(|_| [T::ZERO, chi_dot, T::ZERO]));
-    for (z, v) in zeta_d_dot.iter_mut().zip(rates) {
-        *z = v;
+    for (s, (z, r)) in shapes.zip(rows) {
+        fill(
+            z,
+            [s[0], Real::wrap_angle(s[1] + chi), Real::wrap_angle(s[2])],
+        );
+        fill(r, [T::ZERO, chi_dot, T::ZERO]);
+    }
+}
+
+/// Copies the three entries of `src` into `dst` (a row of ζ).
+fn fill<T: Copy>(dst: &mut [T], src: [T; 3]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d = s;
     }
 }
 

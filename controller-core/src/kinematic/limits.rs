@@ -110,7 +110,9 @@ pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConf
 impl<T: Real> Window<T> {
     /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`.
     /// A robot without joint ranges or acceleration limits gets ∓∞ there without
-    /// evaluating their formulas (which give ∓∞ too).
+    /// evaluating their formulas (which give ∓∞ too). Inlined: built in the
+    /// caller's frame, not copied there (220 B per robot and step on an MCU).
+    #[inline(always)]
     pub fn new(
         control: &ControlConfig<T>,
         rc: &RobotConfig<T>,
