@@ -108,11 +108,8 @@ pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConf
 }
 
 impl<T: Real> Window<T> {
-    /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`.
-    /// A robot without joint ranges or acceleration limits gets ∓∞ there without
-    /// evaluating their formulas (which give ∓∞ too). Inlined: built in the
-    /// caller's frame, not copied there (220 B per robot and step on an MCU).
-    #[inline(always)]
+    /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`:
+    /// [`Window::unlimited`], then [`Window::limit`].
     pub fn new(
         control: &ControlConfig<T>,
         rc: &RobotConfig<T>,
@@ -120,39 +117,61 @@ impl<T: Real> Window<T> {
         prev: &RobotCommand<T>,
         dt: T,
     ) -> Self {
+        let mut w = Self::unlimited(rc, prev);
+        w.limit(control, rc, st, dt);
+        w
+    }
+
+    /// No bound at all (every entry ∓∞) after command `prev`. With [`Window::limit`]
+    /// on the caller's own variable, the window is built where it is used, not
+    /// copied there (220 B per robot and step on an MCU).
+    pub fn unlimited(rc: &RobotConfig<T>, prev: &RobotCommand<T>) -> Self {
         let inf = T::of(f64::INFINITY);
-        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
-        let p = rc.platform.inputs();
-        let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
-        let mut w = Window {
+        Window {
             speed: [inf; MAX_INPUTS],
             range_lo: [-inf; MAX_INPUTS],
             range_hi: [inf; MAX_INPUTS],
             prev: vector_of(rc, prev),
             change: [inf; MAX_INPUTS],
-            ranged: rc.has_joint_ranges(),
-            changing: rc.has_accel_limits(),
-        };
+            ranged: false,
+            changing: false,
+        }
+    }
+
+    /// Sets the bounds of robot `rc` at state `st` for a period `dt` (s) on an
+    /// [`Window::unlimited`] window. A robot without joint ranges or acceleration
+    /// limits keeps ∓∞ there without evaluating their formulas (which give ∓∞ too).
+    pub fn limit(
+        &mut self,
+        control: &ControlConfig<T>,
+        rc: &RobotConfig<T>,
+        st: &RobotState<T>,
+        dt: T,
+    ) {
+        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
+        let p = rc.platform.inputs();
+        let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
         for c in 0..p {
             let speed = if c == p - 1 { max_yaw_rate } else { max_speed };
-            put_at(&mut w.speed, c, speed);
+            put_at(&mut self.speed, c, speed);
         }
         for (a, arm) in rc.arms().iter().enumerate() {
             for (k, dq_max) in arm.dq_max.iter().enumerate() {
                 put_at(
-                    &mut w.speed,
+                    &mut self.speed,
                     p + JOINTS * a + k,
                     or(*dq_max, control.max_joint_rate),
                 );
             }
         }
-        if w.ranged {
-            w.joint_range_bounds(rc, st, dt);
+        self.ranged = rc.has_joint_ranges();
+        if self.ranged {
+            self.joint_range_bounds(rc, st, dt);
         }
-        if w.changing {
-            w.change_limits(rc, dt);
+        self.changing = rc.has_accel_limits();
+        if self.changing {
+            self.change_limits(rc, dt);
         }
-        w
     }
 
     /// `range_lo`/`range_hi` of every joint at state `st`.

@@ -228,7 +228,8 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     if rc.platform == Platform::CarLike {
         v = steering::clamp_yaw(rc, problem, v, status)?;
     }
-    let window = limits::Window::new(control, rc, task.state, task.prev, task.dt);
+    let mut window = limits::Window::unlimited(rc, task.prev);
+    window.limit(control, rc, task.state, task.dt);
     v = limits::joint_ranges(&window, p, problem, v, status)?;
     limits::scale_to_limits(&window, &mut v, status);
     limits::limit_change(&window, &mut v, status);
