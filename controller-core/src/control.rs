@@ -3,7 +3,7 @@
 //! law ([`crate::kinematic`], eq. 8) at the same instant, from the fleet's measured
 //! states (the robot layer, [`crate::robot`], gives the end-effectors).
 
-use crate::config::{ConfigError, FleetConfig, MAX_ARMS, MAX_EE, MAX_ROBOTS};
+use crate::config::{ConfigError, FleetConfig, MAX_EE, MAX_ROBOTS};
 use crate::coordinator::Coordinator;
 use crate::error::Error;
 use crate::formation::{Formation, Points, Vec3};
@@ -228,28 +228,18 @@ impl<T: Real> Controller<T> {
         for (i, (rc, st)) in robots.iter().zip(states).enumerate() {
             // The robot's slice of the coordinator's output: what its own controller
             // would receive as its reference at this instant (DESIGN §12).
-            let mut kins = [None; MAX_ARMS];
-            let (mut h_d, mut hdot) = ([[T::ZERO; 3]; MAX_ARMS], [[T::ZERO; 3]; MAX_ARMS]);
-            for ((k, d), v) in kins
-                .iter_mut()
-                .zip(h_d.iter_mut())
-                .zip(hdot.iter_mut())
-                .take(rc.n_arms)
-            {
-                if let (Some(ks), Some(hd), Some(xr)) =
-                    (kin.get(e), out.ee_d.get(e), xdot_ref.get(e))
-                {
-                    (*k, *d, *v) = (*ks, *hd, *xr);
-                }
-                e += 1;
-            }
+            let arms = e..e + rc.n_arms;
+            e += rc.n_arms;
+            let kins = kin.get(arms.clone()).unwrap_or(&[]);
+            let h_d = out.ee_d.get(arms.clone()).unwrap_or(&[]);
+            let hdot = xdot_ref.get(arms).unwrap_or(&[]);
             let prev = self
                 .history
                 .commands
                 .get(i)
                 .copied()
                 .unwrap_or(RobotCommand::zero());
-            let task = RobotTask::new(rc, st, kins, (&h_d, &hdot), &cfg.gains, &prev, dt);
+            let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt);
             let mut robot_status = Status::default();
             let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);

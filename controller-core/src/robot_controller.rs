@@ -331,7 +331,7 @@ impl<T: Real> RobotController<T> {
         let task = RobotTask::new(
             &self.config,
             state,
-            kins,
+            &kins,
             (&out.h_d, &hdot_ref),
             &self.gains,
             &self.prev,

@@ -33,8 +33,9 @@ pub struct RobotTask<'a, T> {
     pub config: &'a RobotConfig<T>,
     /// Its measured state.
     pub state: &'a RobotState<T>,
-    /// Forward kinematics of each arm (entries past `n_arms` are `None`).
-    pub kins: [Option<ArmKinematics<T>>; MAX_ARMS],
+    /// Forward kinematics of each active arm, in arm order (a `None` or missing
+    /// entry contributes no Jacobian rows).
+    pub kins: &'a [Option<ArmKinematics<T>>],
     /// Task velocity of each arm's end-effector, `ḣ_ref + k3 tanh(k4 (h_d − h))`, m/s.
     pub target: [Vec3<T>; MAX_ARMS],
     /// The robot's previous command (the acceleration limits act on the change).
@@ -49,8 +50,8 @@ impl<'a, T: Real> RobotTask<'a, T> {
     pub fn new(
         config: &'a RobotConfig<T>,
         state: &'a RobotState<T>,
-        kins: [Option<ArmKinematics<T>>; MAX_ARMS],
-        reference: (&[Vec3<T>; MAX_ARMS], &[Vec3<T>; MAX_ARMS]),
+        kins: &'a [Option<ArmKinematics<T>>],
+        reference: (&[Vec3<T>], &[Vec3<T>]),
         gains: &Gains<T>,
         prev: &'a RobotCommand<T>,
         dt: T,
@@ -219,7 +220,7 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     let rc = task.config;
     let p = rc.platform.inputs();
     problem.w_inv = weights::w_inv::<T, C>(p, control);
-    problem.nu = null_space::objective::<T, C>(control, rc, task.state, &task.kins);
+    problem.nu = null_space::objective::<T, C>(control, rc, task.state, task.kins);
     problem.damping = Some((control.damping_threshold, control.damping_max));
     let (mut v, damped) = problem.solve()?;
     if damped {

@@ -2,7 +2,7 @@
 //! platform that follows its end-effector(s). The solve projects ν into the null
 //! space of the task, so it never disturbs the end-effector velocities.
 
-use crate::config::{ControlConfig, RobotConfig, JOINTS, MAX_ARMS};
+use crate::config::{ControlConfig, RobotConfig, JOINTS};
 use crate::kinds::Platform;
 use crate::linalg::{add_at, put};
 use crate::robot::{ArmKinematics, RobotState};
@@ -45,7 +45,7 @@ pub fn objective<T: Real, const C: usize>(
     rp: &ControlConfig<T>,
     rc: &RobotConfig<T>,
     st: &RobotState<T>,
-    kins: &[Option<ArmKinematics<T>>; MAX_ARMS],
+    kins: &[Option<ArmKinematics<T>>],
 ) -> SVector<T, C> {
     let p = rc.platform.inputs();
     let omega_idx = p - 1;
