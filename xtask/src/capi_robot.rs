@@ -399,8 +399,9 @@ fn fleet_figures(bench: &str) -> Option<(f64, u64, u64)> {
 
 /// `cargo xtask footprint` (robot part; alone: `cargo xtask footprint-robot`): every
 /// robot of paper-4 through the robot-MCU C API on the Cortex-M4F under QEMU; writes
-/// the table into docs/BENCHMARKS.md next to the whole fleet's figures.
-pub fn footprint(root: &Path) -> Result<(), String> {
+/// the table into docs/BENCHMARKS.md next to the whole fleet's figures (`check`: only
+/// compares it with the committed one).
+pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let target = root.join("target/robot-footprint/cargo");
     crate::run_output(
         crate::cargo()
@@ -419,6 +420,9 @@ pub fn footprint(root: &Path) -> Result<(), String> {
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
     let t = robot_table(&rows, fleet_figures(&bench));
+    if check {
+        return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
+    }
     let block = format!("{BEGIN}\n{t}{END}");
     let new = match (bench.find(BEGIN), bench.find(END)) {
         (Some(a), Some(b)) if a < b => format!("{}{block}{}", &bench[..a], &bench[b + END.len()..]),

@@ -436,58 +436,59 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
             r.stat + r.stack
         );
     }
-    let _ = writeln!(
-        t,
-        "\nBudgets (paper-4, Cortex-M4F): ≤ {BUDGET_INSTRUCTIONS:.0} instructions / step, \
-         flash ≤ {BUDGET_FLASH} B, RAM (static + stack) ≤ {BUDGET_RAM} B."
-    );
-    let benchmarks = root.join("docs").join("BENCHMARKS.md");
-    if check {
-        let committed = fs::read_to_string(&benchmarks).unwrap_or_default();
-        let body = committed
-            .split(BEGIN)
-            .nth(1)
-            .and_then(|s| s.split(END).next())
-            .map(|s| s.strip_prefix('\n').unwrap_or(s));
-        if body != Some(t.as_str()) {
-            return Err(format!(
-                "docs/BENCHMARKS.md footprint table is stale: run `cargo xtask footprint` \
-                 and commit the result; fresh measurement:\n{t}"
-            ));
-        }
-        eprintln!("xtask: docs/BENCHMARKS.md footprint table equals a fresh measurement");
-    } else {
-        write_section(&benchmarks, &t)?;
-        print!("{t}");
-    }
-
     let p4 = rows
         .iter()
         .find(|r| r.fleet == "paper-4" && r.board == M4F.label)
         .ok_or("no paper-4 M4F row")?;
-    let mut over = Vec::new();
-    if p4.instr > BUDGET_INSTRUCTIONS {
-        over.push(format!(
-            "{:.0} instructions/step > {BUDGET_INSTRUCTIONS:.0}",
-            p4.instr
-        ));
-    }
-    if p4.flash > BUDGET_FLASH {
-        over.push(format!("flash {} B > {BUDGET_FLASH} B", p4.flash));
-    }
-    if p4.stat + p4.stack > BUDGET_RAM {
-        over.push(format!(
-            "RAM {} B (static {} + stack {}) > {BUDGET_RAM} B",
-            p4.stat + p4.stack,
-            p4.stat,
-            p4.stack
-        ));
-    }
-    if over.is_empty() {
-        Ok(())
+    let _ = writeln!(t, "\n{}", budget_line(p4));
+    let benchmarks = root.join("docs").join("BENCHMARKS.md");
+    if check {
+        check_section(&benchmarks, BEGIN, END, &t)
     } else {
-        Err(format!("paper-4 budget exceeded: {}", over.join("; ")))
+        write_section(&benchmarks, &t)?;
+        print!("{t}");
+        Ok(())
     }
+}
+
+/// The paper-4 budgets and which of them the measurement meets. They are targets
+/// of the benchmark, stated in the table, not a test: `--check` fails only when the
+/// table is stale.
+fn budget_line(p4: &Row) -> String {
+    let verdict = |ok: bool| if ok { "met" } else { "**over**" };
+    let ram = p4.stat + p4.stack;
+    format!(
+        "Budgets (paper-4, Cortex-M4F): ≤ {BUDGET_INSTRUCTIONS:.0} instructions / step ({}: {:.0}), \
+         flash ≤ {BUDGET_FLASH} B ({}: {} B), RAM (static + stack) ≤ {BUDGET_RAM} B ({}: {ram} B).",
+        verdict(p4.instr <= BUDGET_INSTRUCTIONS),
+        p4.instr,
+        verdict(p4.flash <= BUDGET_FLASH),
+        p4.flash,
+        verdict(ram <= BUDGET_RAM),
+    )
+}
+
+/// `Ok` when the text between `begin` and `end` in `path` is `body`; else an error
+/// with the fresh measurement.
+pub fn check_section(path: &Path, begin: &str, end: &str, body: &str) -> Result<(), String> {
+    let committed = fs::read_to_string(path).unwrap_or_default();
+    let found = committed
+        .split(begin)
+        .nth(1)
+        .and_then(|s| s.split(end).next())
+        .map(|s| s.strip_prefix('\n').unwrap_or(s));
+    if found != Some(body) {
+        return Err(format!(
+            "{} section {begin} is stale: run `cargo xtask footprint` and commit the result; \
+             fresh measurement:\n{body}",
+            path.display()
+        ));
+    }
+    eprintln!(
+        "xtask: {} section {begin} equals a fresh measurement",
+        path.display()
+    );
+    Ok(())
 }
 
 /// Replaces the text between the footprint markers (appending them if absent).

@@ -91,12 +91,13 @@ pub fn cargo() -> Command {
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
-const PARTS: [&str; 8] = [
+const PARTS: [&str; 9] = [
     "lint",
     "rust",
     "mutants-diff",
     "embedded",
     "capi",
+    "footprint",
     "fmu",
     "platforms",
     "fuzz",
@@ -141,6 +142,12 @@ fn test(only: &[String]) -> Result<(), String> {
     }
     if wanted("capi") {
         capi::test(&root())?;
+    }
+    if wanted("footprint") {
+        // docs/BENCHMARKS.md's footprint tables equal a fresh QEMU measurement
+        // (instruction counts under -icount are deterministic).
+        firmware::footprint(&root(), true)?;
+        capi_robot::footprint(&root(), true)?;
     }
     if wanted("fmu") {
         fmu::test(&root())?;
@@ -238,12 +245,12 @@ fn main() -> ExitCode {
             let check = args.get(1).is_some_and(|a| a == "--check");
             // Both tables are measured even when the fleet's budget check fails.
             let fleet = firmware::footprint(&root(), check);
-            match (fleet, capi_robot::footprint(&root())) {
+            match (fleet, capi_robot::footprint(&root(), check)) {
                 (Err(a), Err(b)) => Err(format!("{a}; {b}")),
                 (a, b) => a.and(b),
             }
         }
-        Some("footprint-robot") => capi_robot::footprint(&root()),
+        Some("footprint-robot") => capi_robot::footprint(&root(), false),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root(), &args[1..]),
