@@ -26,7 +26,7 @@ use comanip_core::{
     RobotCommand, RobotState, TrajectoryKind,
 };
 use core::ffi::c_char;
-use core::mem::{align_of, size_of};
+use core::mem::{align_of, size_of, MaybeUninit};
 use core::ptr;
 
 mod config;
@@ -555,14 +555,19 @@ pub(crate) unsafe fn init<T: Flavour>(
                 Ok(c) => c,
                 Err(s) => return s,
             };
-            let controller = match Controller::new(cfg) {
-                Ok(c) => c,
-                Err(e) => return config_error(e),
-            };
-            // Field by field, in place: no second copy of the state on the stack.
+            // The controller is built in its field (`new_in`): no `Result<Controller>`
+            // on the stack; on error the field is left as it was (and `magic` is 0).
             // SAFETY: the storage is large and aligned enough (checked above against
-            // the storage type, which holds `State<T>`: compile-time asserts); every
-            // field is written before `magic` marks the state initialised.
+            // the storage type, which holds `State<T>`: compile-time asserts); a
+            // `MaybeUninit<Controller<T>>` has the layout of `Controller<T>`.
+            let slot =
+                unsafe { &mut *ptr::addr_of_mut!((*ctl).ctl).cast::<MaybeUninit<Controller<T>>>() };
+            if let Err(e) = Controller::new_in(slot, &cfg) {
+                return config_error(e);
+            }
+            // Field by field, in place: no second copy of the state on the stack.
+            // SAFETY: as above; every field is written before `magic` marks the
+            // state initialised.
             unsafe {
                 ptr::addr_of_mut!((*ctl).halt).write(S::COMANIP_OK);
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
@@ -573,7 +578,6 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).last_ts).write([0.0; COMANIP_MAX_ROBOTS]);
                 ptr::addr_of_mut!((*ctl).max_jump).write([T::of(f64::INFINITY); 2]);
                 ptr::addr_of_mut!((*ctl).jump_check).write(false);
-                ptr::addr_of_mut!((*ctl).ctl).write(controller);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
                 ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
                 ptr::addr_of_mut!((*ctl).magic).write(T::MAGIC);

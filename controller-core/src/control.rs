@@ -11,6 +11,7 @@ use crate::kinematic::{robot_command, RobotTask};
 use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState};
 use crate::scalar::Real;
 use crate::status::Status;
+use core::mem::MaybeUninit;
 
 pub use crate::output::{Output, Reference};
 
@@ -70,6 +71,41 @@ impl<T: Real> Controller<T> {
             coordinator: Coordinator::new(cfg)?,
             history: History::rest(),
         })
+    }
+
+    /// As [`Controller::new`], built in `slot` instead of returned: the configuration
+    /// is copied from `cfg` straight into the slot, with no by-value configuration or
+    /// `Result<Controller>` on the stack (≈ 6 KB each in f32) — for an MCU that keeps
+    /// the controller in a static. On error the slot is left as it was.
+    ///
+    /// ```
+    /// use comanip_core::{ArmConfig, Controller, FleetConfig, Platform, RobotConfig};
+    /// use core::mem::MaybeUninit;
+    ///
+    /// let mut cfg = FleetConfig::<f32>::empty();
+    /// let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+    /// cfg.push_robot(RobotConfig::new(Platform::Unicycle, 0.3, [0.0, -0.6, 1.57], arm))?;
+    /// cfg.push_robot(RobotConfig::new(Platform::Unicycle, 0.3, [0.0, 0.6, 1.57], arm))?;
+    /// cfg.formation.shape[0] = [1.2, 1.5708, 0.0];
+    /// // e.g. `static mut SLOT` on an MCU
+    /// let mut slot = MaybeUninit::uninit();
+    /// let ctl = Controller::new_in(&mut slot, &cfg)?;
+    /// assert_eq!(ctl.config(), &cfg);
+    /// assert_eq!(ctl, &Controller::new(cfg)?);
+    /// // a configuration `new` refuses is refused here too
+    /// cfg.formation.shape[0] = [0.0, 1.5708, 0.0];
+    /// assert!(Controller::new_in(&mut MaybeUninit::uninit(), &cfg).is_err());
+    /// # Ok::<(), comanip_core::ConfigError>(())
+    /// ```
+    pub fn new_in<'s>(
+        slot: &'s mut MaybeUninit<Self>,
+        cfg: &FleetConfig<T>,
+    ) -> Result<&'s mut Self, ConfigError> {
+        cfg.validate()?;
+        Ok(slot.write(Controller {
+            coordinator: Coordinator::of_valid(cfg),
+            history: History::rest(),
+        }))
     }
 
     /// What the controller remembers from the last step.

@@ -25,13 +25,21 @@ impl<T: Real> Coordinator<T> {
     /// A coordinator for a validated configuration.
     pub fn new(cfg: FleetConfig<T>) -> Result<Self, ConfigError> {
         cfg.validate()?;
-        Ok(Coordinator {
+        Ok(Self::of_valid(&cfg))
+    }
+
+    /// A coordinator for a configuration [`FleetConfig::validate`] has accepted (the
+    /// caller checks), copied from `cfg`. Inlined, so that a caller writing it into
+    /// its destination copies the configuration once, straight there.
+    #[inline(always)]
+    pub(crate) fn of_valid(cfg: &FleetConfig<T>) -> Self {
+        Coordinator {
             formation: Formation {
                 m: cfg.n_ee(),
                 weighting: cfg.formation.weighting,
             },
-            cfg,
-        })
+            cfg: *cfg,
+        }
     }
 
     /// The configuration.

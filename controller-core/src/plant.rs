@@ -7,6 +7,7 @@ use crate::error::Error;
 use crate::formation::Points;
 use crate::robot::{fleet_kinematics, state_derivative, RobotCommand, RobotState};
 use crate::scalar::Real;
+use core::mem::MaybeUninit;
 
 /// The fleet's kinematic plant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,6 +31,25 @@ impl<T: Real> Plant<T> {
             states,
             substeps: substeps.max(1),
         })
+    }
+
+    /// As [`Plant::new`], built in `slot` instead of returned (see
+    /// [`crate::Controller::new_in`]). On error the slot is left as it was.
+    pub fn new_in<'s>(
+        slot: &'s mut MaybeUninit<Self>,
+        cfg: &FleetConfig<T>,
+        substeps: usize,
+    ) -> Result<&'s mut Self, ConfigError> {
+        cfg.validate()?;
+        let p = slot.write(Plant {
+            cfg: *cfg,
+            states: [RobotState::zero(); MAX_ROBOTS],
+            substeps: substeps.max(1),
+        });
+        for (s, r) in p.states.iter_mut().zip(cfg.robots()) {
+            *s = RobotState::initial(r);
+        }
+        Ok(p)
     }
 
     /// The configuration.
@@ -177,6 +197,18 @@ mod tests {
         cfg.formation.shape[0] = [1.0, 0.0, 0.0];
         cfg.formation.shape[1] = [1.0, 1.0, 0.0];
         cfg
+    }
+
+    #[test]
+    fn built_in_a_slot_it_equals_the_returned_plant() {
+        let cfg = fleet();
+        let mut slot = MaybeUninit::uninit();
+        let p = Plant::new_in(&mut slot, &cfg, 0).unwrap();
+        assert_eq!(p, &Plant::new(cfg, 0).unwrap());
+        assert_eq!(p.states()[1], RobotState::initial(&cfg.robots()[1]));
+        let mut bad = cfg;
+        bad.n_robots = 0;
+        assert!(Plant::new_in(&mut MaybeUninit::uninit(), &bad, 1).is_err());
     }
 
     #[test]

@@ -152,30 +152,24 @@ fn main() -> ! {
 }
 
 /// The controller and the plant, validated, in static RAM (`.bss`), each built
-/// in a function of its own so that the construction temporaries (a copy of the
-/// configuration and the `Result`) neither coexist nor stay in the loop's frame.
+/// in place by `new_in` (the configuration copied from flash straight into its slot:
+/// no by-value configuration or `Result` on the stack).
 static mut CTL: MaybeUninit<Controller<f32>> = MaybeUninit::uninit();
 static mut PLANT: MaybeUninit<Plant<f32>> = MaybeUninit::uninit();
 
 #[inline(never)]
 fn setup_controller() -> Option<&'static mut Controller<f32>> {
-    let c = Controller::new(fleet::FLEET).ok()?;
     // SAFETY: called once, before any reference to CTL exists (single core, no
     // interrupts use it).
-    unsafe {
-        let slot = &mut *core::ptr::addr_of_mut!(CTL);
-        Some(slot.write(c))
-    }
+    let slot = unsafe { &mut *core::ptr::addr_of_mut!(CTL) };
+    Controller::new_in(slot, &fleet::FLEET).ok()
 }
 
 #[inline(never)]
 fn setup_plant() -> Option<&'static mut Plant<f32>> {
-    let p = Plant::new(fleet::FLEET, 1).ok()?;
     // SAFETY: as for CTL.
-    unsafe {
-        let slot = &mut *core::ptr::addr_of_mut!(PLANT);
-        Some(slot.write(p))
-    }
+    let slot = unsafe { &mut *core::ptr::addr_of_mut!(PLANT) };
+    Plant::new_in(slot, &fleet::FLEET, 1).ok()
 }
 
 fn setup() -> Option<(&'static mut Controller<f32>, &'static mut Plant<f32>)> {
