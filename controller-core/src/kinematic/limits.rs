@@ -468,6 +468,26 @@ mod tests {
     }
 
     #[test]
+    fn bounds_apply_a_single_kind_of_limit() {
+        let c = ControlConfig::<f64>::default(); // joint speed limit 3 rad/s
+        let st = RobotState::initial(&robot());
+        // only a joint range (q1 = 0.0 with q_max 0.01: at most 1 rad/s for 10 ms)
+        let mut rc = robot();
+        rc.arms[0].q_max[0] = 0.01;
+        let w = Window::new(&c, &rc, &st, &RobotCommand::zero(), 0.01);
+        assert!(w.ranged && !w.changing);
+        let (lo, hi) = w.bounds(2);
+        assert_eq!(lo, -3.0);
+        assert!((hi - 1.0).abs() < 1e-12, "{hi}");
+        // only an acceleration limit (2 rad/s² from rest: ±0.02 rad/s for 10 ms)
+        let mut rc = robot();
+        rc.arms[0].ddq_max[0] = 2.0;
+        let w = Window::new(&c, &rc, &st, &RobotCommand::zero(), 0.01);
+        assert!(!w.ranged && w.changing);
+        assert_eq!(w.bounds(2), (-0.02, 0.02));
+    }
+
+    #[test]
     fn vector_of_places_each_input() {
         let mut c = RobotCommand::<f64>::zero();
         (c.u, c.u_lat, c.omega, c.delta) = (1.0, 2.0, 3.0, 4.0);
