@@ -16,8 +16,8 @@ local Dask clusters.
   key before any run;
 - replay by run id reproduces the stored metrics; the report's percentiles are those of
   the results table; another sweep into the same directory is refused;
-- model error on the plant's link lengths (once the plant FMU has them as parameters;
-  until then the sweep names the missing parameter).
+- model error on the plant's link lengths (parameters of the plant FMU): the true
+  end-effectors move, the controller's belief does not.
 """
 import contextlib
 import json
@@ -434,10 +434,10 @@ def test_doc_section(reference, work, capsys):
 LINKS = '"robot[*].arm[*].links[*]" = { choice = [0.05], apply = "scale" }'
 
 
-def test_model_error_on_the_plants_links(shared, fmus, work, capsys):
+def test_model_error_on_the_plants_links(shared, fmus, work):
     """Model error = the plant's geometry off while the controller keeps the nominal
-    fleet. Until the plant FMU exposes its links, the sweep names the missing parameter;
-    once it does, links 5 % long move the true end-effectors (checked against the arm's
+    fleet. The plant FMU has its links and mounts as parameters; links 5 % long move the
+    true end-effectors (checked against the arm's
     forward kinematics of comanip_plots.fleet) and leave a true formation error that the
     controller, closing the loop on its nominal model, does not see."""
     from comanip_plots.fleet import Arm, arm_points, load
@@ -445,11 +445,7 @@ def test_model_error_on_the_plants_links(shared, fmus, work, capsys):
     p.write_text(f'fleet = "{ROOT / "examples/fleets" / f"{FLEET}.toml"}"\nseed = 1\n'
                  f'duration = 20.0\n[metrics]\nwindow = 5.0\n[plant]\n{LINKS}\n')
     plant = spec.Parameters(fmus / "plant.fmu", "plant")
-    if "robot[1].arm[1].links[1]" not in plant.params:
-        assert run_cli(p, "--fmus", fmus, "--out", work / "links") == 2
-        assert "unknown parameter 'robot[*].arm[*].links[*]' of plant.fmu" in \
-            capsys.readouterr().err
-        return
+    assert {"robot[1].arm[1].links[1]", "robot[1].arm[1].mount[2]"} <= set(plant.params)
     assert run_cli(p, "--fmus", fmus, "--out", work / "links", "--scheduler", shared) == 0
     r = store.load_results(work / "links").iloc[0]
     assert r.status == "ok"
