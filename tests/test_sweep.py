@@ -398,6 +398,10 @@ def test_report_percentiles_are_those_of_the_table(reference, work):
     cells = [c.strip() for c in row.strip("|").split("|")][2:]
     want = [np.percentile(x, 50), np.percentile(x, 95), np.percentile(x, 99), x.max()]
     assert [float(c) for c in cells] == pytest.approx(want, rel=5.01e-3)  # 3 digits
+    # runs that never converged are counted, not silently left out of the percentiles
+    never = int(reference.t_converge.isna().sum())
+    row = next(line for line in text.splitlines() if line.startswith("| t_converge (s) |"))
+    assert (f"; {never} never did)" in row) == (never > 0)
     worst = reference.sort_values("steady_len", ascending=False).run_id.iloc[0]
     assert f"replay {work / 'ref'} {worst}`" in text
     from PIL import Image

@@ -145,6 +145,12 @@ def markdown(sweep, df, replay, session=None, images=None, level=1):
     for m in names:
         q = percentiles(ok[m])
         unit, what = describe(m, options(sweep))
+        # A convergence time is NaN for a run that never got there: say how many, the
+        # percentiles being over the others.
+        never = int((~np.isfinite(ok[m].to_numpy(float))).sum())
+        if never:
+            what += (f" (percentiles over the {len(ok) - never} runs that got there; "
+                     f"{never} never did)")
         what = what.replace("|", r"\|")
         lines.append(f"| {m} ({unit}) | {what} | "
                      + " | ".join(_fmt(q[k]) for k in ("p50", "p95", "p99", "max")) + " |")
