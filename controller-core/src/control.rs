@@ -353,6 +353,29 @@ mod tests {
     }
 
     #[test]
+    fn a_given_period_must_be_finite_and_positive() {
+        let cfg = fleet();
+        let st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        for dt in [0.0, -0.01, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert_eq!(
+                ctl.step_with_period(0.0, dt, &st, None, &mut out),
+                Err(Error::StepSize),
+                "dt = {dt}"
+            );
+            assert!(out.commands[..2].iter().all(|c| *c == RobotCommand::zero()));
+        }
+        // the smallest positive period is one: 1 m/s² for 1e-300 s from rest
+        ctl.step_with_period(0.0, 1e-300, &st, None, &mut out)
+            .unwrap();
+        assert!(out.commands[0].u.abs() <= 1e-300);
+        ctl.step_with_period(0.01, 0.04, &st, None, &mut out)
+            .unwrap();
+        assert!(out.commands[0].u.abs() > 0.039 && out.commands[0].u.abs() <= 0.04 + 1e-12);
+    }
+
+    #[test]
     fn an_error_stops_every_robot_and_is_remembered() {
         let cfg = fleet();
         let mut st = states(&cfg);
