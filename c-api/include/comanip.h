@@ -203,6 +203,65 @@
 #define COMANIP_STORAGE_ALIGN 8
 
 /**
+ * Stack bound, bytes, of `comanip_init` on Cortex-M4F. Init builds and checks
+ * the fleet's configuration (the full 16-robot capacity: about 9.6 KB in double,
+ * 4.8 KB in float) on the stack before the controller is constructed in the
+ * storage, so it needs more stack than a step. Once, at start-up.
+ */
+#define COMANIP_STACK_INIT 16384
+
+/**
+ * As [`COMANIP_STACK_INIT`], for `comanip_init_f`.
+ */
+#define COMANIP_STACK_INIT_F 14336
+
+/**
+ * Stack bound, bytes, of `comanip_step` and `comanip_step_external` on
+ * Cortex-M4F, over a battery that reaches damping, clamps, limits and every input
+ * error.
+ */
+#define COMANIP_STACK_STEP 12288
+
+/**
+ * As [`COMANIP_STACK_STEP`], for `comanip_step_f` and `comanip_step_external_f`.
+ */
+#define COMANIP_STACK_STEP_F 6144
+
+/**
+ * Stack bound, bytes, of `comanip_robot_init` on Cortex-M4F: like the fleet's init
+ * it checks the robot's setup as a fleet-sized configuration on the stack (the
+ * storage itself holds only that robot's). Once, at start-up.
+ */
+#define COMANIP_STACK_ROBOT_INIT 20480
+
+/**
+ * As [`COMANIP_STACK_ROBOT_INIT`], for `comanip_robot_init_f`.
+ */
+#define COMANIP_STACK_ROBOT_INIT_F 11264
+
+/**
+ * Stack bound, bytes, of `comanip_robot_step` on Cortex-M4F, a reference message
+ * included.
+ */
+#define COMANIP_STACK_ROBOT_STEP 7168
+
+/**
+ * As [`COMANIP_STACK_ROBOT_STEP`], for `comanip_robot_step_f`.
+ */
+#define COMANIP_STACK_ROBOT_STEP_F 3072
+
+/**
+ * Stack bound, bytes, of every other double-flavour or flavour-free entry point
+ * on Cortex-M4F (defaults, setup, getters, re-arm, report, setters).
+ */
+#define COMANIP_STACK_SMALL 6144
+
+/**
+ * As [`COMANIP_STACK_SMALL`], for the float flavour's.
+ */
+#define COMANIP_STACK_SMALL_F 3072
+
+/**
  * Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
  */
 #define COMANIP_FLAG_DAMPED 1

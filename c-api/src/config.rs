@@ -481,6 +481,16 @@ pub(crate) fn robot_arm_from_core<T: Real>(r: &ArmConfig<T>) -> comanip_arm<T> {
 /// The core's configuration from the C description (not yet validated).
 pub(crate) fn to_core<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, comanip_status> {
     let mut cfg = FleetConfig::<T>::empty();
+    to_core_in(f, &mut cfg)?;
+    Ok(cfg)
+}
+
+/// The C description written into `cfg` (which holds the defaults), without a
+/// fleet-sized temporary: an MCU's init stack (not yet validated).
+pub(crate) fn to_core_in<T: Real>(
+    f: &comanip_fleet<T>,
+    cfg: &mut FleetConfig<T>,
+) -> Result<(), comanip_status> {
     cfg.n_robots = f.n_robots as usize;
     for (r, c) in cfg.robots.iter_mut().zip(&f.robots) {
         robot_to_core(c, r)?;
@@ -490,7 +500,7 @@ pub(crate) fn to_core<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, c
     gains_to_core(&f.gains, &mut cfg.gains)?;
     control_to_core(&f.control, &mut cfg.control)?;
     simulation_to_core(&f.simulation, &mut cfg.simulation)?;
-    Ok(cfg)
+    Ok(())
 }
 
 /// The C description of a core configuration.

@@ -59,6 +59,41 @@ pub const COMANIP_N_STATUS: i32 = 51;
 /// `comanip_controller_f_t`): the address must be a multiple of it. A `static`
 /// or automatic variable of those types, and `malloc`, satisfy it.
 pub const COMANIP_STORAGE_ALIGN: usize = 8;
+
+// Stack bounds of the entry points (DESIGN §11.6): `cargo xtask footprint` paints
+// the stack around every entry point on the Cortex-M4F (thumbv7em-none-eabihf, the
+// firmware's release profile) and fails when one needs more than its bound; the
+// measured depths are in docs/BENCHMARKS.md.
+
+/// Stack bound, bytes, of `comanip_init` on Cortex-M4F. Init builds and checks
+/// the fleet's configuration (the full 16-robot capacity: about 9.6 KB in double,
+/// 4.8 KB in float) on the stack before the controller is constructed in the
+/// storage, so it needs more stack than a step. Once, at start-up.
+pub const COMANIP_STACK_INIT: usize = 16384;
+/// As [`COMANIP_STACK_INIT`], for `comanip_init_f`.
+pub const COMANIP_STACK_INIT_F: usize = 14336;
+/// Stack bound, bytes, of `comanip_step` and `comanip_step_external` on
+/// Cortex-M4F, over a battery that reaches damping, clamps, limits and every input
+/// error.
+pub const COMANIP_STACK_STEP: usize = 12288;
+/// As [`COMANIP_STACK_STEP`], for `comanip_step_f` and `comanip_step_external_f`.
+pub const COMANIP_STACK_STEP_F: usize = 6144;
+/// Stack bound, bytes, of `comanip_robot_init` on Cortex-M4F: like the fleet's init
+/// it checks the robot's setup as a fleet-sized configuration on the stack (the
+/// storage itself holds only that robot's). Once, at start-up.
+pub const COMANIP_STACK_ROBOT_INIT: usize = 20480;
+/// As [`COMANIP_STACK_ROBOT_INIT`], for `comanip_robot_init_f`.
+pub const COMANIP_STACK_ROBOT_INIT_F: usize = 11264;
+/// Stack bound, bytes, of `comanip_robot_step` on Cortex-M4F, a reference message
+/// included.
+pub const COMANIP_STACK_ROBOT_STEP: usize = 7168;
+/// As [`COMANIP_STACK_ROBOT_STEP`], for `comanip_robot_step_f`.
+pub const COMANIP_STACK_ROBOT_STEP_F: usize = 3072;
+/// Stack bound, bytes, of every other double-flavour or flavour-free entry point
+/// on Cortex-M4F (defaults, setup, getters, re-arm, report, setters).
+pub const COMANIP_STACK_SMALL: usize = 6144;
+/// As [`COMANIP_STACK_SMALL`], for the float flavour's.
+pub const COMANIP_STACK_SMALL_F: usize = 3072;
 const STORAGE_ALIGN: usize = COMANIP_STORAGE_ALIGN;
 
 /// Status flag (`comanip_get_flags`): variable damping engaged for some robot (robust mode).
@@ -473,8 +508,60 @@ unsafe fn zero_commands<T: Real>(cmd: *mut comanip_command<T>, n_cmd: usize) {
     }
 }
 
-pub(crate) fn fleet_defaults<T: Real>() -> comanip_fleet<T> {
-    from_config(&FleetConfig::<T>::empty())
+/// `FleetConfig::empty()` written in place: the same values, without the
+/// constructor's fleet-sized temporary on the stack (an MCU's init stack).
+pub(crate) fn empty_in_place<T: Real>(
+    slot: &mut MaybeUninit<FleetConfig<T>>,
+) -> &mut FleetConfig<T> {
+    let p = slot.as_mut_ptr();
+    // SAFETY: `p` points to (uninitialised) storage for a FleetConfig; every field is
+    // written through raw pointers before the reference is made, and the array is
+    // written element by element inside its bounds.
+    unsafe {
+        ptr::addr_of_mut!((*p).n_robots).write(0);
+        let robots = ptr::addr_of_mut!((*p).robots).cast::<comanip_core::RobotConfig<T>>();
+        for k in 0..COMANIP_MAX_ROBOTS {
+            robots.add(k).write(comanip_core::RobotConfig::default());
+        }
+        ptr::addr_of_mut!((*p).trajectory).write(Default::default());
+        ptr::addr_of_mut!((*p).formation).write(Default::default());
+        ptr::addr_of_mut!((*p).gains).write(comanip_core::Gains::default());
+        ptr::addr_of_mut!((*p).control).write(comanip_core::ControlConfig::default());
+        ptr::addr_of_mut!((*p).simulation).write(comanip_core::SimulationConfig::default());
+        slot.assume_init_mut()
+    }
+}
+
+/// `from_config(&FleetConfig::empty())` written section by section through `fleet`,
+/// without a fleet-sized temporary on the stack.
+///
+/// # Safety
+/// `fleet` is non-NULL and valid for a write of a `comanip_fleet<T>`.
+unsafe fn write_defaults_in_place<T: Real>(fleet: *mut comanip_fleet<T>) {
+    let robot = config::robot_from_core(&comanip_core::RobotConfig::<T>::default());
+    // SAFETY: `fleet` is valid for writes (contract); every field is written through
+    // raw pointers, the array element by element inside its bounds.
+    unsafe {
+        ptr::addr_of_mut!((*fleet).n_robots).write(0);
+        let robots = ptr::addr_of_mut!((*fleet).robots).cast::<comanip_robot<T>>();
+        for k in 0..COMANIP_MAX_ROBOTS {
+            robots.add(k).write(robot);
+        }
+        ptr::addr_of_mut!((*fleet).trajectory).write(config::trajectory_from_core(
+            &comanip_core::Trajectory::<T>::default(),
+        ));
+        ptr::addr_of_mut!((*fleet).formation).write(config::formation_from_core(
+            &comanip_core::FormationConfig::<T>::default(),
+        ));
+        ptr::addr_of_mut!((*fleet).gains)
+            .write(config::gains_from_core(&comanip_core::Gains::<T>::default()));
+        ptr::addr_of_mut!((*fleet).control).write(config::control_from_core(
+            &comanip_core::ControlConfig::<T>::default(),
+        ));
+        ptr::addr_of_mut!((*fleet).simulation).write(config::simulation_from_core(
+            &comanip_core::SimulationConfig::<T>::default(),
+        ));
+    }
 }
 
 /// `comanip_fleet_defaults[_f]`: writes the defaults through a possibly NULL pointer.
@@ -486,7 +573,7 @@ pub(crate) unsafe fn write_fleet_defaults<T: Real>(fleet: *mut comanip_fleet<T>)
         return S::COMANIP_NULL_POINTER;
     }
     // SAFETY: non-NULL, and the caller passes a writable fleet.
-    unsafe { fleet.write(fleet_defaults()) };
+    unsafe { write_defaults_in_place(fleet) };
     S::COMANIP_OK
 }
 
@@ -551,10 +638,15 @@ pub(crate) unsafe fn init<T: Flavour>(
         || {
             // SAFETY: fleet is non-NULL and points to a readable fleet.
             let f = unsafe { &*fleet };
-            let cfg = match to_config(f) {
-                Ok(c) => c,
-                Err(s) => return s,
-            };
+            // The configuration is built in place (no fleet-sized temporaries).
+            let mut cfg_slot = MaybeUninit::uninit();
+            let cfg = empty_in_place::<T>(&mut cfg_slot);
+            if let Err(s) = config::to_core_in(f, cfg) {
+                return s;
+            }
+            if let Err(e) = cfg.validate() {
+                return config_error(e);
+            }
             // The controller is built in its field (`new_in`): no `Result<Controller>`
             // on the stack; on error the field is left as it was (and `magic` is 0).
             // SAFETY: the storage is large and aligned enough (checked above against
@@ -562,7 +654,7 @@ pub(crate) unsafe fn init<T: Flavour>(
             // `MaybeUninit<Controller<T>>` has the layout of `Controller<T>`.
             let slot =
                 unsafe { &mut *ptr::addr_of_mut!((*ctl).ctl).cast::<MaybeUninit<Controller<T>>>() };
-            if let Err(e) = Controller::new_in(slot, &cfg) {
+            if let Err(e) = Controller::new_in(slot, cfg) {
                 return config_error(e);
             }
             // Field by field, in place: no second copy of the state on the stack.

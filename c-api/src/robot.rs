@@ -155,30 +155,6 @@ pub(crate) fn is_message_status(s: comanip_status) -> bool {
     (S::COMANIP_BAD_MESSAGE_LENGTH as i32..=S::COMANIP_STALE_REFERENCE as i32).contains(&(s as i32))
 }
 
-/// `FleetConfig::empty()` written in place: the same values, without the
-/// constructor's fleet-sized temporary on the stack (an MCU's init stack).
-fn empty_in_place<T: Real>(
-    slot: &mut core::mem::MaybeUninit<FleetConfig<T>>,
-) -> &mut FleetConfig<T> {
-    let p = slot.as_mut_ptr();
-    // SAFETY: `p` points to (uninitialised) storage for a FleetConfig; every field is
-    // written through raw pointers before the reference is made, and the array is
-    // written element by element inside its bounds.
-    unsafe {
-        ptr::addr_of_mut!((*p).n_robots).write(0);
-        let robots = ptr::addr_of_mut!((*p).robots).cast::<RobotConfig<T>>();
-        for k in 0..COMANIP_MAX_ROBOTS {
-            robots.add(k).write(RobotConfig::default());
-        }
-        ptr::addr_of_mut!((*p).trajectory).write(Default::default());
-        ptr::addr_of_mut!((*p).formation).write(Default::default());
-        ptr::addr_of_mut!((*p).gains).write(Gains::default());
-        ptr::addr_of_mut!((*p).control).write(ControlConfig::default());
-        ptr::addr_of_mut!((*p).simulation).write(SimulationConfig::default());
-        slot.assume_init_mut()
-    }
-}
-
 /// The robot's controller from its setup: a fleet holding only this robot at its
 /// index (the other entries are never read), validated for it.
 #[inline(never)]
@@ -187,7 +163,7 @@ fn controller_of<T: Real>(
 ) -> Result<RobotController<T>, comanip_status> {
     let i = s.robot_index as usize;
     let mut slot = core::mem::MaybeUninit::uninit();
-    let cfg = empty_in_place::<T>(&mut slot);
+    let cfg = crate::empty_in_place::<T>(&mut slot);
     let r = cfg.robots.get_mut(i).ok_or(S::COMANIP_NO_SUCH_ROBOT)?;
     config::robot_to_core(&s.robot, r)?;
     cfg.n_robots = i + 1;

@@ -82,6 +82,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     let c_csv = run_host(&host, &out)?;
     host_loop_equals_native(root, &out, &c_csv)?;
     cmake_and_pkg_config(root, &out, &packages, &header_text, &c_csv)?;
+    cmake_mcu(root, &out, &packages)?;
     println!("capi: all C API checks passed");
     Ok(())
 }
@@ -265,6 +266,47 @@ fn write_packages(
         dirs.push(mcu);
     }
     Ok(dirs)
+}
+
+/// Cross-builds `examples/c/cmake-mcu` (its toolchain file, `find_package(comanip)`
+/// from the thumbv7em-none-eabihf package), runs it under QEMU and requires the
+/// output of the gcc-built firmware (`mcu_firmware`, `firmware_qemu.txt`).
+fn cmake_mcu(root: &Path, out: &Path, packages: &[PathBuf]) -> Result<(), String> {
+    let (Some(mcu), true) = (
+        packages.get(1),
+        which("cmake") && which("arm-none-eabi-gcc"),
+    ) else {
+        println!("capi: no thumbv7em package, cmake or arm-none-eabi-gcc; MCU CMake build skipped");
+        return Ok(());
+    };
+    let src = root.join("examples/c/cmake-mcu");
+    let build = out.join("cmake-mcu-build");
+    let _ = fs::remove_dir_all(&build);
+    run_output(
+        Command::new("cmake")
+            .arg("-S")
+            .arg(&src)
+            .arg("-B")
+            .arg(&build)
+            .arg(format!(
+                "-DCMAKE_TOOLCHAIN_FILE={}",
+                src.join("arm-none-eabi.cmake").display()
+            ))
+            .arg(format!("-DCMAKE_PREFIX_PATH={}", mcu.display())),
+    )?;
+    run_output(Command::new("cmake").arg("--build").arg(&build))?;
+    let (ok, text) = run_qemu(&build.join("comanip_mcu.elf"), &build.join("qemu.txt"))?;
+    let want = fs::read_to_string(out.join("firmware_qemu.txt")).map_err(|e| e.to_string())?;
+    if !ok || text != want {
+        return Err(format!(
+            "the CMake-built MCU firmware's QEMU output differs from the gcc build's:\n{text}"
+        ));
+    }
+    println!(
+        "capi: examples/c/cmake-mcu (toolchain file, find_package(comanip), thumbv7em package) \
+         cross-builds; QEMU output = gcc build's"
+    );
+    Ok(())
 }
 
 /// Builds `examples/c/cmake` (plain CMake, `find_package(comanip)` from the host
@@ -507,7 +549,7 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
     }
     let elf = out.join("firmware.elf");
     let main = root.join("examples/c/firmware_main.c");
-    link_mcu(root, include, &[main], &[staticlib.to_path_buf()], &elf)?;
+    link_mcu(root, &[include], &[main], &[staticlib.to_path_buf()], &elf)?;
     let (ok, text) = run_qemu(&elf, &out.join("firmware_qemu.txt"))?;
     let last = text.lines().last().unwrap_or("").to_string();
     if !ok || !last.starts_with("firmware_main: 6000 ticks") {
@@ -540,7 +582,7 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
     let main = root.join("c-api/ctest/own_libm.c");
     link_mcu(
         root,
-        include,
+        &[include],
         &[main],
         &[staticlib.to_path_buf(), own],
         &elf,
@@ -565,24 +607,27 @@ const MCU_CFLAGS: &[&str] = &[
 ];
 
 /// Links `sources` (with `examples/c/mcu/startup.c` and its linker script) and
-/// `libs` (in that order, then newlib's `-lm`) into `elf` for QEMU's mps2-an386.
-fn link_mcu(
+/// `libs` (in that order, then newlib's `-lm`) into `elf` for QEMU's mps2-an386,
+/// with the header directories `includes`; the linker map goes next to `elf`.
+pub(crate) fn link_mcu(
     root: &Path,
-    include: &Path,
+    includes: &[&Path],
     sources: &[PathBuf],
     libs: &[PathBuf],
     elf: &Path,
 ) -> Result<(), String> {
     let mcu = root.join("examples/c/mcu");
+    let mut cmd = Command::new("arm-none-eabi-gcc");
+    cmd.args(["-std=c99", "-O2"])
+        .args(CFLAGS)
+        .args(MCU_CFLAGS)
+        .args(["--specs=rdimon.specs", "-nostartfiles", "-Wl,--gc-sections"])
+        .arg(format!("-Wl,-Map={}", elf.with_extension("map").display()));
+    for i in includes {
+        cmd.arg("-I").arg(i);
+    }
     run_output(
-        Command::new("arm-none-eabi-gcc")
-            .args(["-std=c99", "-O2"])
-            .args(CFLAGS)
-            .args(MCU_CFLAGS)
-            .args(["--specs=rdimon.specs", "-nostartfiles", "-Wl,--gc-sections"])
-            .arg("-I")
-            .arg(include)
-            .arg("-T")
+        cmd.arg("-T")
             .arg(mcu.join("mps2-an386.ld"))
             .arg(mcu.join("startup.c"))
             .args(sources)
@@ -594,20 +639,34 @@ fn link_mcu(
     Ok(())
 }
 
-/// Runs `elf` on QEMU's mps2-an386 with semihosting, output to `log`; returns
-/// whether it exited 0, and its output.
-fn run_qemu(elf: &Path, log: &Path) -> Result<(bool, String), String> {
+/// Runs `elf` on QEMU's mps2-an386 (`-icount shift=0`: one instruction per ns,
+/// deterministic) with semihosting, in the directory of `log` (its files), output
+/// to `log`; returns whether it exited 0, and its output.
+pub(crate) fn run_qemu(elf: &Path, log: &Path) -> Result<(bool, String), String> {
     let file = fs::File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
     // QEMU's output goes to a file, never a pipe (it can hang when a pipe closes).
-    let status = Command::new("timeout")
-        .args(["120", "qemu-system-arm", "-machine", "mps2-an386"])
-        .args(["-cpu", "cortex-m4", "-nographic"])
+    let mut cmd = Command::new("timeout");
+    cmd.args(["600", "qemu-system-arm", "-machine", "mps2-an386"])
+        .args([
+            "-cpu",
+            "cortex-m4",
+            "-nographic",
+            "-monitor",
+            "none",
+            "-serial",
+            "none",
+        ])
         .args(["-semihosting-config", "enable=on,target=native"])
+        .args(["-icount", "shift=0"])
         .arg("-kernel")
         .arg(elf)
-        .stdout(file)
-        .status()
-        .map_err(|e| format!("qemu-system-arm: {e}"))?;
+        .stdin(std::process::Stdio::null())
+        .stderr(file.try_clone().map_err(|e| e.to_string())?)
+        .stdout(file);
+    if let Some(dir) = log.parent() {
+        cmd.current_dir(dir);
+    }
+    let status = cmd.status().map_err(|e| format!("qemu-system-arm: {e}"))?;
     Ok((
         status.success(),
         fs::read_to_string(log).unwrap_or_default(),

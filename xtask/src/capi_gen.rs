@@ -204,9 +204,13 @@ fn write_to_core(s: &mut String) {
         s,
         "/// The core's configuration from the C description (not yet validated).\n\
          pub(crate) fn to_core<T: Real>(f: &comanip_fleet<T>) -> Result<FleetConfig<T>, comanip_status> {{\n    \
-         let mut cfg = FleetConfig::<T>::empty();\n    cfg.n_robots = f.n_robots as usize;\n    \
+         let mut cfg = FleetConfig::<T>::empty();\n    to_core_in(f, &mut cfg)?;\n    Ok(cfg)\n}}\n\n\
+         /// The C description written into `cfg` (which holds the defaults), without a\n\
+         /// fleet-sized temporary: an MCU's init stack (not yet validated).\n\
+         pub(crate) fn to_core_in<T: Real>(f: &comanip_fleet<T>, cfg: &mut FleetConfig<T>) -> Result<(), comanip_status> {{\n    \
+         cfg.n_robots = f.n_robots as usize;\n    \
          for (r, c) in cfg.robots.iter_mut().zip(&f.robots) {{\n        robot_to_core(c, r)?;\n    }}\n\
-         {sections}    Ok(cfg)\n}}\n\n"
+         {sections}    Ok(())\n}}\n\n"
     );
 }
 

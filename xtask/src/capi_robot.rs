@@ -187,7 +187,7 @@ const FOOTPRINT_FLEET: &str = "paper-4";
 /// Steps per robot run (60 s at 100 Hz).
 const FOOTPRINT_STEPS: usize = 6000;
 /// Instructions per SysTick tick under `-icount shift=0` on the MPS2 boards.
-const INSTR_PER_TICK: f64 = 40.0;
+pub(crate) const INSTR_PER_TICK: f64 = 40.0;
 /// The release profile of `examples/firmware` (the whole fleet's figures), for the
 /// staticlib measured here: opt-level 2, fat LTO, one codegen unit, panic = abort.
 const FIRMWARE_PROFILE: [(&str, &str); 4] = [
@@ -269,85 +269,56 @@ struct Row {
     stack_step: u64,
 }
 
+/// Builds `examples/c/mcu/{source}` for the mps2-an386 board against the staticlib
+/// `lib`, the generated headers in `dir` included; returns the ELF (its linker map
+/// next to it).
+pub(crate) fn mcu_build(
+    root: &Path,
+    dir: &Path,
+    source: &str,
+    lib: &Path,
+) -> Result<PathBuf, String> {
+    let elf = dir.join(source.replace(".c", ".elf"));
+    let src = root.join("examples/c/mcu").join(source);
+    let include = root.join("c-api/include");
+    crate::capi::link_mcu(root, &[&include, dir], &[src], &[lib.to_path_buf()], &elf)?;
+    Ok(elf)
+}
+
+/// Runs `elf` under QEMU in `dir` (its fixture files) and returns its `key value`
+/// lines; an error unless it exits 0 with `status ok`.
+pub(crate) fn qemu_run(
+    dir: &Path,
+    elf: &Path,
+) -> Result<std::collections::BTreeMap<String, String>, String> {
+    let (ok, text) = crate::capi::run_qemu(elf, &dir.join("qemu.txt"))?;
+    let kv: std::collections::BTreeMap<String, String> = text
+        .lines()
+        .filter_map(|l| l.split_once(' '))
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+    if !ok || kv.get("status").map(String::as_str) != Some("ok") {
+        return Err(format!("{} under QEMU failed:\n{text}", elf.display()));
+    }
+    Ok(kv)
+}
+
 /// Builds `robot_footprint.c` for robot `robot` and runs it under QEMU on its fixture.
 fn measure_robot(
     root: &Path,
     out: &Path,
     fleet: &comanip_fleet::Fleet,
     robot: usize,
+    lib: &Path,
 ) -> Result<Row, String> {
     let dir = out.join(format!("robot{robot}"));
     fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     fs::write(dir.join("robot_setup.h"), setup_header(fleet, robot)).map_err(|e| e.to_string())?;
     let fx = fixture::<f32>(&fleet.config, robot, FOOTPRINT_STEPS, 0..0)?;
     fs::write(dir.join("robot.bin"), fx).map_err(|e| e.to_string())?;
-    let lib =
-        root.join("target/robot-footprint/cargo/thumbv7em-none-eabihf/release/libcomanip_capi.a");
-    let mcu = root.join("examples/c/mcu");
-    let (elf, map) = (dir.join("robot.elf"), dir.join("robot.map"));
-    crate::run_output(
-        Command::new("arm-none-eabi-gcc")
-            .args([
-                "-std=c99",
-                "-O2",
-                "-Wall",
-                "-Wextra",
-                "-Werror",
-                "-pedantic",
-            ])
-            .args([
-                "-mcpu=cortex-m4",
-                "-mthumb",
-                "-mfloat-abi=hard",
-                "-mfpu=fpv4-sp-d16",
-            ])
-            .args(["--specs=rdimon.specs", "-nostartfiles", "-Wl,--gc-sections"])
-            .arg(format!("-Wl,-Map={}", map.display()))
-            .arg("-I")
-            .arg(root.join("c-api/include"))
-            .arg("-I")
-            .arg(&dir)
-            .arg("-T")
-            .arg(mcu.join("mps2-an386.ld"))
-            .arg(mcu.join("startup.c"))
-            .arg(mcu.join("robot_footprint.c"))
-            .arg(&lib)
-            .arg("-lm")
-            .arg("-o")
-            .arg(&elf),
-    )?;
-    let log = dir.join("qemu.txt");
-    let file = fs::File::create(&log).map_err(|e| e.to_string())?;
-    let st = Command::new("timeout")
-        .args([
-            "300",
-            "qemu-system-arm",
-            "-machine",
-            "mps2-an386",
-            "-cpu",
-            "cortex-m4",
-        ])
-        .args(["-nographic", "-monitor", "none", "-serial", "none"])
-        .args([
-            "-semihosting-config",
-            "enable=on,target=native",
-            "-icount",
-            "shift=0",
-        ])
-        .arg("-kernel")
-        .arg(&elf)
-        .current_dir(&dir)
-        .stdin(std::process::Stdio::null())
-        .stderr(file.try_clone().map_err(|e| e.to_string())?)
-        .stdout(file)
-        .status()
-        .map_err(|e| format!("qemu-system-arm: {e}"))?;
-    let text = fs::read_to_string(&log).unwrap_or_default();
-    let kv: std::collections::BTreeMap<&str, &str> =
-        text.lines().filter_map(|l| l.split_once(' ')).collect();
-    if !st.success() || kv.get("status") != Some(&"ok") {
-        return Err(format!("robot {robot} under QEMU failed ({st}):\n{text}"));
-    }
+    let elf = mcu_build(root, &dir, "robot_footprint.c", lib)?;
+    let map = dir.join("robot_footprint.map");
+    let kv = qemu_run(&dir, &elf)?;
     let num = |k: &str| -> Result<u64, String> {
         kv.get(k)
             .ok_or(format!("robot {robot}: no {k}"))?
@@ -402,6 +373,34 @@ fn fleet_figures(bench: &str) -> Option<(f64, u64, u64)> {
 /// the table into docs/BENCHMARKS.md next to the whole fleet's figures (`check`: only
 /// compares it with the committed one).
 pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
+    let lib = build_staticlib(root)?;
+    let path = comanip_fleet::reference_fleet_path(root, FOOTPRINT_FLEET);
+    let fleet = comanip_fleet::load(&path).map_err(|e| e.to_string())?;
+    let out = root.join("target/robot-footprint");
+    let rows = (0..fleet.config.n_robots)
+        .map(|i| measure_robot(root, &out, &fleet, i, &lib))
+        .collect::<Result<Vec<_>, _>>()?;
+    let bench_path = root.join("docs/BENCHMARKS.md");
+    let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
+    let t = robot_table(&rows, fleet_figures(&bench));
+    if check {
+        return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
+    }
+    write_after(
+        &bench_path,
+        BEGIN,
+        END,
+        &t,
+        "<!-- footprint:end -->",
+        "### One robot's controller (decentralized deployment)",
+    )?;
+    print!("{t}");
+    Ok(())
+}
+
+/// The thumbv7em-none-eabihf release staticlib with the firmware's profile
+/// ([`FIRMWARE_PROFILE`]); returns its path.
+pub(crate) fn build_staticlib(root: &Path) -> Result<PathBuf, String> {
     let target = root.join("target/robot-footprint/cargo");
     crate::run_output(
         crate::cargo()
@@ -411,36 +410,32 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
             .env("CARGO_TARGET_DIR", &target)
             .envs(FIRMWARE_PROFILE),
     )?;
-    let path = comanip_fleet::reference_fleet_path(root, FOOTPRINT_FLEET);
-    let fleet = comanip_fleet::load(&path).map_err(|e| e.to_string())?;
-    let out = root.join("target/robot-footprint");
-    let rows = (0..fleet.config.n_robots)
-        .map(|i| measure_robot(root, &out, &fleet, i))
-        .collect::<Result<Vec<_>, _>>()?;
-    let bench_path = root.join("docs/BENCHMARKS.md");
-    let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
-    let t = robot_table(&rows, fleet_figures(&bench));
-    if check {
-        return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
-    }
-    let block = format!("{BEGIN}\n{t}{END}");
-    let new = match (bench.find(BEGIN), bench.find(END)) {
-        (Some(a), Some(b)) if a < b => format!("{}{block}{}", &bench[..a], &bench[b + END.len()..]),
-        _ => match bench.find("<!-- footprint:end -->") {
+    Ok(target.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
+}
+
+/// Writes `body` between `begin` and `end` in the markdown file `path`; a new
+/// section goes after the marker `after` under the heading `heading`.
+pub(crate) fn write_after(
+    path: &Path,
+    begin: &str,
+    end: &str,
+    body: &str,
+    after: &str,
+    heading: &str,
+) -> Result<(), String> {
+    let text = fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let block = format!("{begin}\n{body}{end}");
+    let new = match (text.find(begin), text.find(end)) {
+        (Some(a), Some(b)) if a < b => format!("{}{block}{}", &text[..a], &text[b + end.len()..]),
+        _ => match text.find(after) {
             Some(p) => {
-                let p = p + "<!-- footprint:end -->".len();
-                format!(
-                    "{}\n\n### One robot's controller (decentralized deployment)\n\n{block}{}",
-                    &bench[..p],
-                    &bench[p..]
-                )
+                let p = p + after.len();
+                format!("{}\n\n{heading}\n\n{block}{}", &text[..p], &text[p..])
             }
-            None => format!("{}\n\n{block}\n", bench.trim_end()),
+            None => format!("{}\n\n{block}\n", text.trim_end()),
         },
     };
-    fs::write(&bench_path, new).map_err(|e| e.to_string())?;
-    print!("{t}");
-    Ok(())
+    fs::write(path, new).map_err(|e| e.to_string())
 }
 
 fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {

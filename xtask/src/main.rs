@@ -12,6 +12,7 @@
 //!   or gain sweep of the FMU closed loop on Dask (see `sweep.rs`).
 mod bench;
 mod capi;
+mod capi_fleet;
 mod capi_gen;
 mod capi_package;
 mod capi_robot;
@@ -148,6 +149,7 @@ fn test(only: &[String]) -> Result<(), String> {
         // (instruction counts under -icount are deterministic).
         firmware::footprint(&root(), true)?;
         capi_robot::footprint(&root(), true)?;
+        capi_fleet::footprint(&root(), true)?;
     }
     if wanted("fmu") {
         fmu::test(&root())?;
@@ -188,7 +190,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -245,12 +247,20 @@ fn main() -> ExitCode {
             let check = args.get(1).is_some_and(|a| a == "--check");
             // Both tables are measured even when the fleet's budget check fails.
             let fleet = firmware::footprint(&root(), check);
-            match (fleet, capi_robot::footprint(&root(), check)) {
-                (Err(a), Err(b)) => Err(format!("{a}; {b}")),
-                (a, b) => a.and(b),
+            let robot = capi_robot::footprint(&root(), check);
+            let capi = capi_fleet::footprint(&root(), check);
+            let errors: Vec<String> = [fleet, robot, capi]
+                .into_iter()
+                .filter_map(Result::err)
+                .collect();
+            if errors.is_empty() {
+                Ok(())
+            } else {
+                Err(errors.join("; "))
             }
         }
         Some("footprint-robot") => capi_robot::footprint(&root(), false),
+        Some("footprint-capi") => capi_fleet::footprint(&root(), false),
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root(), &args[1..]),

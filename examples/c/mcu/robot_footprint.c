@@ -14,7 +14,8 @@
  * ticks_report (comanip_robot_report_f, summed), ticks_base (empty timed region,
  * summed), stack_init / stack_step (worst stack depth below main's frame, bytes, by
  * painting: during init with the setup on the stack / during the steps), storage
- * (sizeof the controller storage), status ok|fail. Under `-icount shift=0` SysTick
+ * (sizeof the controller storage), status ok|fail (fail too when a stack depth
+ * exceeds the header's COMANIP_STACK_ROBOT_*_F bound). Under `-icount shift=0` SysTick
  * ticks every 40 instructions (25 MHz core clock). */
 #include "comanip.h"
 #include "robot_setup.h" /* generated: robot_setup(comanip_robot_setup_f_t *) */
@@ -128,7 +129,7 @@ int main(void)
 {
     uint8_t head[16];
     int32_t fd = file_open("robot.bin");
-    uint32_t steps, k, mismatches = 0, stack_init, worst = 0;
+    uint32_t steps, k, mismatches = 0, stack_init, stack_step, worst = 0;
     uint64_t t_step = 0, t_report = 0, t_base = 0;
     int ok = fd >= 0 && file_read(fd, head, 16) && memcmp(head, "CMRF", 4) == 0 &&
              get_u32(head + 12) == 32u;
@@ -194,9 +195,12 @@ int main(void)
     out_kv("ticks_step_max", worst);
     out_kv("ticks_report", t_report);
     out_kv("ticks_base", t_base);
+    stack_step = stack_depth();
     out_kv("stack_init", stack_init);
-    out_kv("stack_step", stack_depth());
+    out_kv("stack_step", stack_step);
     out_kv("storage", sizeof ctl);
+    /* the header's bounds hold */
+    ok = ok && stack_init <= COMANIP_STACK_ROBOT_INIT_F && stack_step <= COMANIP_STACK_ROBOT_STEP_F;
     out(ok && k == steps && mismatches == 0 ? "status ok\n" : "status fail\n");
     return ok ? 0 : 1;
 }
