@@ -144,14 +144,14 @@ fn header_compiles(out: &Path, include: &Path) -> Result<(), String> {
 
 /// Where [`build_libraries`] put the C API libraries.
 struct Libraries {
-    /// Cargo's target directory (`CARGO_TARGET_DIR` or `target/`).
-    target_dir: PathBuf,
     /// The host release directory, `<target_dir>/release`.
     release: PathBuf,
     /// The host shared library.
     so: PathBuf,
     /// The host static library.
     staticlib: PathBuf,
+    /// The thumbv7em-none-eabihf static library (`capi_robot::build_staticlib`).
+    mcu_staticlib: PathBuf,
 }
 
 /// Builds the library for the host (release) and the MCU target (no_std).
@@ -162,15 +162,7 @@ fn build_libraries(root: &Path) -> Result<Libraries, String> {
         "comanip-capi",
         "--release",
     ]))?;
-    run_output(crate::cargo().current_dir(root).args([
-        "build",
-        "-p",
-        "comanip-capi",
-        "--release",
-        "--target",
-        "thumbv7em-none-eabihf",
-        "--no-default-features",
-    ]))?;
+    let mcu_staticlib = crate::capi_robot::build_staticlib(root)?;
     let target_dir = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
@@ -182,7 +174,7 @@ fn build_libraries(root: &Path) -> Result<Libraries, String> {
         so.display()
     );
     Ok(Libraries {
-        target_dir,
+        mcu_staticlib,
         release,
         so,
         staticlib,
@@ -200,14 +192,11 @@ fn hidden_staticlibs(
     use crate::capi_package::{binutils_prefix, global_symbols, hide_symbols};
     let header = fs::read_to_string(root.join(HEADER)).map_err(|e| format!("{HEADER}: {e}"))?;
     let declared = declared_functions(&header);
-    let mcu_lib = libs
-        .target_dir
-        .join(MCU_TARGET)
-        .join("release/libcomanip_capi.a");
+    let mcu_lib = &libs.mcu_staticlib;
     let mut hidden = [None, None];
     for (slot, (name, lib, triple)) in hidden.iter_mut().zip([
         ("host", &libs.staticlib, None),
-        (MCU_TARGET, &mcu_lib, Some(MCU_TARGET)),
+        (MCU_TARGET, mcu_lib, Some(MCU_TARGET)),
     ]) {
         let prefix = binutils_prefix(triple);
         if !which(&format!("{prefix}ld")) {
@@ -577,6 +566,16 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
         sec(".data"),
         sec(".bss")
     );
+    // c-api/README.md publishes these sizes: they must be the ones measured here.
+    let readme = fs::read_to_string(root.join("c-api/README.md")).map_err(|e| e.to_string())?;
+    for (what, v) in [("flash", flash), ("static RAM", sec(".data") + sec(".bss"))] {
+        let stated = format!("{what} {} B", thousands(v));
+        if !readme.replace('\n', " ").contains(&stated) {
+            return Err(format!(
+                "c-api/README.md does not state the firmware's \"{stated}\""
+            ));
+        }
+    }
     let own = own_libm_archive(root, out, "arm-none-eabi-", MCU_CFLAGS)?;
     let elf = out.join("own_libm.elf");
     let main = root.join("c-api/ctest/own_libm.c");
@@ -596,6 +595,19 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
         text.lines().last().unwrap_or("")
     );
     Ok(())
+}
+
+/// `n` with a comma between groups of three digits (12,968).
+fn thousands(n: u64) -> String {
+    let d = n.to_string();
+    let mut s = String::new();
+    for (i, c) in d.chars().enumerate() {
+        if i > 0 && (d.len() - i).is_multiple_of(3) {
+            s.push(',');
+        }
+        s.push(c);
+    }
+    s
 }
 
 /// Flags of every C file built for the Cortex-M4F.
@@ -973,4 +985,18 @@ fn header_example(header: &str, include: &Path, rel: &Path, out: &Path) -> Resul
     run_output(Command::new(&bin).env_remove("LD_LIBRARY_PATH"))?;
     println!("capi: the header's example compiles and runs");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::thousands;
+
+    #[test]
+    fn thousands_groups_digits_by_three() {
+        assert_eq!(thousands(0), "0");
+        assert_eq!(thousands(999), "999");
+        assert_eq!(thousands(1000), "1,000");
+        assert_eq!(thousands(128_688), "128,688");
+        assert_eq!(thousands(1_234_567), "1,234,567");
+    }
 }

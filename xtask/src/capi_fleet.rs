@@ -497,3 +497,39 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     print!("{t}");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_values_read_defines_and_enumerators() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let h = header_values(&root).unwrap();
+        assert_eq!(h.get("OK"), Some(&0));
+        assert_eq!(h.get("NON_FINITE"), Some(&4));
+        assert_eq!(h.get("OLDER_MEASUREMENT"), Some(&36));
+        assert_eq!(h.get("STORAGE_ALIGN"), Some(&8));
+        assert!(h.get("STACK_STEP_F").is_some_and(|v| *v > 0));
+        assert_eq!(bound(&h, "step_external_f"), h["STACK_STEP_F"]);
+        assert_eq!(bound(&h, "robot_init"), h["STACK_ROBOT_INIT"]);
+        assert_eq!(bound(&h, "get_zeta_d_f"), h["STACK_SMALL_F"]);
+    }
+
+    #[test]
+    fn the_battery_has_every_segment_and_its_errors() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let path = comanip_fleet::reference_fleet_path(&root, "paper-2");
+        let fleet = comanip_fleet::load(&path).unwrap();
+        let recs = battery(&fleet.config).unwrap();
+        let count = |seg: u32| recs.iter().filter(|r| r.segment == seg).count();
+        assert_eq!(count(0), CLOSED_STEPS + 1);
+        assert_eq!(count(1), PERTURBED);
+        assert_eq!(count(2), 6 * ERROR_ROUNDS);
+        assert!(recs.iter().all(|r| (r.segment == 2) == (r.status != "OK")));
+        // times never go back except for the one step that must
+        for w in recs.windows(2) {
+            assert!(w[1].t > w[0].t || w[1].status == "TIME_BACKWARDS");
+        }
+    }
+}

@@ -399,14 +399,19 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
 }
 
 /// The thumbv7em-none-eabihf release staticlib with the firmware's profile
-/// ([`FIRMWARE_PROFILE`]); returns its path.
+/// ([`FIRMWARE_PROFILE`]), the one the MCU package ships; returns its path. Built
+/// with `cargo rustc --crate-type staticlib`: with the manifest's three crate types
+/// (staticlib, cdylib, rlib) cargo leaves out `-C lto`, and without LTO the core's
+/// non-generic routines (the f32 math) are not inlined into the API's code
+/// (docs/BENCHMARKS.md: 20,404 → 18,973 instructions per paper-4 step).
 pub(crate) fn build_staticlib(root: &Path) -> Result<PathBuf, String> {
     let target = root.join("target/robot-footprint/cargo");
     crate::run_output(
         crate::cargo()
             .current_dir(root)
-            .args(["build", "-p", "comanip-capi", "--release"])
+            .args(["rustc", "-p", "comanip-capi", "--release"])
             .args(["--target", "thumbv7em-none-eabihf", "--no-default-features"])
+            .args(["--crate-type", "staticlib"])
             .env("CARGO_TARGET_DIR", &target)
             .envs(FIRMWARE_PROFILE),
     )?;
