@@ -19,89 +19,12 @@
  * `-icount shift=0` SysTick ticks every 40 instructions (25 MHz core clock). */
 #include "comanip.h"
 #include "fleet_setup.h" /* generated: fleet_setup_f, fleet_setup_d, robot_message */
+#include "qemu_harness.h"
 
 #include <stdint.h>
 #include <string.h>
 
-/* ---- semihosting ---- */
-static int32_t semihost(uint32_t op, const void *arg)
-{
-    register uint32_t r0 __asm__("r0") = op;
-    register const void *r1 __asm__("r1") = arg;
-    __asm__ volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
-    return (int32_t)r0;
-}
-
-static void out(const char *s) { semihost(0x04u, s); /* SYS_WRITE0 */ }
-
-static void out_kv(const char *key, uint64_t v)
-{
-    char buf[64];
-    char digits[21];
-    int n = 0, i = 0;
-    do {
-        digits[n++] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v && n < 20);
-    while (*key && i < 40) buf[i++] = *key++;
-    buf[i++] = ' ';
-    while (n) buf[i++] = digits[--n];
-    buf[i++] = '\n';
-    buf[i] = '\0';
-    out(buf);
-}
-
-static int32_t file_open(const char *name)
-{
-    uint32_t block[3] = {(uint32_t)(uintptr_t)name, 1u /* "rb" */, (uint32_t)strlen(name)};
-    return semihost(0x01u, block);
-}
-
-static int file_read(int32_t fd, void *buf, uint32_t len)
-{
-    uint32_t block[3] = {(uint32_t)fd, (uint32_t)(uintptr_t)buf, len};
-    return semihost(0x06u, block) == 0; /* returns the bytes not read */
-}
-
-static void file_close(int32_t fd)
-{
-    uint32_t block[1] = {(uint32_t)fd};
-    semihost(0x02u, block);
-}
-
-/* ---- SysTick ---- */
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-static inline uint32_t now(void) { return SYST_CVR; }
-static inline uint32_t elapsed(uint32_t a, uint32_t b) { return (a - b) & 0x00FFFFFFu; }
-
-/* ---- stack painting below the caller's frame ---- */
-#define PAINT_BYTES (32u * 1024u)
-#define PATTERN 0xCCCCCCCCu
-static uintptr_t paint_top;
 static int within_bounds = 1;
-
-static __attribute__((noinline)) uintptr_t sp_now(void)
-{
-    uintptr_t sp;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    return sp;
-}
-
-static __attribute__((noinline)) void paint(void)
-{
-    uintptr_t p;
-    paint_top = sp_now() & ~(uintptr_t)7u;
-    for (p = paint_top - 64u; p > paint_top - PAINT_BYTES; p -= 4u) *(volatile uint32_t *)p = PATTERN;
-}
-
-static __attribute__((noinline)) uint32_t stack_depth(void)
-{
-    uintptr_t p = paint_top - PAINT_BYTES + 4u;
-    while (p < paint_top - 64u && *(volatile uint32_t *)p == PATTERN) p += 4u;
-    return (uint32_t)(paint_top - p);
-}
 
 /* Prints `stack_NAME depth` and fails the run when the depth exceeds `bound`. */
 static void stack_report(const char *name, uint32_t bound)
