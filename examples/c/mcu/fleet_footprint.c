@@ -53,20 +53,6 @@ static void stack_report(const char *name, uint32_t bound)
 #define CMD_VALUES 12u
 #define SEGMENTS 4u
 
-static double get_f64(const uint8_t *p)
-{
-    double x;
-    memcpy(&x, p, 8); /* little-endian host and target */
-    return x;
-}
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    uint32_t x;
-    memcpy(&x, p, 4);
-    return x;
-}
-
 static comanip_controller_f_t ctl_f;
 static comanip_controller_t ctl_d;
 static comanip_fleet_f_t fleet_f;

@@ -1,6 +1,6 @@
 /* qemu_harness.h — what the measuring programs of examples/c/mcu share on QEMU's
  * mps2-an386 (Cortex-M4F): semihosting output and file reads from the host's
- * working directory, the SysTick counter (under `-icount shift=0` it ticks every 40
+ * working directory and the fixture's little-endian values, the SysTick counter (under `-icount shift=0` it ticks every 40
  * instructions: 25 MHz core clock) and stack painting below the caller's frame. */
 #ifndef COMANIP_QEMU_HARNESS_H
 #define COMANIP_QEMU_HARNESS_H
@@ -55,6 +55,21 @@ static inline void file_close(int32_t fd)
 {
     uint32_t block[1] = {(uint32_t)fd};
     semihost(0x02u, block);
+}
+
+/* Fixture values (little-endian on the host and the target). */
+static inline double get_f64(const uint8_t *p)
+{
+    double x;
+    memcpy(&x, p, 8);
+    return x;
+}
+
+static inline uint32_t get_u32(const uint8_t *p)
+{
+    uint32_t x;
+    memcpy(&x, p, 4);
+    return x;
 }
 
 /* ---- SysTick ---- */

@@ -27,20 +27,6 @@
 /* ---- fixture records ---- */
 #define REC_LEN (8u * 13u + 8u + COMANIP_REFERENCE_LEN + 8u * 12u)
 
-static double get_f64(const uint8_t *p)
-{
-    double x;
-    memcpy(&x, p, 8); /* little-endian host and target */
-    return x;
-}
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    uint32_t x;
-    memcpy(&x, p, 4);
-    return x;
-}
-
 static comanip_robot_controller_f_t ctl; /* the controller: static storage */
 static uint8_t rec[REC_LEN];
 
