@@ -204,8 +204,8 @@
 
 /**
  * Stack bound, bytes, of `comanip_init` on Cortex-M4F. Init builds and checks
- * the fleet's configuration (the full 16-robot capacity: about 9.6 KB in double,
- * 4.8 KB in float) on the stack before the controller is constructed in the
+ * the fleet's configuration (the full 16-robot capacity: about 11 KB in double,
+ * 5.5 KB in float) on the stack before the controller is constructed in the
  * storage, so it needs more stack than a step. Once, at start-up.
  */
 #define COMANIP_STACK_INIT 16384
