@@ -307,7 +307,9 @@ struct Measured {
     /// Per segment: steps, min, mean, max instructions; steps with DAMPED,
     /// STEER_CLAMPED, LIMITED (any robot).
     segments: Vec<(u64, f64, f64, f64, [usize; 3])>,
-    stacks: BTreeMap<String, u64>,
+    /// Per entry point (without `comanip_`): depth, and the header bound the
+    /// harness held it to.
+    stacks: BTreeMap<String, (u64, u64)>,
     storage: (u64, u64),
 }
 
@@ -364,8 +366,13 @@ fn measure(
     }
     let stacks = kv
         .iter()
-        .filter_map(|(k, v)| Some((k.strip_prefix("stack_")?.to_string(), v.parse().ok()?)))
-        .filter(|(k, _)| k != "over_bound")
+        .filter_map(|(k, v)| {
+            let name = k.strip_prefix("stack_").filter(|n| *n != "over_bound")?;
+            Some((
+                name.to_string(),
+                (v.parse().ok()?, num(&format!("bound_{name}")).ok()?),
+            ))
+        })
         .collect();
     Ok(Measured {
         fleet: name.to_string(),
@@ -375,16 +382,7 @@ fn measure(
     })
 }
 
-/// The Rust firmware's instructions per controller step for `fleet` from the
-/// firmware table in `bench` (`cargo xtask footprint`).
-fn rust_step(bench: &str, fleet: &str) -> Option<f64> {
-    let line = bench
-        .lines()
-        .find(|l| l.starts_with(&format!("| Cortex-M4F (mps2-an386) | {fleet} |")))?;
-    line.split('|').map(str::trim).nth(4)?.parse().ok()
-}
-
-fn table(ms: &[Measured], bench: &str, header: &BTreeMap<String, u64>) -> String {
+fn table(ms: &[Measured], bench: &str) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -393,7 +391,7 @@ fn table(ms: &[Measured], bench: &str, header: &BTreeMap<String, u64>) -> String
          `-icount shift=0`, SysTick = 40 instructions/tick, baseline removed; around \
          `comanip_step_f` only. Every status, command and flag equals the host's Rust \
          `Controller<f32>` bit for bit (the battery is in `xtask/src/capi_fleet.rs`). \
-         Flag columns: steps where any robot reports the flag.\n"
+         A single step is timed to one tick, so min and max are ± 40 instructions (they move by a tick when the harness's code around the call changes); means are over the segment. Flag columns: steps where any robot reports the flag.\n"
     );
     let _ = writeln!(
         t,
@@ -411,7 +409,10 @@ fn table(ms: &[Measured], bench: &str, header: &BTreeMap<String, u64>) -> String
     }
     let _ = writeln!(t);
     for m in ms {
-        if let (Some(r), Some(c)) = (rust_step(bench, &m.fleet), m.segments.first()) {
+        if let (Some((r, _, _)), Some(c)) = (
+            crate::capi_robot::fleet_figures(bench, &m.fleet),
+            m.segments.first(),
+        ) {
             let _ = writeln!(
                 t,
                 "- {}: the C API's closed-loop step {:.0} instructions against the Rust \
@@ -441,34 +442,12 @@ fn table(ms: &[Measured], bench: &str, header: &BTreeMap<String, u64>) -> String
     for n in names {
         let vals: Vec<String> = ms
             .iter()
-            .map(|m| m.stacks.get(n).map_or("-".into(), |v| v.to_string()))
+            .map(|m| m.stacks.get(n).map_or("-".into(), |v| v.0.to_string()))
             .collect();
-        let _ = writeln!(
-            t,
-            "| `comanip_{n}` | {} | {} |",
-            vals.join(" | "),
-            bound(header, n)
-        );
+        let bound = ms[0].stacks.get(n).map_or(0, |v| v.1);
+        let _ = writeln!(t, "| `comanip_{n}` | {} | {bound} |", vals.join(" | "));
     }
     t
-}
-
-/// The header's stack bound of entry point `name` (without `comanip_`), bytes.
-fn bound(header: &BTreeMap<String, u64>, name: &str) -> u64 {
-    let float = name.ends_with("_f");
-    let key = match name.trim_end_matches("_f") {
-        "init" => "STACK_INIT",
-        "step" | "step_external" => "STACK_STEP",
-        "robot_init" => "STACK_ROBOT_INIT",
-        "robot_step" => "STACK_ROBOT_STEP",
-        _ => "STACK_SMALL",
-    };
-    let key = if float {
-        format!("{key}_F")
-    } else {
-        key.to_string()
-    };
-    header.get(&key).copied().unwrap_or(0)
 }
 
 /// `cargo xtask footprint` (fleet C API part): builds the staticlib, runs the
@@ -482,7 +461,7 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
         .collect::<Result<Vec<_>, _>>()?;
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
-    let t = table(&ms, &bench, &header);
+    let t = table(&ms, &bench);
     if check {
         return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
     }
@@ -511,9 +490,6 @@ mod tests {
         assert_eq!(h.get("OLDER_MEASUREMENT"), Some(&36));
         assert_eq!(h.get("STORAGE_ALIGN"), Some(&8));
         assert!(h.get("STACK_STEP_F").is_some_and(|v| *v > 0));
-        assert_eq!(bound(&h, "step_external_f"), h["STACK_STEP_F"]);
-        assert_eq!(bound(&h, "robot_init"), h["STACK_ROBOT_INIT"]);
-        assert_eq!(bound(&h, "get_zeta_d_f"), h["STACK_SMALL_F"]);
     }
 
     #[test]

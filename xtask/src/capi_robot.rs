@@ -354,12 +354,12 @@ fn measure_robot(
     })
 }
 
-/// The whole fleet's row of the firmware table (`cargo xtask footprint`), if there:
-/// instructions per step, flash, RAM total.
-fn fleet_figures(bench: &str) -> Option<(f64, u64, u64)> {
+/// The M4F row of `fleet` in the Rust firmware's table of `bench` (`cargo xtask
+/// footprint`), if there: instructions per step, flash, RAM total.
+pub(crate) fn fleet_figures(bench: &str, fleet: &str) -> Option<(f64, u64, u64)> {
     let line = bench
         .lines()
-        .find(|l| l.starts_with(&format!("| Cortex-M4F (mps2-an386) | {FOOTPRINT_FLEET} |")))?;
+        .find(|l| l.starts_with(&format!("| Cortex-M4F (mps2-an386) | {fleet} |")))?;
     let c: Vec<&str> = line.split('|').map(str::trim).collect();
     Some((
         c.get(4)?.parse().ok()?,
@@ -382,7 +382,7 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
         .collect::<Result<Vec<_>, _>>()?;
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
-    let t = robot_table(&rows, fleet_figures(&bench));
+    let t = robot_table(&rows, fleet_figures(&bench, FOOTPRINT_FLEET));
     if check {
         return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
     }

@@ -14,8 +14,9 @@
  * `segK_min`, `segK_max` (SysTick ticks around comanip_step_f only), `ticks_base`
  * (empty timed region, per step), `mismatches`, then `stack_NAME` for every entry
  * point (worst depth below the caller's frame, bytes, by painting; a step's over
- * the whole battery, in both flavours), `storage_f` / `storage_d`, `status ok|fail`.
- * A depth above the header's COMANIP_STACK_* bound is a failure. Under
+ * the whole battery, in both flavours) with `bound_NAME`, the header's COMANIP_STACK_*
+ * bound it is held to, `storage_f` / `storage_d`, `status ok|fail`. A depth above its
+ * bound is a failure. Under
  * `-icount shift=0` SysTick ticks every 40 instructions (25 MHz core clock). */
 #include "comanip.h"
 #include "fleet_setup.h" /* generated: fleet_setup_f, fleet_setup_d, robot_message */
@@ -30,9 +31,12 @@ static int within_bounds = 1;
 static void stack_report(const char *name, uint32_t bound)
 {
     char key[48] = "stack_";
+    char bound_key[48] = "bound_";
     uint32_t d = stack_depth();
     strncat(key, name, sizeof key - 7u);
+    strncat(bound_key, name, sizeof bound_key - 7u);
     out_kv(key, d);
+    out_kv(bound_key, bound);
     if (d > bound) {
         out_kv("stack_over_bound", d);
         within_bounds = 0;
@@ -318,18 +322,13 @@ int main(void)
     SYST_CSR = 5u; /* enable, core clock */
 
     fleet_setup_f(&fleet_f);
-#ifndef FLOAT_ONLY
     fleet_setup_d(&fleet_d);
-#endif
     STACK("init_f", COMANIP_STACK_INIT_F, ok &= comanip_init_f(&ctl_f, sizeof ctl_f, &fleet_f) == COMANIP_OK);
-#ifndef FLOAT_ONLY
     STACK("init", COMANIP_STACK_INIT, ok &= comanip_init(&ctl_d, sizeof ctl_d, &fleet_d) == COMANIP_OK);
-#endif
 
     fd = open_fixture();
     ok = ok && fd >= 0 && battery_float(fd);
     if (fd >= 0) file_close(fd);
-#ifndef FLOAT_ONLY /* a profiling build: the float battery alone */
     fd = open_fixture();
     ok = ok && fd >= 0 && battery_double(fd);
     if (fd >= 0) {
@@ -342,7 +341,6 @@ int main(void)
     ok = ok && external_steps();
     small_fleet_calls();
     ok = ok && robot_calls();
-#endif
     out_kv("storage_f", sizeof ctl_f);
     out_kv("storage_d", sizeof ctl_d);
     out(ok && within_bounds ? "status ok\n" : "status fail\n");
