@@ -242,6 +242,7 @@ mod tests {
         assert!((c.pose[1] - (2.0 - r * (psi.cos() - 0.5f64.cos()))).abs() < 1e-6);
         // more sub-steps: closer to the closed form
         let mut fine = Plant::new(cfg, 4).unwrap();
+        assert_eq!(fine.substeps(), 4);
         for _ in 0..50 {
             fine.step(&cmds, 0.2).unwrap();
         }
