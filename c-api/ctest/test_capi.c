@@ -339,6 +339,14 @@ static void test_order_and_jumps(const comanip_fleet_t *f)
     measure(f, 4.7, m);
     m[0].pose[2] += 2.0 * 3.14159265358979 - 0.1; /* the same heading less 0.1 rad */
     EXPECT(comanip_step(&ctl, 4.7, m, N, c, N), COMANIP_OK);
+    measure(f, 4.8, m);
+    m[1].q[0][1] = NAN; /* a non-finite joint with the jump check on: NON_FINITE, not a jump */
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.8, m, N, c, N), COMANIP_NON_FINITE, c, 1, 4.8);
+    measure(f, 4.9, m);
+    m[0].pose[1] = -INFINITY;
+    poison(c, N);
+    expect_latch(comanip_step(&ctl, 4.9, m, N, c, N), COMANIP_NON_FINITE, c, 1, 4.9);
     EXPECT(comanip_set_jump_limits(&ctl, INFINITY, INFINITY), COMANIP_OK); /* off again */
 }
 

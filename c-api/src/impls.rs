@@ -64,11 +64,13 @@ pub unsafe extern "C" fn comanip_init(
 /// with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
 /// `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
-/// equal is allowed), per measurement: non-finite values, timestamp later than
-/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+/// equal is allowed), per measurement: non-finite timestamp, timestamp later
+/// than `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
 /// timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
 /// equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
-/// off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
+/// off unless `comanip_set_jump_limits`; a non-finite pose or joint there is
+/// `COMANIP_NON_FINITE`); then the control law's own errors, the first of them
+/// a non-finite pose or joint (`COMANIP_NON_FINITE`). Trajectory `EXTERNAL` needs
 /// `comanip_step_external` (else `COMANIP_REFERENCE`).
 #[no_mangle]
 pub unsafe extern "C" fn comanip_step(
@@ -329,11 +331,13 @@ pub unsafe extern "C" fn comanip_init_f(
 /// with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
 /// `t` earlier than the previous successful step (`COMANIP_TIME_BACKWARDS`;
-/// equal is allowed), per measurement: non-finite values, timestamp later than
-/// `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
+/// equal is allowed), per measurement: non-finite timestamp, timestamp later
+/// than `t`, `t - timestamp > max_measurement_age` (`COMANIP_STALE_MEASUREMENT`),
 /// timestamp earlier than the robot's previous one (`COMANIP_OLDER_MEASUREMENT`;
 /// equal is allowed), a move beyond the jump limits (`COMANIP_IMPLAUSIBLE_JUMP`,
-/// off unless `comanip_set_jump_limits`); then the control law's own errors. Trajectory `EXTERNAL` needs
+/// off unless `comanip_set_jump_limits`; a non-finite pose or joint there is
+/// `COMANIP_NON_FINITE`); then the control law's own errors, the first of them
+/// a non-finite pose or joint (`COMANIP_NON_FINITE`). Trajectory `EXTERNAL` needs
 /// `comanip_step_external` (else `COMANIP_REFERENCE`).
 #[no_mangle]
 pub unsafe extern "C" fn comanip_step_f(

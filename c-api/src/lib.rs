@@ -29,6 +29,9 @@ use core::ffi::c_char;
 use core::mem::{align_of, size_of, MaybeUninit};
 use core::ptr;
 
+use clock::{difference, order_key, StepClock};
+
+mod clock;
 mod config;
 mod impls;
 mod robot;
@@ -750,91 +753,47 @@ unsafe fn step_checked<T: Flavour>(
     if cmd.is_null() || meas.is_null() {
         return S::COMANIP_NULL_POINTER;
     }
-    // Borrowed, not copied: the configuration is ~6 KB (f64) and this is the hot path.
-    let cfg = st.ctl.config();
-    let n = cfg.n_robots;
+    let n = st.ctl.config().n_robots;
     if n_meas != n || n_cmd < n {
         return S::COMANIP_BAD_LENGTH;
     }
-    if !t.is_finite() {
-        return S::COMANIP_NON_FINITE;
+    let last_t = st.have_t.then_some(st.last_t);
+    let mut clock = match StepClock::new(t, last_t, st.max_age) {
+        Ok(c) => c,
+        Err(e) => return e,
+    };
+    // SAFETY: meas is valid for n = n_meas reads (contract).
+    if let Err(e) = unsafe { take_measurements(st, &mut clock, meas) } {
+        return e;
     }
-    if st.have_t && t < st.last_t {
-        return S::COMANIP_TIME_BACKWARDS;
-    }
-    for (i, ((s, rc), last_ts)) in st
-        .meas
-        .iter_mut()
-        .zip(cfg.robots())
-        .zip(&st.last_ts)
-        .enumerate()
-    {
-        // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
-        let m = unsafe { meas.add(i).read() };
-        let prev = *s;
-        s.pose = m.pose;
-        s.q = m.q;
-        if !m.timestamp.is_finite() || !s.is_finite(rc.n_arms) {
-            return S::COMANIP_NON_FINITE;
-        }
-        if m.timestamp > t {
-            return S::COMANIP_TIMESTAMP_AHEAD;
-        }
-        if t - m.timestamp > st.max_age {
-            return S::COMANIP_STALE_MEASUREMENT;
-        }
-        if st.have_t && m.timestamp < *last_ts {
-            return S::COMANIP_OLDER_MEASUREMENT;
-        }
-        if st.have_t && st.jump_check && jumped(&prev, s, rc.n_arms, st.max_jump) {
-            return S::COMANIP_IMPLAUSIBLE_JUMP;
-        }
-    }
-    let external = cfg.trajectory.kind == TrajectoryKind::External;
     let rf_store;
-    let rf = match (external, reference) {
-        (false, None) => None,
-        (true, Some(r)) => {
-            let mut rf = Reference::zero();
-            if r.zeta_d.is_null() || r.zeta_d_dot.is_null() {
-                return S::COMANIP_NULL_POINTER;
-            }
-            if r.n_zeta != cfg.n_zeta() {
-                return S::COMANIP_BAD_LENGTH;
-            }
-            for i in 0..r.n_zeta {
-                // SAFETY: i < n_zeta, the caller declared n_zeta readable entries.
-                let (a, b) = unsafe { (r.zeta_d.add(i).read(), r.zeta_d_dot.add(i).read()) };
-                if let (Some(x), Some(y)) = (rf.zeta_d.get_mut(i), rf.zeta_d_dot.get_mut(i)) {
-                    *x = a;
-                    *y = b;
-                }
-            }
-            if !rf
-                .zeta_d
-                .iter()
-                .chain(&rf.zeta_d_dot)
-                .all(|x| Real::is_finite(*x))
-            {
-                return S::COMANIP_NON_FINITE;
-            }
-            rf_store = rf;
+    // SAFETY: the reference's pointers are valid for their lengths (contract).
+    let rf = match unsafe { external_reference(st.ctl.config(), reference) } {
+        Ok(Some(r)) => {
+            rf_store = r;
             Some(&rf_store)
         }
-        _ => return S::COMANIP_REFERENCE,
+        Ok(None) => None,
+        Err(e) => return e,
     };
-    let states = st.meas.get(..n).unwrap_or(&[]);
+    let cfg = st.ctl.config();
     // Differences in double, then the flavour's scalar: exact for any uptime.
-    let tau = T::of((t - st.t_start).max(0.0));
-    let dt = match st.have_t {
-        true if t > st.last_t => T::of(t - st.last_t),
-        _ => cfg.simulation.step,
+    let since_start = match st.t_start.to_bits() {
+        0 => t, // t − (+0) is t, bit for bit
+        _ => difference(t, st.t_start),
     };
+    let tau = T::of(if order_key(since_start) > 0 {
+        since_start
+    } else {
+        0.0
+    });
+    let dt = clock.since_last().map_or(cfg.simulation.step, T::of);
+    let states = st.meas.get(..n).unwrap_or(&[]);
     if let Err(e) = st.ctl.step_with_period(tau, dt, states, rf, &mut st.out) {
         return step_error(e);
     }
     let cmds = st.out.commands.get(..n).unwrap_or(&[]);
-    if !cmds.iter().all(RobotCommand::is_finite) {
+    if !commands_finite(cmds) {
         return S::COMANIP_NON_FINITE;
     }
     for (i, &c) in cmds.iter().enumerate() {
@@ -849,6 +808,102 @@ unsafe fn step_checked<T: Flavour>(
     st.have_t = true;
     st.last_t = t;
     S::COMANIP_OK
+}
+
+/// Copies the fleet's measurements into `st.meas`, checking each one's timestamp
+/// (`clock`) and, when on, its move since the previous step. Non-finite poses and
+/// joints are left to the core's step, which refuses them (`COMANIP_NON_FINITE`).
+///
+/// # Safety
+/// `meas` valid for `n_robots` reads.
+unsafe fn take_measurements<T: Flavour>(
+    st: &mut State<T>,
+    clock: &mut StepClock,
+    meas: *const comanip_measurement<T>,
+) -> Result<(), comanip_status> {
+    let cfg = st.ctl.config();
+    let jump_check = st.have_t && st.jump_check;
+    for (i, ((s, rc), last_ts)) in st
+        .meas
+        .iter_mut()
+        .zip(cfg.robots())
+        .zip(&st.last_ts)
+        .enumerate()
+    {
+        // SAFETY: i < n_robots, the caller declared that many readable entries.
+        let m = unsafe { &*meas.add(i) };
+        clock.check(m.timestamp, st.have_t.then_some(*last_ts))?;
+        if jump_check {
+            let next = RobotState {
+                pose: m.pose,
+                q: m.q,
+            };
+            if jumped(s, &next, rc.n_arms, st.max_jump) {
+                return Err(match next.is_finite(rc.n_arms) {
+                    true => S::COMANIP_IMPLAUSIBLE_JUMP,
+                    false => S::COMANIP_NON_FINITE,
+                });
+            }
+        }
+        s.pose = m.pose;
+        s.q = m.q;
+    }
+    Ok(())
+}
+
+/// The reference of a step: required (and read, checked) for trajectory
+/// `EXTERNAL`, refused for every other trajectory.
+///
+/// # Safety
+/// The reference's pointers NULL or valid for `n_zeta` reads.
+unsafe fn external_reference<T: Real>(
+    cfg: &FleetConfig<T>,
+    reference: Option<RefArgs<T>>,
+) -> Result<Option<Reference<T>>, comanip_status> {
+    let external = cfg.trajectory.kind == TrajectoryKind::External;
+    let r = match (external, reference) {
+        (false, None) => return Ok(None),
+        (true, Some(r)) => r,
+        _ => return Err(S::COMANIP_REFERENCE),
+    };
+    if r.zeta_d.is_null() || r.zeta_d_dot.is_null() {
+        return Err(S::COMANIP_NULL_POINTER);
+    }
+    if r.n_zeta != cfg.n_zeta() {
+        return Err(S::COMANIP_BAD_LENGTH);
+    }
+    let mut rf = Reference::zero();
+    for i in 0..r.n_zeta {
+        // SAFETY: i < n_zeta, the caller declared n_zeta readable entries.
+        let (a, b) = unsafe { (r.zeta_d.add(i).read(), r.zeta_d_dot.add(i).read()) };
+        if let (Some(x), Some(y)) = (rf.zeta_d.get_mut(i), rf.zeta_d_dot.get_mut(i)) {
+            *x = a;
+            *y = b;
+        }
+    }
+    if !rf
+        .zeta_d
+        .iter()
+        .chain(&rf.zeta_d_dot)
+        .all(|x| Real::is_finite(*x))
+    {
+        return Err(S::COMANIP_NON_FINITE);
+    }
+    Ok(Some(rf))
+}
+
+/// Every field of `cmds` finite. One sum first: it is finite only if every term
+/// is (a finite sum can overflow, then the fields are checked one by one).
+fn commands_finite<T: Real>(cmds: &[RobotCommand<T>]) -> bool {
+    let mut sum = T::ZERO;
+    for c in cmds {
+        let [a, b] = c.dq;
+        sum = sum
+            + ((c.u + c.u_lat) + (c.omega + c.delta))
+            + ((a[0] + a[1]) + (a[2] + a[3]))
+            + ((b[0] + b[1]) + (b[2] + b[3]));
+    }
+    Real::is_finite(sum) || cmds.iter().all(RobotCommand::is_finite)
 }
 
 /// Whether robot state `b` moved more than the limits `[position (m), angle (rad)]`

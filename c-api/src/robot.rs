@@ -341,22 +341,17 @@ pub(crate) unsafe fn robot_step<T: RobotFlavour>(
 /// The robot's state from a checked measurement, or the watchdog's verdict.
 fn measured<T: Real>(
     st: &RobotSlot<T>,
-    t: f64,
+    clock: &mut StepClock,
     m: &comanip_measurement<T>,
 ) -> Result<RobotState<T>, comanip_status> {
     let s = RobotState {
         pose: m.pose,
         q: m.q,
     };
-    if !m.timestamp.is_finite() || !s.is_finite(st.ctl.config().n_arms) {
+    if !s.is_finite(st.ctl.config().n_arms) {
         return Err(S::COMANIP_NON_FINITE);
     }
-    if m.timestamp > t {
-        return Err(S::COMANIP_TIMESTAMP_AHEAD);
-    }
-    if t - m.timestamp > st.max_age {
-        return Err(S::COMANIP_STALE_MEASUREMENT);
-    }
+    clock.check(m.timestamp, None)?;
     Ok(s)
 }
 
@@ -405,15 +400,13 @@ unsafe fn step_checked<T: RobotFlavour>(
     if cmd.is_null() || meas.is_null() || (msg.is_null() && msg_len != 0) {
         return S::COMANIP_NULL_POINTER;
     }
-    if !t.is_finite() {
-        return S::COMANIP_NON_FINITE;
-    }
-    if st.have_t && t < st.last_t {
-        return S::COMANIP_TIME_BACKWARDS;
-    }
+    let mut clock = match StepClock::new(t, st.have_t.then_some(st.last_t), st.max_age) {
+        Ok(c) => c,
+        Err(e) => return e,
+    };
     // SAFETY: meas is non-NULL and readable (contract).
     let m = unsafe { meas.read() };
-    let state = match measured(st, t, &m) {
+    let state = match measured(st, &mut clock, &m) {
         Ok(s) => s,
         Err(e) => return e,
     };

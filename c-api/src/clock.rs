@@ -1,0 +1,258 @@
+//! The step's time checks in `double` (DESIGN §11.4) with integer arithmetic where it
+//! is exact: the Cortex-M4F has a single-precision FPU only, so every `double`
+//! compare or subtraction is a soft-float call of 25–65 instructions. Comparisons
+//! go through [`order_key`]; the watchdog's `t − timestamp > max_age` is decided by
+//! a compare whenever that is provably equivalent (see [`StepClock::stale`]) and
+//! computed in `double` otherwise, so the verdicts are exactly those of the plain
+//! `double` expressions.
+
+use crate::comanip_status as S;
+use crate::comanip_status;
+
+/// Whether `x` is finite: the exponent field is not all ones (no float compare).
+pub(crate) fn finite(x: f64) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    x.to_bits() & EXP != EXP
+}
+
+/// `a − b` in double, out of line: on the M4F a soft-float call (≈ 75 instructions)
+/// that the optimiser would otherwise compute speculatively, on every step, for
+/// branches that rarely need it (it takes a float subtraction for cheap).
+#[inline(never)]
+pub(crate) fn difference(a: f64, b: f64) -> f64 {
+    a - b
+}
+
+/// The rank of a non-NaN double in the ordered doubles, with −0 and +0 equal: for
+/// non-NaN `a`, `b`, `a < b` ⇔ `order_key(a) < order_key(b)` (and so for `==`, `>`).
+pub(crate) fn order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    let magnitude = bits & i64::MAX;
+    let sign = bits >> 63; // 0 or -1
+    (magnitude ^ sign) - sign
+}
+
+/// A step time `t` checked against the previous successful step's, with what the
+/// measurements' checks share.
+pub(crate) struct StepClock {
+    t: f64,
+    key: i64,
+    max_age: f64,
+    /// The previous step: its key, and whether `t − last_t ≤ max_age`.
+    last: Option<(i64, bool)>,
+    /// `t − last_t` when `t > last_t`.
+    since_last: Option<f64>,
+    /// `t − max_age`, computed when first needed.
+    threshold: Option<f64>,
+}
+
+impl StepClock {
+    /// Checks `t` (s): `COMANIP_NON_FINITE`, or `COMANIP_TIME_BACKWARDS` when it is
+    /// earlier than `last_t`, the previous successful step's time (`None` after init
+    /// or rearm). `max_age` (s, > 0, may be infinite) is the watchdog's age.
+    pub(crate) fn new(t: f64, last_t: Option<f64>, max_age: f64) -> Result<Self, comanip_status> {
+        if !finite(t) {
+            return Err(S::COMANIP_NON_FINITE);
+        }
+        let key = order_key(t);
+        let mut clock = StepClock {
+            t,
+            key,
+            max_age,
+            last: None,
+            since_last: None,
+            threshold: None,
+        };
+        if let Some(last_t) = last_t {
+            let last_key = order_key(last_t);
+            if key < last_key {
+                return Err(S::COMANIP_TIME_BACKWARDS);
+            }
+            let since = if key > last_key { t - last_t } else { 0.0 };
+            clock.since_last = (key > last_key).then_some(since);
+            clock.last = Some((last_key, order_key(since) <= order_key(max_age)));
+        }
+        Ok(clock)
+    }
+
+    /// The time since the previous step (s, exact to double rounding), if `t` is
+    /// later than it.
+    pub(crate) fn since_last(&self) -> Option<f64> {
+        self.since_last
+    }
+
+    /// Checks one measurement's timestamp `ts` (s) given the same robot's timestamp
+    /// in the previous successful step (`None` after init or rearm), in order:
+    /// `COMANIP_NON_FINITE`, `COMANIP_TIMESTAMP_AHEAD` (`ts > t`),
+    /// `COMANIP_STALE_MEASUREMENT` (`t − ts > max_age`), `COMANIP_OLDER_MEASUREMENT`
+    /// (`ts < previous`).
+    pub(crate) fn check(&mut self, ts: f64, previous: Option<f64>) -> Result<(), comanip_status> {
+        if !finite(ts) {
+            return Err(S::COMANIP_NON_FINITE);
+        }
+        let key = order_key(ts);
+        if key > self.key {
+            return Err(S::COMANIP_TIMESTAMP_AHEAD);
+        }
+        if self.stale(ts, key) {
+            return Err(S::COMANIP_STALE_MEASUREMENT);
+        }
+        if previous.is_some_and(|p| key < order_key(p)) {
+            return Err(S::COMANIP_OLDER_MEASUREMENT);
+        }
+        Ok(())
+    }
+
+    /// `t − ts > max_age` in double for `ts ≤ t` (key `key`). Rounding is monotone,
+    /// so a timestamp no earlier than the previous step whose own age
+    /// `t − last_t` is within `max_age` is fresh; and `t − max_age` rounds to a
+    /// double below the next double above the exact `t − max_age`, so `ts` above
+    /// that rounded threshold is fresh too. Only timestamps at or below the
+    /// threshold pay for the subtraction.
+    fn stale(&mut self, ts: f64, key: i64) -> bool {
+        if let Some((last_key, true)) = self.last {
+            if key >= last_key {
+                return false;
+            }
+        }
+        let (t, max_age) = (self.t, self.max_age);
+        let threshold = *self.threshold.get_or_insert_with(|| difference(t, max_age));
+        key <= order_key(threshold) && difference(t, ts) > max_age
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Doubles around the interesting places: zeros, subnormals, binade edges,
+    /// large uptimes, and the infinities' neighbours.
+    fn samples() -> std::vec::Vec<f64> {
+        let mut v = std::vec![
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            1.0,
+            0.1,
+            0.25,
+            2.0,
+            1e7,
+            86_400.0 * 365.0,
+            f64::MAX,
+        ];
+        for x in v.clone() {
+            v.extend([-x, x.next_up(), x.next_down(), x * 1.5, x + 0.1]);
+        }
+        v
+    }
+
+    #[test]
+    fn keys_order_like_doubles() {
+        let s = samples();
+        for &a in &s {
+            for &b in &s {
+                let (ka, kb) = (order_key(a), order_key(b));
+                assert_eq!(a < b, ka < kb, "{a:e} < {b:e}");
+                assert_eq!(a == b, ka == kb, "{a:e} == {b:e}");
+            }
+        }
+        assert_eq!(order_key(5e-324) - order_key(-5e-324), 2);
+    }
+
+    #[test]
+    fn finite_is_is_finite() {
+        for x in samples()
+            .into_iter()
+            .chain([f64::INFINITY, -f64::INFINITY, f64::NAN])
+        {
+            assert_eq!(finite(x), x.is_finite(), "{x:e}");
+        }
+    }
+
+    /// The plain double expressions the clock must reproduce.
+    fn reference(
+        t: f64,
+        last: Option<f64>,
+        ts: f64,
+        prev: Option<f64>,
+        age: f64,
+    ) -> comanip_status {
+        if !t.is_finite() {
+            return S::COMANIP_NON_FINITE;
+        }
+        if last.is_some_and(|l| t < l) {
+            return S::COMANIP_TIME_BACKWARDS;
+        }
+        if !ts.is_finite() {
+            return S::COMANIP_NON_FINITE;
+        }
+        if ts > t {
+            return S::COMANIP_TIMESTAMP_AHEAD;
+        }
+        if t - ts > age {
+            return S::COMANIP_STALE_MEASUREMENT;
+        }
+        if prev.is_some_and(|p| ts < p) {
+            return S::COMANIP_OLDER_MEASUREMENT;
+        }
+        S::COMANIP_OK
+    }
+
+    fn clock(t: f64, last: Option<f64>, ts: f64, prev: Option<f64>, age: f64) -> comanip_status {
+        match StepClock::new(t, last, age).and_then(|mut c| c.check(ts, prev)) {
+            Ok(()) => S::COMANIP_OK,
+            Err(e) => e,
+        }
+    }
+
+    #[test]
+    fn verdicts_equal_the_double_expressions() {
+        let mut times = samples();
+        times.extend([f64::NAN, f64::INFINITY]);
+        let ages = [0.1, 0.25, 1.0, 5e-324, 1e300, f64::INFINITY];
+        let mut n = 0;
+        for &t in &times {
+            for &age in &ages {
+                // timestamps just around the watchdog's boundary, and the samples
+                let edge = t - age;
+                let mut ts: std::vec::Vec<f64> = times.clone();
+                let mut x = edge;
+                for _ in 0..4 {
+                    ts.extend([x, -x]);
+                    x = x.next_down();
+                }
+                x = edge;
+                for _ in 0..4 {
+                    x = x.next_up();
+                    ts.push(x);
+                }
+                for &last in &[None, Some(t), Some(edge), Some(t.next_down()), Some(0.0)] {
+                    for &s in &ts {
+                        for prev in [None, Some(s), Some(s.next_up()), last] {
+                            assert_eq!(
+                                clock(t, last, s, prev, age),
+                                reference(t, last, s, prev, age),
+                                "t {t:e} last {last:?} ts {s:e} prev {prev:?} age {age:e}"
+                            );
+                            n += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(n > 100_000, "{n}");
+    }
+
+    #[test]
+    fn the_period_is_the_double_difference() {
+        let c = StepClock::new(1e7 + 0.01, Some(1e7), 0.1).unwrap();
+        assert_eq!(c.since_last(), Some((1e7 + 0.01) - 1e7));
+        let c = StepClock::new(3.0, Some(3.0), 0.1).unwrap();
+        assert_eq!(c.since_last(), None);
+        assert!(StepClock::new(3.0, None, 0.1)
+            .unwrap()
+            .since_last()
+            .is_none());
+    }
+}
