@@ -237,3 +237,42 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     limits::clamp_to_window(&window, &mut v, status);
     Some(v)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{ArmConfig, FleetConfig};
+
+    /// The steering's change is rate-limited in robust mode and for a car-like
+    /// platform only; paper mode and the other platforms keep the solve's command.
+    #[test]
+    fn only_a_robust_car_has_its_steering_rate_limited() {
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut car = RobotConfig::new(Platform::CarLike, 0.3, [0.0; 3], arm);
+        (car.wheelbase, car.max_steer, car.max_steer_rate) = (0.5, 0.6, 1.0);
+        let mut control = FleetConfig::<f64>::empty().control;
+        let mut v = [0.0; MAX_INPUTS];
+        (v[0], v[1]) = (0.5, 0.4); // u, ω: δ = atan(L ω / u) = atan(0.4) ≈ 0.38 rad
+        let (prev, dt) = (RobotCommand::zero(), 0.01);
+        control.mode = ControlMode::Robust;
+        let mut status = Status::default();
+        let c = finish_command(&control, &car, &v, &prev, dt, &mut status);
+        // from δ = 0 at 1 rad/s for 0.01 s, and ω = u tan δ / L to match
+        assert!((c.delta - 0.01).abs() < 1e-15, "{c:?}");
+        assert!(
+            (c.omega - 0.5 * f64::tan(0.01) / 0.5).abs() < 1e-15,
+            "{c:?}"
+        );
+        assert!(status.has(Status::ACCEL_LIMITED));
+        control.mode = ControlMode::Paper;
+        let mut status = Status::default();
+        let c = finish_command(&control, &car, &v, &prev, dt, &mut status);
+        assert!((c.delta - f64::atan(0.4)).abs() < 1e-15, "{c:?}");
+        assert!(!status.has(Status::ACCEL_LIMITED));
+        control.mode = ControlMode::Robust;
+        let uni = RobotConfig::new(Platform::Unicycle, 0.3, [0.0; 3], arm);
+        let c = finish_command(&control, &uni, &v, &prev, dt, &mut status);
+        assert_eq!((c.u, c.omega, c.delta), (0.5, 0.4, 0.0));
+        assert!(!status.has(Status::ACCEL_LIMITED));
+    }
+}
