@@ -442,4 +442,29 @@ mod tests {
             Err(Error::FormationUndefined { k: 0 })
         );
     }
+
+    #[test]
+    fn tolerances_are_exclusive_and_errors_name_the_pair() {
+        let f = Formation {
+            m: 3,
+            weighting: Weighting::Midpoint,
+        };
+        let mut z = [0.0; MAX_ZETA];
+        // d exactly at NEAR_SINGULAR is not near-singular yet
+        let c = f.forward(&[[0.0; 3], [1e-3, 0.0, 0.0], [1.0, 1.0, 0.0]], &mut z);
+        assert!(!c.unwrap().near_singular);
+        // horizontal distance exactly ε (1 + d) with d = 1: still undefined
+        let eps = f64::EPSILON;
+        assert_eq!(Real::hypot(2.0 * eps, 1.0), 1.0);
+        assert!(pair_forward([0.0; 3], [2.0 * eps, 0.0, 1.0], 0.5).is_none());
+        assert!(pair_forward([0.0; 3], [4.0 * eps, 0.0, 1.0], 0.5).is_some());
+        // the error names the undefined pair, in the rate map as in the forward map
+        let xdot = [[0.1, 0.2, 0.3]; 3];
+        let vertical = [[0.0; 3], [1.0, 0.0, 0.0], [0.5, 0.0, 1.0]];
+        for (h, k) in [([[0.0; 3], [0.0, 0.0, 1.0], [1.0; 3]], 0), (vertical, 1)] {
+            let want = Err(Error::FormationUndefined { k });
+            assert_eq!(f.jacobian_apply(&h, &xdot, &mut z), want);
+            assert_eq!(f.forward(&h, &mut z).map(|_| ()), want);
+        }
+    }
 }

@@ -240,7 +240,7 @@ pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Matrix3, Matrix6, Vector3};
+    use nalgebra::{Matrix2, Matrix3, Matrix6, Vector3};
 
     #[test]
     fn cholesky_solves_spd() {
@@ -419,5 +419,23 @@ mod tests {
             "{}",
             min_eigenvalue(&m)
         );
+    }
+
+    #[test]
+    fn a_pivot_exactly_at_the_tolerance_is_refused() {
+        // cholesky: the tolerance 64 ε × the largest diagonal entry (1 here) is exclusive
+        let tol = 64.0 * f64::EPSILON;
+        let at_tol = Matrix2::new(1.0, 0.0, 0.0, tol);
+        assert!(cholesky(&at_tol).is_none());
+        assert!(cholesky(&Matrix2::new(1.0, 0.0, 0.0, 2.0 * tol)).is_some());
+        // eigenvalues_above: with s = 1024 and trace 2⁴², the shift s + s/1024 +
+        // 1024 ε trace is 1026 exactly, so an eigenvalue 1026 leaves a zero pivot
+        let (big, lo) = (2f64.powi(42) - 1026.0, 1026.0);
+        let a = Matrix2::new(big, 0.0, 0.0, lo);
+        assert!(!eigenvalues_above(&a, 1024.0));
+        assert!(eigenvalues_above(
+            &Matrix2::new(big, 0.0, 0.0, lo + 1e-9),
+            1024.0
+        ));
     }
 }
