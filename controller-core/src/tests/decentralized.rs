@@ -10,7 +10,7 @@ use crate::kinds::ControlMode;
 use crate::output::Output;
 use crate::robot::{arm_kinematics, RobotCommand, RobotState};
 use crate::robot_controller::tests::fleet;
-use crate::robot_controller::{RobotController, RobotOutput};
+use crate::robot_controller::{ReferenceError, RobotController, RobotOutput};
 use crate::status::Status;
 
 fn states(cfg: &FleetConfig<f64>) -> [RobotState<f64>; 2] {
@@ -137,4 +137,56 @@ fn out_ee(cfg: &FleetConfig<f64>, st: &[RobotState<f64>; 2]) -> [[f64; 3]; crate
         }
     }
     h
+}
+
+#[test]
+fn ages_and_periods_are_differences_of_the_step_times() {
+    // the same stop as above, late in a run: every age and period is a difference
+    let t0 = 100.0;
+    let mut cfg = fleet();
+    cfg.control.mode = ControlMode::Robust;
+    cfg.control.reference_timeout = 0.1;
+    cfg.robots[0].max_accel = 0.2;
+    let period = cfg.simulation.step;
+    let st = states(&cfg);
+    let mut rc = RobotController::new(&cfg, 0).unwrap();
+    let mut out = RobotOutput::zero();
+    rc.step(t0, &st[0], &mut out).unwrap();
+    let coord = Coordinator::new(cfg).unwrap();
+    let (mut co, mut xr) = (Output::zero(), [[0.0; 3]; crate::config::MAX_EE]);
+    coord
+        .step(t0, &out_ee(&cfg, &st), None, &mut co, &mut xr)
+        .unwrap();
+    rc.accept(&coord.reference(0, t0, 1, &co, &xr).unwrap())
+        .unwrap();
+    let s = rc.step(t0 + 0.05, &st[0], &mut out).unwrap();
+    assert!(!s.has(Status::REFERENCE_STALE));
+    assert!((out.reference_age - 0.05).abs() < 1e-12);
+    let first = out.command.u;
+    assert!((first.abs() - 0.2 * 0.05).abs() < 1e-12, "{first}");
+    // a repeated step time: the change is limited over the configured period
+    rc.step(t0 + 0.05, &st[0], &mut out).unwrap();
+    let second = out.command.u;
+    assert!(second * first > 0.0);
+    assert!(
+        (second.abs() - 0.2 * (0.05 + period)).abs() < 1e-12,
+        "{second}"
+    );
+    let s = rc.step(t0 + 0.25, &st[0], &mut out).unwrap();
+    assert!(s.has(Status::REFERENCE_STALE));
+    assert!((out.reference_age - 0.25).abs() < 1e-12);
+}
+
+#[test]
+fn reference_errors_have_distinct_messages() {
+    use std::string::ToString;
+    let all = [
+        ReferenceError::WrongRobot,
+        ReferenceError::Stale,
+        ReferenceError::NonFinite,
+    ]
+    .map(|e| e.to_string());
+    assert!(all.iter().all(|m| m.len() > 10), "{all:?}");
+    assert!(all[0] != all[1] && all[1] != all[2] && all[0] != all[2]);
+    assert!(all[1].contains("not newer"));
 }
