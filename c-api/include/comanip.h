@@ -2010,7 +2010,8 @@ comanip_status comanip_robot_init(comanip_robot_controller_t *ctl,
  * order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
  * `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
  * (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
- * older than `max_measurement_age`), the message, the control law.
+ * older than `max_measurement_age`, earlier than the previous successful step's
+ * measurement: `COMANIP_OLDER_MEASUREMENT`), the message, the control law.
  */
 comanip_status comanip_robot_step(comanip_robot_controller_t *ctl,
                                   double t,
@@ -2127,7 +2128,8 @@ comanip_status comanip_robot_init_f(comanip_robot_controller_f_t *ctl,
  * order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
  * `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
  * (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
- * older than `max_measurement_age`), the message, the control law.
+ * older than `max_measurement_age`, earlier than the previous successful step's
+ * measurement: `COMANIP_OLDER_MEASUREMENT`), the message, the control law.
  */
 comanip_status comanip_robot_step_f(comanip_robot_controller_f_t *ctl,
                                     double t,

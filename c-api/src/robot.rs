@@ -351,7 +351,7 @@ fn measured<T: Real>(
     if !s.is_finite(st.ctl.config().n_arms) {
         return Err(S::COMANIP_NON_FINITE);
     }
-    clock.check(m.timestamp, None)?;
+    clock.check(m.timestamp, st.have_t.then_some(st.meas_t))?;
     Ok(s)
 }
 
@@ -606,7 +606,8 @@ pub unsafe extern "C" fn comanip_robot_init(
 /// order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
 /// `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
 /// (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
-/// older than `max_measurement_age`), the message, the control law.
+/// older than `max_measurement_age`, earlier than the previous successful step's
+/// measurement: `COMANIP_OLDER_MEASUREMENT`), the message, the control law.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_robot_step(
     ctl: *mut comanip_robot_controller_t,
@@ -761,7 +762,8 @@ pub unsafe extern "C" fn comanip_robot_init_f(
 /// order: NULL `ctl`, uninitialised, halted, NULL `meas`/`cmd` (or `msg` with
 /// `msg_len > 0`), non-finite `t`, `t` earlier than the previous successful step
 /// (`COMANIP_TIME_BACKWARDS`), the measurement (non-finite, timestamp after `t`,
-/// older than `max_measurement_age`), the message, the control law.
+/// older than `max_measurement_age`, earlier than the previous successful step's
+/// measurement: `COMANIP_OLDER_MEASUREMENT`), the message, the control law.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_robot_step_f(
     ctl: *mut comanip_robot_controller_f_t,

@@ -475,3 +475,29 @@ fn init_checks_storage_index_and_the_robot_only() {
         (f0.control, f0.gains, f0.simulation)
     );
 }
+
+#[test]
+fn a_measurement_older_than_the_previous_one_is_refused() {
+    let mut rig = Rig::new();
+    let c = (&mut *rig.c as *mut Storage).cast::<comanip_robot_controller_t>();
+    let mut cmd = comanip_command::from(RobotCommand::<f64>::zero());
+    let mut step = |m: &comanip_measurement_t, t: f64| unsafe {
+        comanip_robot_step(c, t, m, std::ptr::null(), 0, &mut cmd)
+    };
+    let mut m = rig.m;
+    m.timestamp = 1.0;
+    assert_eq!(step(&m, 1.0), S::COMANIP_OK);
+    // the same measurement again (no new sample yet) is fine
+    assert_eq!(step(&m, 1.01), S::COMANIP_OK);
+    m.timestamp = 1.0 - 1e-9;
+    assert_eq!(step(&m, 1.02), S::COMANIP_OLDER_MEASUREMENT);
+    assert_eq!(
+        unsafe { comanip_robot_halt_reason(c) },
+        S::COMANIP_OLDER_MEASUREMENT
+    );
+    assert_eq!(step(&m, 1.03), S::COMANIP_HALTED);
+    // after a rearm there is no previous measurement to compare with
+    assert_eq!(unsafe { comanip_robot_rearm(c) }, S::COMANIP_OK);
+    assert_eq!(step(&m, 1.03), S::COMANIP_OK);
+    rig.m = m;
+}
