@@ -7,12 +7,15 @@ use crate::error::Error;
 use crate::formation::Points;
 use crate::robot::{fleet_kinematics, state_derivative, RobotCommand, RobotState};
 use crate::scalar::Real;
+use core::borrow::Borrow;
 use core::mem::MaybeUninit;
 
-/// The fleet's kinematic plant.
+/// The fleet's kinematic plant. It holds its configuration as `C`: by value (the
+/// default), or borrowed (`&FleetConfig<T>`, e.g. a configuration in flash, so that
+/// a firmware keeps no copy of it in RAM; see [`Plant::with_config`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plant<T> {
-    cfg: FleetConfig<T>,
+pub struct Plant<T, C = FleetConfig<T>> {
+    cfg: C,
     states: [RobotState<T>; MAX_ROBOTS],
     substeps: usize,
 }
@@ -21,16 +24,7 @@ impl<T: Real> Plant<T> {
     /// A plant at the fleet's initial poses and joints, integrating each step with
     /// `substeps` RK4 sub-steps (`0` is taken as 1).
     pub fn new(cfg: FleetConfig<T>, substeps: usize) -> Result<Self, ConfigError> {
-        cfg.validate()?;
-        let mut states = [RobotState::zero(); MAX_ROBOTS];
-        for (s, r) in states.iter_mut().zip(cfg.robots()) {
-            *s = RobotState::initial(r);
-        }
-        Ok(Plant {
-            cfg,
-            states,
-            substeps: substeps.max(1),
-        })
+        Self::with_config(cfg, substeps)
     }
 
     /// As [`Plant::new`], built in `slot` instead of returned (see
@@ -51,10 +45,35 @@ impl<T: Real> Plant<T> {
         }
         Ok(p)
     }
+}
+
+impl<T: Real, C: Borrow<FleetConfig<T>>> Plant<T, C> {
+    /// As [`Plant::new`], with the configuration held as `cfg` is given: owned, or a
+    /// reference (`Plant<T, &FleetConfig<T>>`, which does not copy it).
+    ///
+    /// ```
+    /// use comanip_core::{FleetConfig, Plant};
+    /// let fleet = FleetConfig::<f32>::empty();
+    /// // a borrowed configuration is validated as an owned one (no robots: refused)
+    /// assert_eq!(Plant::with_config(&fleet, 1).err(), Plant::new(fleet, 1).err());
+    /// ```
+    pub fn with_config(cfg: C, substeps: usize) -> Result<Self, ConfigError> {
+        let f = cfg.borrow();
+        f.validate()?;
+        let mut states = [RobotState::zero(); MAX_ROBOTS];
+        for (s, r) in states.iter_mut().zip(f.robots()) {
+            *s = RobotState::initial(r);
+        }
+        Ok(Plant {
+            cfg,
+            states,
+            substeps: substeps.max(1),
+        })
+    }
 
     /// The configuration.
     pub fn config(&self) -> &FleetConfig<T> {
-        &self.cfg
+        self.cfg.borrow()
     }
 
     /// RK4 sub-steps per call of [`Plant::step`].
@@ -64,13 +83,13 @@ impl<T: Real> Plant<T> {
 
     /// Current states (first `n_robots` entries meaningful).
     pub fn states(&self) -> &[RobotState<T>] {
-        self.states.get(..self.cfg.n_robots).unwrap_or(&[])
+        self.states.get(..self.config().n_robots).unwrap_or(&[])
     }
 
     /// Overwrites the state of robot `i`; errors on non-finite values or a bad index.
     pub fn set_state(&mut self, i: usize, s: RobotState<T>) -> Result<(), Error> {
         let n_arms = self
-            .cfg
+            .config()
             .robots()
             .get(i)
             .ok_or(Error::NoSuchRobot { robot: i })?
@@ -87,7 +106,7 @@ impl<T: Real> Plant<T> {
     /// End-effector positions of the current state; returns M.
     pub fn ee_positions(&self, out: &mut Points<T>) -> usize {
         let mut kin = [None; MAX_EE];
-        let m = fleet_kinematics(&self.cfg, self.states(), &mut kin);
+        let m = fleet_kinematics(self.config(), self.states(), &mut kin);
         for (h, k) in out.iter_mut().zip(kin.iter()) {
             if let Some(k) = k {
                 *h = k.h;
@@ -103,7 +122,7 @@ impl<T: Real> Plant<T> {
         if !(dt > T::ZERO) || !Real::is_finite(dt) {
             return Err(Error::StepSize);
         }
-        let n = self.cfg.n_robots;
+        let n = self.config().n_robots;
         if commands.len() < n {
             return Err(Error::Count {
                 expected: n,
@@ -115,14 +134,14 @@ impl<T: Real> Plant<T> {
         }
         let h = dt / T::of_usize(self.substeps);
         let mut next = self.states;
-        for ((s, r), c) in next.iter_mut().zip(self.cfg.robots()).zip(commands) {
+        for ((s, r), c) in next.iter_mut().zip(self.config().robots()).zip(commands) {
             for _ in 0..self.substeps {
                 *s = rk4(r, s, c, h);
             }
         }
         if !next
             .iter()
-            .zip(self.cfg.robots())
+            .zip(self.config().robots())
             .all(|(s, r)| s.is_finite(r.n_arms))
         {
             return Err(Error::NonFinite);
@@ -296,5 +315,28 @@ mod tests {
         let mut invalid = cfg;
         invalid.n_robots = 0;
         assert!(Plant::new(invalid, 1).is_err());
+    }
+
+    #[test]
+    fn a_borrowed_configuration_steps_as_an_owned_one() {
+        let cfg = fleet();
+        let mut owned = Plant::new(cfg, 2).unwrap();
+        let mut borrowed = Plant::with_config(&cfg, 2).unwrap();
+        assert_eq!(borrowed.config(), owned.config());
+        let mut c = [RobotCommand::zero(); 2];
+        (c[0].u, c[0].omega, c[0].dq[1][2]) = (0.4, -0.3, 0.2);
+        (c[1].u, c[1].delta, c[1].dq[0][0]) = (0.3, 0.2, -0.1);
+        for _ in 0..5 {
+            owned.step(&c, 0.05).unwrap();
+            borrowed.step(&c, 0.05).unwrap();
+        }
+        assert_eq!(borrowed.states(), owned.states());
+        assert!(borrowed.states()[1] != RobotState::initial(&cfg.robots[1]));
+        let (mut a, mut b) = ([[0.0; 3]; MAX_EE], [[0.0; 3]; MAX_EE]);
+        assert_eq!(borrowed.ee_positions(&mut a), owned.ee_positions(&mut b));
+        assert_eq!(a, b);
+        let mut invalid = cfg;
+        invalid.n_robots = 0;
+        assert!(Plant::with_config(&invalid, 1).is_err());
     }
 }
