@@ -4,14 +4,14 @@
 //! - [`test`]: builds the core for the embedded targets, builds the Cortex-M4F
 //!   firmware, runs it under QEMU (`mps2-an386`, timeout, output to a file),
 //!   checks its hash and final end-effector bits against the host f32 closed loop
+//!   (and a shorter Cortex-M0 run's, on the `microbit` board)
 //!   and its end-effectors within 1 mm of the host f64 run, and checks that the
 //!   release firmware (panic-halt) links no `core::panicking` symbol.
 //! - [`footprint`]: flash, RAM, painted stack and instructions per controller
 //!   step (QEMU `-icount shift=0` + SysTick) for M = 2, 4, 8 and the limits fleet
-//!   on the M4F; writes the table into `docs/BENCHMARKS.md` and fails when a
-//!   paper-4 budget is exceeded. (The Cortex-M0 row is gone: the firmware's RAM,
-//!   static + stack, no longer fits the micro:bit's 16 KiB, the only Cortex-M0
-//!   board QEMU 7.2 emulates; see docs/BENCHMARKS.md.)
+//!   on the M4F and paper-4 on the Cortex-M0 (the micro:bit, 16 KiB of RAM, the
+//!   only Cortex-M0 board QEMU 7.2 emulates); writes the table into
+//!   `docs/BENCHMARKS.md` (`--check`: requires it to equal the measurement).
 //!
 //! Needs `qemu-system-arm`, the rustup targets `thumbv7em-none-eabihf`,
 //! `thumbv7m-none-eabi`, `thumbv6m-none-eabi`, `riscv32imac-unknown-none-elf` and
@@ -40,6 +40,8 @@ const BUDGET_RAM: u64 = 16 * 1024;
 
 /// Steps after the initial one in `cargo xtask test` (60 s of paper-4).
 const TEST_STEPS: u32 = 6000;
+/// Steps of the Cortex-M0 run in `cargo xtask test` (as its footprint row).
+const M0_TEST_STEPS: u32 = 600;
 /// QEMU wall-clock limit per run, s.
 const QEMU_TIMEOUT: &str = "300";
 
@@ -64,6 +66,13 @@ const M4F: Board = Board {
     cpu: "cortex-m4",
     target: "thumbv7em-none-eabihf",
     instr_per_tick: 40.0,
+};
+const M0: Board = Board {
+    label: "Cortex-M0 (microbit)",
+    machine: "microbit",
+    cpu: "cortex-m0",
+    target: "thumbv6m-none-eabi",
+    instr_per_tick: 62.5,
 };
 
 /// One firmware build: board, fleet file, step count.
@@ -355,6 +364,25 @@ pub fn test(root: &Path) -> Result<(), String> {
         "xtask: firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
         TEST_STEPS + 1
     );
+    // the Cortex-M0 (soft float, no FPU) computes the same bits
+    let m0 = Build {
+        board: M0,
+        fleet: fleet_path.clone(),
+        steps: M0_TEST_STEPS,
+    };
+    let elf = m0.build(root)?;
+    let rep = m0.run(root, &elf, "test-paper-4-m0")?;
+    let (hash, ee) = host_f32(&fleet.config, fleet.step(), M0_TEST_STEPS)?;
+    if rep.hash()? != hash || rep.ee != ee {
+        return Err(format!(
+            "Cortex-M0 firmware and host f32 runs differ: hash {:016x} vs {hash:016x}",
+            rep.hash()?
+        ));
+    }
+    eprintln!(
+        "xtask: Cortex-M0 firmware run bit-identical to the host's ({} steps)",
+        M0_TEST_STEPS + 1
+    );
     let worst = f32_vs_f64(&fleet.config, fleet.step(), TEST_STEPS)?;
     if worst.is_nan() || worst >= 1e-3 {
         return Err(format!(
@@ -381,11 +409,12 @@ struct Row {
 /// docs/BENCHMARKS.md; with `check`, requires the committed table to equal the
 /// fresh measurement instead (QEMU's instruction counts are deterministic).
 pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
-    let cases: [(Board, &str, u32); 4] = [
+    let cases: [(Board, &str, u32); 5] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
         (M4F, "limits", 6000),
         (M4F, "m8", 6000),
+        (M0, "paper-4", M0_TEST_STEPS),
     ];
     let mut rows = Vec::new();
     for (board, name, steps) in cases {
@@ -413,8 +442,9 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let _ = writeln!(
         t,
         "Measured by `cargo xtask footprint` (release firmware, opt-level 2, fat LTO, f32; \
-         QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2, baseline removed; \
-         mean over the run's steps).\n"
+         QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2 and 62.5 on the \
+         micro:bit, baseline removed; mean over the run's steps; the Cortex-M0 (soft float) \
+         runs 600 steps instead of 6000).\n"
     );
     let _ = writeln!(
         t,

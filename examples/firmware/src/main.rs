@@ -151,11 +151,16 @@ fn main() -> ! {
     }
 }
 
-/// The controller and the plant, validated, in static RAM (`.bss`), each built
-/// in place by `new_in` (the configuration copied from flash straight into its slot:
-/// no by-value configuration or `Result` on the stack).
+/// The plant of the closed loop: it reads the fleet's configuration where it is, in
+/// flash (no RAM copy; the controller keeps its own, [`Controller::new_in`]).
+type FlashPlant = Plant<f32, &'static FleetConfig<f32>>;
+
+/// The controller and the plant, validated, in static RAM (`.bss`). The controller
+/// is built in place by `new_in` (the configuration copied from flash straight into
+/// its slot: no by-value configuration or `Result` on the stack); the plant, without
+/// a configuration of its own, is small enough to be built and then moved there.
 static mut CTL: MaybeUninit<Controller<f32>> = MaybeUninit::uninit();
-static mut PLANT: MaybeUninit<Plant<f32>> = MaybeUninit::uninit();
+static mut PLANT: MaybeUninit<FlashPlant> = MaybeUninit::uninit();
 
 #[inline(never)]
 fn setup_controller() -> Option<&'static mut Controller<f32>> {
@@ -166,18 +171,18 @@ fn setup_controller() -> Option<&'static mut Controller<f32>> {
 }
 
 #[inline(never)]
-fn setup_plant() -> Option<&'static mut Plant<f32>> {
+fn setup_plant() -> Option<&'static mut FlashPlant> {
     // SAFETY: as for CTL.
     let slot = unsafe { &mut *core::ptr::addr_of_mut!(PLANT) };
-    Plant::new_in(slot, &fleet::FLEET, 1).ok()
+    Some(slot.write(Plant::with_config(&fleet::FLEET, 1).ok()?))
 }
 
-fn setup() -> Option<(&'static mut Controller<f32>, &'static mut Plant<f32>)> {
+fn setup() -> Option<(&'static mut Controller<f32>, &'static mut FlashPlant)> {
     Some((setup_controller()?, setup_plant()?))
 }
 
 #[inline(never)]
-fn run(ctl: &mut Controller<f32>, plant: &mut Plant<f32>) -> bool {
+fn run(ctl: &mut Controller<f32>, plant: &mut FlashPlant) -> bool {
     let Ok(mut out) = hio::hstdout() else {
         return false;
     };
