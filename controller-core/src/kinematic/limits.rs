@@ -690,4 +690,85 @@ mod tests {
         rc.arms[0].ddq_max[3] = 4.0;
         assert!(Window::new(&c, &rc, &st, &prev, 0.01).changing);
     }
+
+    #[test]
+    fn a_later_input_within_its_limit_keeps_the_binding_factor() {
+        let c = ControlConfig::<f64>::default(); // u 1.5 m/s, ω 3 rad/s
+        let mut rc = robot();
+        (rc.max_accel, rc.max_yaw_accel) = (1.0, 100.0); // per 10 ms: 0.01 m/s, 1 rad/s
+        let w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        // u binds (factor 0.5); ω, under its limit after scaling, must not change it
+        let mut st = Status::default();
+        let mut v = SVector::<f64, 6>::from_column_slice(&[3.0, 2.9, 0.0, 0.0, 0.0, 0.0]);
+        scale_to_limits(&w, &mut v, &mut st);
+        assert_eq!((v[0], v[1], st), (1.5, 1.45, Status(Status::LIMITED)));
+        let mut st = Status::default();
+        let mut v = SVector::<f64, 6>::from_column_slice(&[0.02, 0.95, 0.0, 0.0, 0.0, 0.0]);
+        limit_change(&w, &mut v, &mut st);
+        assert_eq!(
+            (v[0], v[1], st),
+            (0.01, 0.475, Status(Status::ACCEL_LIMITED))
+        );
+    }
+
+    #[test]
+    fn the_clamp_tolerance_grows_with_the_value() {
+        let c = ControlConfig::<f64>::default();
+        let rc = robot();
+        let mut w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        w.ranged = true;
+        w.speed[3] = 1e4;
+        let run = |w: &Window<f64>, x: f64| {
+            let mut v = SVector::<f64, 6>::zeros();
+            v[3] = x;
+            let mut st = Status::default();
+            clamp_to_window(w, &mut v, &mut st);
+            (v[3], st)
+        };
+        // 64 ε (1 + |x|): at 0 a move of 1e-16 is rounding, at 1000 one of 1e-12
+        w.range_lo[3] = 1e-16;
+        assert_eq!(run(&w, 0.0), (1e-16, Status::default()));
+        w.range_lo[3] = f64::NEG_INFINITY;
+        w.range_hi[3] = 1000.0 - 1e-12;
+        assert_eq!(run(&w, 1000.0), (1000.0 - 1e-12, Status::default()));
+        // and a move beyond it is reported
+        assert_eq!(
+            run(&w, 1000.0 + 1e-9),
+            (1000.0 - 1e-12, Status(Status::JOINT_LIMITED))
+        );
+    }
+
+    #[test]
+    fn the_second_arm_has_its_own_joint_ranges() {
+        let c = ControlConfig::<f64>::default();
+        let mut rc = robot();
+        rc.n_arms = 2;
+        rc.arms[1] = rc.arms[0];
+        rc.arms[1].q_max[2] = rc.arms[1].q0[2] + 0.001;
+        rc.arms[1].ddq_max = [20.0; 4];
+        let w = Window::new(
+            &c,
+            &rc,
+            &RobotState::initial(&rc),
+            &RobotCommand::zero(),
+            0.01,
+        );
+        // inputs [u, ω, arm 1 q̇1..q̇4, arm 2 q̇1..q̇4]: only arm 2's q3 is bounded
+        let d = rc.arms[1].q_max[2] - rc.arms[1].q0[2];
+        assert_eq!(w.range_hi[2 + 4 + 2], braking_speed(d, 20.0, 0.01));
+        assert_eq!(w.range_hi[2 + 2], f64::INFINITY);
+        assert_eq!(w.range_lo[2 + 4 + 2], f64::NEG_INFINITY);
+    }
 }

@@ -193,4 +193,26 @@ mod tests {
             "q1 has no centring term: the base follows instead"
         );
     }
+
+    #[test]
+    fn the_second_arm_is_repelled_at_its_own_inputs() {
+        let c = control();
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut rc = RobotConfig::new(Platform::Unicycle, 0.3, [0.0; 3], arm);
+        rc.n_arms = 2;
+        rc.arms[1] = ArmConfig::new([0.2, 0.2], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let st = RobotState::initial(&rc);
+        let kin = |a: usize| crate::robot::arm_kinematics(0.3, &rc.arms[a], &st.pose, &st.q[a]);
+        let kins = [Some(kin(0)), Some(kin(1))];
+        let free = objective::<f64, 10>(&c, &rc, &st, &kins);
+        // arm 2's q3 at -0.9 with its range starting at -1.0: pushed up by 3 · 0.1
+        rc.arms[1].q_min[2] = -1.0;
+        let near = objective::<f64, 10>(&c, &rc, &st, &kins);
+        let d = near - free;
+        assert!((d[2 + 4 + 2] - 0.3).abs() < 1e-14, "{d}");
+        assert!(
+            d.iter().enumerate().all(|(i, x)| i == 8 || *x == 0.0),
+            "{d}"
+        );
+    }
 }
