@@ -215,4 +215,28 @@ mod tests {
             "{d}"
         );
     }
+
+    #[test]
+    fn a_sideways_nominal_arm_drives_along_its_own_bearing() {
+        let c = ControlConfig {
+            base_reach_gain: 2.0,
+            base_heading_gain: 1.5,
+            ..control()
+        };
+        let mut arm = ArmConfig::new([0.2, 0.1], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        (arm.q_nominal[0], arm.reach) = (0.5, 0.45);
+        let rc = RobotConfig::new(Platform::Unicycle, 0.3, [0.0, 0.0, 0.3], arm);
+        let mut st = RobotState::initial(&rc);
+        st.q[0][0] = 0.8;
+        let k = crate::robot::arm_kinematics(0.3, &rc.arms[0], &st.pose, &st.q[0]);
+        let nu = objective::<f64, 6>(&c, &rc, &st, &[Some(k), None]);
+        // the arm's bearing in the platform frame and its reach, from its kinematics
+        let (dx, dy) = (k.h[0] - k.mount[0], k.h[1] - k.mount[1]);
+        let bearing = dy.atan2(dx) - 0.3;
+        let want_u = 2.0 * (dx.hypot(dy) - 0.45) * bearing.cos();
+        let want_w = 1.5 * (bearing - 0.5);
+        assert!((nu[0] - want_u).abs() < 1e-14, "{} vs {want_u}", nu[0]);
+        assert!((nu[1] - want_w).abs() < 1e-14, "{} vs {want_w}", nu[1]);
+        assert!(want_u.abs() > 1e-3 && want_w.abs() > 1e-3);
+    }
 }
