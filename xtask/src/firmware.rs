@@ -50,7 +50,7 @@ const END: &str = "<!-- footprint:end -->";
 
 /// A QEMU board: machine, CPU, rustup target.
 #[derive(Clone, Copy)]
-struct Board {
+pub(crate) struct Board {
     label: &'static str,
     machine: &'static str,
     cpu: &'static str,
@@ -67,7 +67,7 @@ const M4F: Board = Board {
     target: "thumbv7em-none-eabihf",
     instr_per_tick: 40.0,
 };
-const M0: Board = Board {
+pub(crate) const M0: Board = Board {
     label: "Cortex-M0 (microbit)",
     machine: "microbit",
     cpu: "cortex-m0",
@@ -76,14 +76,14 @@ const M0: Board = Board {
 };
 
 /// One firmware build: board, fleet file, step count.
-struct Build {
-    board: Board,
-    fleet: PathBuf,
-    steps: u32,
+pub(crate) struct Build {
+    pub(crate) board: Board,
+    pub(crate) fleet: PathBuf,
+    pub(crate) steps: u32,
 }
 
 impl Build {
-    fn target_dir(&self, root: &Path) -> PathBuf {
+    pub(crate) fn target_dir(&self, root: &Path) -> PathBuf {
         root.join("target").join("firmware")
     }
     fn elf(&self, root: &Path) -> PathBuf {
@@ -92,7 +92,7 @@ impl Build {
             .join("release")
             .join("comanip-firmware")
     }
-    fn build(&self, root: &Path) -> Result<PathBuf, String> {
+    pub(crate) fn build(&self, root: &Path) -> Result<PathBuf, String> {
         let dir = root.join("examples").join("firmware");
         let mut cmd = crate::cargo();
         cmd.args([
@@ -110,11 +110,8 @@ impl Build {
         crate::run(cmd.current_dir(&dir))?;
         Ok(self.elf(root))
     }
-    /// Runs the ELF under QEMU (icount, semihosting), output to a file; parses it.
-    fn run(&self, root: &Path, elf: &Path, tag: &str) -> Result<Report, String> {
-        let out_path = self.target_dir(root).join(format!("{tag}.out"));
-        let out =
-            fs::File::create(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
+    /// QEMU running the ELF on the board (icount, semihosting), under a timeout.
+    pub(crate) fn qemu(&self, elf: &Path) -> Command {
         let mut cmd = Command::new("timeout");
         cmd.args([
             QEMU_TIMEOUT,
@@ -135,8 +132,16 @@ impl Build {
             "-kernel",
         ])
         .arg(elf)
-        .stdin(std::process::Stdio::null())
-        .stdout(out);
+        .stdin(std::process::Stdio::null());
+        cmd
+    }
+    /// Runs the ELF under QEMU ([`Build::qemu`]), output to a file; parses it.
+    fn run(&self, root: &Path, elf: &Path, tag: &str) -> Result<Report, String> {
+        let out_path = self.target_dir(root).join(format!("{tag}.out"));
+        let out =
+            fs::File::create(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
+        let mut cmd = self.qemu(elf);
+        cmd.stdout(out);
         eprintln!("xtask: $ {cmd:?} > {}", out_path.display());
         let st = cmd.status().map_err(|e| {
             format!("cannot start qemu-system-arm (apt-get install qemu-system-arm): {e}")
@@ -248,7 +253,7 @@ fn f32_vs_f64(cfg: &FleetConfig<f64>, step: f64, steps: u32) -> Result<f64, Stri
 }
 
 /// The rustup `llvm-tools` binary `name` (Debian's LLVM cannot read rustc's objects).
-fn llvm_tool(name: &str) -> Result<PathBuf, String> {
+pub(crate) fn llvm_tool(name: &str) -> Result<PathBuf, String> {
     let out = Command::new("rustc")
         .args(["--print", "sysroot"])
         .output()
@@ -324,7 +329,7 @@ fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
     Ok(m)
 }
 
-fn fleet_file(root: &Path, name: &str) -> PathBuf {
+pub(crate) fn fleet_file(root: &Path, name: &str) -> PathBuf {
     if name == "m8" {
         root.join("examples/firmware/fleets/m8.toml")
     } else {

@@ -27,6 +27,7 @@ mod imports;
 mod mutants;
 mod platforms;
 mod png;
+mod profile;
 mod robustness;
 mod schema;
 mod ssp;
@@ -150,6 +151,7 @@ fn test(only: &[String]) -> Result<(), String> {
         firmware::footprint(&root(), true)?;
         capi_robot::footprint(&root(), true)?;
         capi_fleet::footprint(&root(), true)?;
+        profile::profile_m0(&root(), true)?;
     }
     if wanted("fmu") {
         fmu::test(&root())?;
@@ -190,7 +192,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|profile-m0 [--check]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -249,7 +251,8 @@ fn main() -> ExitCode {
             let fleet = firmware::footprint(&root(), check);
             let robot = capi_robot::footprint(&root(), check);
             let capi = capi_fleet::footprint(&root(), check);
-            let errors: Vec<String> = [fleet, robot, capi]
+            let m0 = profile::profile_m0(&root(), check);
+            let errors: Vec<String> = [fleet, robot, capi, m0]
                 .into_iter()
                 .filter_map(Result::err)
                 .collect();
@@ -261,6 +264,9 @@ fn main() -> ExitCode {
         }
         Some("footprint-robot") => capi_robot::footprint(&root(), false),
         Some("footprint-capi") => capi_fleet::footprint(&root(), false),
+        Some("profile-m0") => {
+            profile::profile_m0(&root(), args.get(1).is_some_and(|a| a == "--check"))
+        }
         Some("bench") => bench::bench(&root()),
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root(), &args[1..]),

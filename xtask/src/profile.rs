@@ -1,0 +1,252 @@
+//! `cargo xtask profile-m0 [--check]` (also run by `cargo xtask footprint`): where
+//! the Cortex-M0's closed-loop period goes, as a table in `docs/BENCHMARKS.md`.
+//!
+//! Builds the paper-4 firmware for the micro:bit twice (1 and 3 steps after the
+//! initial one), runs each under QEMU with an instruction trace (`-singlestep -d
+//! exec,nochain`), attributes every executed address to the ELF symbol that holds
+//! it (`llvm-nm -n`) and prints the difference per step: the instructions of one
+//! controller step, one plant step and the loop around them, by function and by
+//! kind (soft float, memory routines, integer division, the rest), with how often
+//! each routine was entered. QEMU's trace of a deterministic program is itself
+//! deterministic, so the figures reproduce exactly at the same sources, and
+//! `--check` requires the committed table to equal a fresh trace.
+
+use crate::firmware::{fleet_file, llvm_tool, Build, M0};
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::Command;
+
+const BEGIN: &str = "<!-- m0-profile:begin -->";
+const END: &str = "<!-- m0-profile:end -->";
+
+/// Step counts of the two runs (after the initial step); their difference is
+/// `STEPS.1 − STEPS.0` steps.
+const STEPS: (u32, u32) = (1, 3);
+
+/// A function symbol: start address (Thumb bit cleared), raw and demangled name.
+struct Symbol {
+    addr: u32,
+    raw: String,
+    name: String,
+}
+
+/// Per symbol (raw name): instructions executed, and entries (executions of its
+/// first address).
+type Counts = BTreeMap<String, (u64, u64)>;
+
+/// `llvm-nm -n` of the ELF's text symbols, sorted by address.
+fn symbols(elf: &Path) -> Result<Vec<Symbol>, String> {
+    let nm = llvm_tool("llvm-nm")?;
+    let list = |demangle: bool| -> Result<Vec<(u32, String)>, String> {
+        let mut cmd = Command::new(&nm);
+        cmd.args(["-n", "--defined-only"]);
+        if demangle {
+            cmd.arg("-C");
+        }
+        let out = cmd
+            .arg(elf)
+            .output()
+            .map_err(|e| format!("{}: {e}", nm.display()))?;
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        Ok(text
+            .lines()
+            .filter_map(|l| {
+                let (addr, rest) = l.split_once(' ')?;
+                let (kind, name) = rest.split_once(' ')?;
+                let code = matches!(kind, "t" | "T" | "W" | "w");
+                let a = u32::from_str_radix(addr, 16).ok()?;
+                code.then(|| (a & !1, name.to_string()))
+            })
+            .collect())
+    };
+    let (raw, demangled) = (list(false)?, list(true)?);
+    if raw.len() != demangled.len() {
+        return Err("llvm-nm: raw and demangled symbol lists differ".into());
+    }
+    let mut v: Vec<Symbol> = raw
+        .into_iter()
+        .zip(demangled)
+        .map(|((addr, raw), (_, name))| Symbol { addr, raw, name })
+        .collect();
+    v.sort_by_key(|s| s.addr);
+    Ok(v)
+}
+
+/// The symbol holding `pc`: the last one starting at or below it.
+fn holder(syms: &[Symbol], pc: u32) -> Option<usize> {
+    syms.partition_point(|s| s.addr <= pc).checked_sub(1)
+}
+
+/// Builds the firmware for `steps`, traces it under QEMU and counts per symbol.
+fn counts(root: &Path, steps: u32) -> Result<(Counts, Vec<Symbol>), String> {
+    let b = Build {
+        board: M0,
+        fleet: fleet_file(root, "paper-4"),
+        steps,
+    };
+    let elf = b.build(root)?;
+    let syms = symbols(&elf)?;
+    let trace = b.target_dir(root).join(format!("profile-m0-{steps}.trace"));
+    let mut cmd = b.qemu(&elf);
+    cmd.args(["-singlestep", "-d", "exec,nochain", "-D"])
+        .arg(&trace)
+        .stdout(std::process::Stdio::null());
+    eprintln!("xtask: $ {cmd:?}");
+    let st = cmd
+        .status()
+        .map_err(|e| format!("cannot start qemu-system-arm: {e}"))?;
+    if !st.success() {
+        return Err(format!("traced firmware run failed: {st}"));
+    }
+    let file = fs::File::open(&trace).map_err(|e| format!("{}: {e}", trace.display()))?;
+    let mut c = Counts::new();
+    for line in BufReader::new(file).lines() {
+        let line = line.map_err(|e| format!("{}: {e}", trace.display()))?;
+        // `Trace 0: 0xHOST [FLAGS/PC/…] symbol`
+        let pc = line
+            .split_once('[')
+            .and_then(|(_, r)| r.split('/').nth(1))
+            .and_then(|p| u32::from_str_radix(p, 16).ok());
+        let Some(pc) = pc else { continue };
+        if let Some(s) = holder(&syms, pc).and_then(|i| syms.get(i)) {
+            let e = c.entry(s.raw.clone()).or_default();
+            e.0 += 1;
+            e.1 += u64::from(s.addr == pc);
+        }
+    }
+    let _ = fs::remove_file(&trace);
+    Ok((c, syms))
+}
+
+/// The kind of a routine, from its name. `__aeabi_lmul` (64-bit multiply) and
+/// `__clzsi2` (count leading zeros) are the Cortex-M0's helpers of the soft-float
+/// multiply and normalisation (it has neither `umull` nor `clz`).
+fn kind(s: &Symbol) -> &'static str {
+    let r = s.raw.as_str();
+    let mem = ["memcpy", "memmove", "memset", "memclr", "memcmp"];
+    let idiv = ["idiv", "uidiv", "ldivmod", "divsi3", "modsi3"];
+    let float_helper = r == "__aeabi_lmul" || r == "__clzsi2";
+    let float = s.name.contains("compiler_builtins::float")
+        || r.starts_with("__aeabi_f")
+        || r.starts_with("__aeabi_d")
+        || r.starts_with("__aeabi_i2f")
+        || r.starts_with("__aeabi_ui2f");
+    if mem.iter().any(|m| r.contains(m)) {
+        "memory (memcpy, memset…)"
+    } else if float || float_helper {
+        "soft float (compiler_builtins, with its helpers)"
+    } else if r.starts_with("__") && idiv.iter().any(|m| r.contains(m)) {
+        "integer division"
+    } else {
+        "the controller, the plant and the loop"
+    }
+}
+
+/// A legacy-mangled Rust name as `llvm-nm -C` leaves it, made readable: the hash
+/// dropped and the `$..$` escapes decoded.
+fn tidy(name: &str) -> String {
+    let base = match name.rsplit_once("::h") {
+        Some((b, h)) if h.len() == 16 && h.chars().all(|c| c.is_ascii_hexdigit()) => b,
+        _ => name,
+    };
+    let mut t = base
+        .strip_prefix('_')
+        .filter(|r| r.starts_with('$'))
+        .unwrap_or(base)
+        .to_string();
+    for (from, to) in [
+        ("$LT$", "<"),
+        ("$GT$", ">"),
+        ("$u20$", " "),
+        ("$C$", ","),
+        ("$RF$", "&"),
+        ("..", "::"),
+    ] {
+        t = t.replace(from, to);
+    }
+    t
+}
+
+/// `cargo xtask profile-m0 [--check]`: writes (or, with `check`, checks) the table.
+pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
+    let (a, _) = counts(root, STEPS.0)?;
+    let (b, syms) = counts(root, STEPS.1)?;
+    let by_raw: BTreeMap<&str, &Symbol> = syms.iter().map(|s| (s.raw.as_str(), s)).collect();
+    let n = u64::from(STEPS.1 - STEPS.0);
+    let per_step: Vec<(&Symbol, u64, u64)> = b
+        .iter()
+        .filter_map(|(raw, &(ins, ent))| {
+            let (ia, ea) = a.get(raw).copied().unwrap_or_default();
+            let s = by_raw.get(raw.as_str())?;
+            Some((*s, ins.saturating_sub(ia) / n, ent.saturating_sub(ea) / n))
+        })
+        .filter(|r| r.1 > 0)
+        .collect();
+    let t = table(&per_step);
+    let path = root.join("docs").join("BENCHMARKS.md");
+    if check {
+        return crate::firmware::check_section(&path, BEGIN, END, &t);
+    }
+    crate::capi_robot::write_after(
+        &path,
+        BEGIN,
+        END,
+        &t,
+        "<!-- footprint:end -->",
+        "### Where the Cortex-M0's period goes",
+    )?;
+    print!("{t}");
+    Ok(())
+}
+
+/// The markdown of the profile: totals by kind, then the 15 costliest routines.
+fn table(per_step: &[(&Symbol, u64, u64)]) -> String {
+    use std::fmt::Write as _;
+    let total: u64 = per_step.iter().map(|r| r.1).sum();
+    let mut kinds: BTreeMap<&str, (u64, u64)> = BTreeMap::new();
+    for &(s, ins, ent) in per_step {
+        let k = kinds.entry(kind(s)).or_default();
+        k.0 += ins;
+        k.1 += ent;
+    }
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "Measured by `cargo xtask footprint` (`profile-m0` alone): the paper-4 firmware of \
+         the table above on the Cortex-M0, built for a {}- and a {}-step run, each traced by \
+         QEMU (`-singlestep -d exec,nochain`); every executed address is attributed to its ELF \
+         symbol (`llvm-nm`), and the difference of the two runs per closed-loop period \
+         (controller step, plant step, the loop's hash and timing) is {total} instructions. \
+         Entries: executions of a routine's first instruction.\n",
+        STEPS.0 + 1,
+        STEPS.1 + 1
+    );
+    let _ = writeln!(
+        t,
+        "| kind | instructions / period | share | entries / period |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|");
+    for (k, (ins, ent)) in &kinds {
+        let share = 100.0 * *ins as f64 / total.max(1) as f64;
+        let _ = writeln!(t, "| {k} | {ins} | {share:.1} % | {ent} |");
+    }
+    let mut top = per_step.to_vec();
+    top.sort_by_key(|r| (std::cmp::Reverse(r.1), r.0.raw.clone()));
+    let _ = writeln!(
+        t,
+        "\n| routine | kind | instructions / period | entries / period | per entry |"
+    );
+    let _ = writeln!(t, "|---|---|---|---|---|");
+    for &(s, ins, ent) in top.iter().take(15) {
+        let per = ins.checked_div(ent).unwrap_or(ins);
+        let _ = writeln!(
+            t,
+            "| `{}` | {} | {ins} | {ent} | {per} |",
+            tidy(&s.name),
+            kind(s)
+        );
+    }
+    t
+}
