@@ -359,6 +359,20 @@ mod tests {
     use crate::config::ArmConfig;
     use crate::kinds::Platform;
 
+    /// The window of robot `rc` at rest in its initial state, for a 10 ms period.
+    fn at_rest(c: &ControlConfig<f64>, rc: &RobotConfig<f64>) -> Window<f64> {
+        Window::new(c, rc, &RobotState::initial(rc), &RobotCommand::zero(), 0.01)
+    }
+
+    /// `clamp_to_window` of a vector whose only non-zero input is q̇1 = `x`.
+    fn clamp_q1(w: &Window<f64>, x: f64) -> (f64, Status) {
+        let mut v = SVector::<f64, 6>::zeros();
+        v[3] = x;
+        let mut st = Status::default();
+        clamp_to_window(w, &mut v, &mut st);
+        (v[3], st)
+    }
+
     fn robot() -> RobotConfig<f64> {
         RobotConfig::new(
             Platform::Unicycle,
@@ -372,13 +386,7 @@ mod tests {
     fn one_factor_keeps_the_direction() {
         let c = ControlConfig::<f64>::default(); // 1.5 m/s, 3 rad/s, 3 rad/s
         let rc = robot();
-        let w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let w = at_rest(&c, &rc);
         let mut st = Status::default();
         let mut v = SVector::<f64, 6>::from_column_slice(&[3.0, 1.0, 0.5, 6.0, 0.0, -1.0]);
         let before = v;
@@ -401,13 +409,7 @@ mod tests {
         let mut rc = robot();
         rc.max_speed = 0.5;
         rc.arms[0].dq_max = [1.0, 2.0, 4.0, 8.0];
-        let w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let w = at_rest(&c, &rc);
         assert_eq!(&w.speed[..6], &[0.5, 3.0, 1.0, 2.0, 4.0, 8.0]);
     }
 
@@ -535,13 +537,7 @@ mod tests {
     fn bounds_intersect_and_the_range_wins_when_they_do_not() {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
-        let mut w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let mut w = at_rest(&c, &rc);
         (w.ranged, w.changing) = (true, true); // the fields are set by hand below
         w.speed[2] = 2.0;
         w.range_lo[2] = -0.5;
@@ -560,13 +556,7 @@ mod tests {
     fn joint_ranges_hold_a_joint_and_re_solve_the_others() {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
-        let mut w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let mut w = at_rest(&c, &rc);
         // one task row served by u and the joints; joint 3 (input 3) bounded above
         let j = nalgebra::SMatrix::<f64, 1, 6>::new(1.0, 0.0, 0.0, 2.0, 0.0, 1.0);
         let mut p = Problem::new(
@@ -616,38 +606,25 @@ mod tests {
     fn clamp_to_window_names_the_limit_that_moved_a_value() {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
-        let mut w0 = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let mut w0 = at_rest(&c, &rc);
         (w0.ranged, w0.changing) = (true, true); // the fields are set by hand below
-        let run = |w: &Window<f64>, x: f64| {
-            let mut v = SVector::<f64, 6>::zeros();
-            v[3] = x;
-            let mut st = Status::default();
-            clamp_to_window(w, &mut v, &mut st);
-            (v[3], st)
-        };
-        // within: untouched, no flag
-        let (y, st) = run(&w0, 2.0);
+                                                 // within: untouched, no flag
+        let (y, st) = clamp_q1(&w0, 2.0);
         assert_eq!((y, st), (2.0, Status::default()));
         // beyond the speed limit 3: LIMITED
-        let (y, st) = run(&w0, 3.5);
+        let (y, st) = clamp_q1(&w0, 3.5);
         assert_eq!(y, 3.0);
         assert_eq!(st, Status(Status::LIMITED));
         // beyond a range bound: JOINT_LIMITED
         let mut w = w0;
         w.range_hi[3] = 1.0;
-        assert_eq!(run(&w, 1.5), (1.0, Status(Status::JOINT_LIMITED)));
+        assert_eq!(clamp_q1(&w, 1.5), (1.0, Status(Status::JOINT_LIMITED)));
         // beyond the change window: ACCEL_LIMITED
         let mut w = w0;
         w.change[3] = 0.5;
-        assert_eq!(run(&w, -0.8), (-0.5, Status(Status::ACCEL_LIMITED)));
+        assert_eq!(clamp_q1(&w, -0.8), (-0.5, Status(Status::ACCEL_LIMITED)));
         // by rounding only: clamped, not reported
-        let (y, st) = run(&w0, 3.0 + 4.0 * f64::EPSILON);
+        let (y, st) = clamp_q1(&w0, 3.0 + 4.0 * f64::EPSILON);
         assert_eq!((y, st), (3.0, Status::default()));
     }
 
@@ -696,13 +673,7 @@ mod tests {
         let c = ControlConfig::<f64>::default(); // u 1.5 m/s, ω 3 rad/s
         let mut rc = robot();
         (rc.max_accel, rc.max_yaw_accel) = (1.0, 100.0); // per 10 ms: 0.01 m/s, 1 rad/s
-        let w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let w = at_rest(&c, &rc);
         // u binds (factor 0.5); ω, under its limit after scaling, must not change it
         let mut st = Status::default();
         let mut v = SVector::<f64, 6>::from_column_slice(&[3.0, 2.9, 0.0, 0.0, 0.0, 0.0]);
@@ -721,31 +692,18 @@ mod tests {
     fn the_clamp_tolerance_grows_with_the_value() {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
-        let mut w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let mut w = at_rest(&c, &rc);
         w.ranged = true;
         w.speed[3] = 1e4;
-        let run = |w: &Window<f64>, x: f64| {
-            let mut v = SVector::<f64, 6>::zeros();
-            v[3] = x;
-            let mut st = Status::default();
-            clamp_to_window(w, &mut v, &mut st);
-            (v[3], st)
-        };
         // 64 ε (1 + |x|): at 0 a move of 1e-16 is rounding, at 1000 one of 1e-12
         w.range_lo[3] = 1e-16;
-        assert_eq!(run(&w, 0.0), (1e-16, Status::default()));
+        assert_eq!(clamp_q1(&w, 0.0), (1e-16, Status::default()));
         w.range_lo[3] = f64::NEG_INFINITY;
         w.range_hi[3] = 1000.0 - 1e-12;
-        assert_eq!(run(&w, 1000.0), (1000.0 - 1e-12, Status::default()));
+        assert_eq!(clamp_q1(&w, 1000.0), (1000.0 - 1e-12, Status::default()));
         // and a move beyond it is reported
         assert_eq!(
-            run(&w, 1000.0 + 1e-9),
+            clamp_q1(&w, 1000.0 + 1e-9),
             (1000.0 - 1e-12, Status(Status::JOINT_LIMITED))
         );
     }
@@ -758,13 +716,7 @@ mod tests {
         rc.arms[1] = rc.arms[0];
         rc.arms[1].q_max[2] = rc.arms[1].q0[2] + 0.001;
         rc.arms[1].ddq_max = [20.0; 4];
-        let w = Window::new(
-            &c,
-            &rc,
-            &RobotState::initial(&rc),
-            &RobotCommand::zero(),
-            0.01,
-        );
+        let w = at_rest(&c, &rc);
         // inputs [u, ω, arm 1 q̇1..q̇4, arm 2 q̇1..q̇4]: only arm 2's q3 is bounded
         let d = rc.arms[1].q_max[2] - rc.arms[1].q0[2];
         assert_eq!(w.range_hi[2 + 4 + 2], braking_speed(d, 20.0, 0.01));
