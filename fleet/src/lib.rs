@@ -29,6 +29,7 @@
 #![deny(missing_docs)]
 
 mod csv;
+pub mod generated;
 mod load;
 mod reference;
 mod sim;
