@@ -276,7 +276,8 @@ fn write_section(
 /// tests every N-th mutant (round-robin, from the K-th), `--from` renders the
 /// outcomes of earlier cargo-mutants runs (their `--output` directories, e.g. shards
 /// run elsewhere, or a re-test of the survivors, whose outcome replaces the earlier
-/// one) instead of running.
+/// one) instead of running: only the mutants of the sources at HEAD count, and each
+/// of them must have an outcome.
 pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
     let mut jobs = 1;
     let mut shard: Option<String> = None;
@@ -329,6 +330,18 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
             }
         }
     }
+    // only the mutants of the sources at HEAD count (an earlier run's mutants of
+    // lines that have moved since are dropped), and every one of them needs an outcome
+    let listed = list_at_head(root, &files)?;
+    latest.retain(|line, _| listed.contains(line));
+    let untested: Vec<&String> = listed.iter().filter(|l| !latest.contains_key(*l)).collect();
+    if let Some(first) = untested.first() {
+        return Err(format!(
+            "{} mutants of the sources at HEAD have no outcome in the runs given (first: {first}); \
+             test them, e.g. cargo mutants --iterate with the last run's --output",
+            untested.len()
+        ));
+    }
     let mut outcomes: BTreeMap<&str, Vec<Mutant>> = BTreeMap::new();
     for (k, m) in latest.into_values() {
         outcomes.entry(k).or_default().push(m);
@@ -370,6 +383,34 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
     write_section(root, fresh, &command)?;
     eprintln!("xtask: wrote the mutation table into docs/TESTING.md");
     Ok(())
+}
+
+/// The mutants cargo-mutants generates for `files` at the current sources, as the
+/// lines of its outcome lists (`FILE:LINE:COLUMN: DESCRIPTION`).
+fn list_at_head(
+    root: &Path,
+    files: &[String],
+) -> Result<std::collections::BTreeSet<String>, String> {
+    let mut cmd = Command::new("cargo");
+    cmd.current_dir(root)
+        .args(["mutants", "-p", "comanip-core", "--list"]);
+    for f in files {
+        cmd.args(["-f", f]);
+    }
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot run cargo mutants --list: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo mutants --list failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect())
 }
 
 /// The `mutants-diff` part of `cargo xtask test`: mutants on the lines of the latest
