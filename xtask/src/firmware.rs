@@ -42,6 +42,8 @@ const BUDGET_RAM: u64 = 16 * 1024;
 const TEST_STEPS: u32 = 6000;
 /// Steps of the Cortex-M0 run in `cargo xtask test` (as its footprint row).
 const M0_TEST_STEPS: u32 = 600;
+/// Steps of the scaling rows (the generated fleets gen-M of the host benchmarks).
+const SCALING_STEPS: u32 = 600;
 /// QEMU wall-clock limit per run, s.
 const QEMU_TIMEOUT: &str = "300";
 
@@ -329,12 +331,25 @@ fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
     Ok(m)
 }
 
-pub(crate) fn fleet_file(root: &Path, name: &str) -> PathBuf {
+/// The fleet file of `name`: `m8` (examples/firmware/fleets), `gen-M` (the generated
+/// fleet of M single-arm robots of the host benchmarks, written to
+/// `target/firmware/gen-M.toml`), or a reference fleet.
+pub(crate) fn fleet_file(root: &Path, name: &str) -> Result<PathBuf, String> {
     if name == "m8" {
-        root.join("examples/firmware/fleets/m8.toml")
-    } else {
-        comanip_fleet::reference_fleet_path(&crate::root(), name)
+        return Ok(root.join("examples/firmware/fleets/m8.toml"));
     }
+    if let Some(m) = name.strip_prefix("gen-").and_then(|m| m.parse::<usize>().ok()) {
+        let text = comanip_fleet::generated::generated_fleet_toml(m, false, "robust");
+        let dir = root.join("target").join("firmware");
+        fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let p = dir.join(format!("{name}.toml"));
+        // rewritten only when it changes, so that the firmware is not rebuilt for nothing
+        if fs::read_to_string(&p).ok().as_deref() != Some(text.as_str()) {
+            fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        return Ok(p);
+    }
+    Ok(comanip_fleet::reference_fleet_path(&crate::root(), name))
 }
 
 /// `cargo xtask test`'s firmware part.
@@ -345,7 +360,7 @@ pub fn test(root: &Path) -> Result<(), String> {
             .env("CARGO_TARGET_DIR", root.join("target").join("embedded"));
         crate::run(cmd.current_dir(root))?;
     }
-    let fleet_path = fleet_file(root, "paper-4");
+    let fleet_path = fleet_file(root, "paper-4")?;
     let b = Build {
         board: M4F,
         fleet: fleet_path.clone(),
@@ -414,18 +429,22 @@ struct Row {
 /// docs/BENCHMARKS.md; with `check`, requires the committed table to equal the
 /// fresh measurement instead (QEMU's instruction counts are deterministic).
 pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
-    let cases: [(Board, &str, u32); 5] = [
+    let cases: [(Board, &str, u32); 9] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
         (M4F, "limits", 6000),
         (M4F, "m8", 6000),
         (M0, "paper-4", M0_TEST_STEPS),
+        (M4F, "gen-2", SCALING_STEPS),
+        (M4F, "gen-4", SCALING_STEPS),
+        (M4F, "gen-8", SCALING_STEPS),
+        (M4F, "gen-16", SCALING_STEPS),
     ];
     let mut rows = Vec::new();
     for (board, name, steps) in cases {
         let b = Build {
             board,
-            fleet: fleet_file(root, name),
+            fleet: fleet_file(root, name)?,
             steps,
         };
         let elf = b.build(root)?;
@@ -449,7 +468,8 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
         "Measured by `cargo xtask footprint` (release firmware, opt-level 2, fat LTO, f32; \
          QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2 and 62.5 on the \
          micro:bit, baseline removed; mean over the run's steps; the Cortex-M0 (soft float) \
-         runs 600 steps instead of 6000).\n"
+         and the scaling rows gen-M (the host benchmarks' generated fleets of M single-arm \
+         robots, robust mode) run 600 steps instead of 6000).\n"
     );
     let _ = writeln!(
         t,

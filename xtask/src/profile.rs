@@ -83,7 +83,7 @@ fn holder(syms: &[Symbol], pc: u32) -> Option<usize> {
 fn counts(root: &Path, steps: u32) -> Result<(Counts, Vec<Symbol>), String> {
     let b = Build {
         board: M0,
-        fleet: fleet_file(root, "paper-4"),
+        fleet: fleet_file(root, "paper-4")?,
         steps,
     };
     let elf = b.build(root)?;
