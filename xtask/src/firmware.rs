@@ -338,7 +338,10 @@ pub(crate) fn fleet_file(root: &Path, name: &str) -> Result<PathBuf, String> {
     if name == "m8" {
         return Ok(root.join("examples/firmware/fleets/m8.toml"));
     }
-    if let Some(m) = name.strip_prefix("gen-").and_then(|m| m.parse::<usize>().ok()) {
+    if let Some(m) = name
+        .strip_prefix("gen-")
+        .and_then(|m| m.parse::<usize>().ok())
+    {
         let text = comanip_fleet::generated::generated_fleet_toml(m, false, "robust");
         let dir = root.join("target").join("firmware");
         fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
