@@ -140,7 +140,18 @@ fn equivalents(root: &Path) -> Result<BTreeMap<String, String>, String> {
             p.display(),
             n + 1
         ))?;
-        m.insert(k.trim().to_string(), why.trim().to_string());
+        // one explanation per key: several mutants sharing a description (in
+        // different places) share one line that explains each of them
+        if m.insert(k.trim().to_string(), why.trim().to_string())
+            .is_some()
+        {
+            return Err(format!(
+                "{}:{}: `{}` is explained twice; merge the two lines",
+                p.display(),
+                n + 1,
+                k.trim()
+            ));
+        }
     }
     Ok(m)
 }
