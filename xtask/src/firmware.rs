@@ -364,48 +364,35 @@ pub fn test(root: &Path) -> Result<(), String> {
         crate::run(cmd.current_dir(root))?;
     }
     let fleet_path = fleet_file(root, "paper-4")?;
-    let b = Build {
-        board: M4F,
-        fleet: fleet_path.clone(),
-        steps: TEST_STEPS,
-    };
-    let elf = b.build(root)?;
-    check_no_panics(&elf)?;
-    let rep = b.run(root, &elf, "test-paper-4")?;
-
     let fleet = comanip_fleet::load(&fleet_path).map_err(|e| e.to_string())?;
-    let (hash, ee) = host_f32(&fleet.config, fleet.step(), TEST_STEPS)?;
-    let fw_hash = rep.hash()?;
-    if fw_hash != hash || rep.ee != ee {
-        return Err(format!(
-            "firmware and host f32 runs differ: hash {fw_hash:016x} vs {hash:016x}, \
-             final ee {:x?} vs {ee:x?}",
-            rep.ee
-        ));
+    // the M4F (FPU) and the Cortex-M0 (soft float) compute the host's f32 bits
+    for (board, steps, tag) in [
+        (M4F, TEST_STEPS, "test-paper-4"),
+        (M0, M0_TEST_STEPS, "test-paper-4-m0"),
+    ] {
+        let b = Build {
+            board,
+            fleet: fleet_path.clone(),
+            steps,
+        };
+        let elf = b.build(root)?;
+        check_no_panics(&elf)?;
+        let rep = b.run(root, &elf, tag)?;
+        let (hash, ee) = host_f32(&fleet.config, fleet.step(), steps)?;
+        let fw_hash = rep.hash()?;
+        if fw_hash != hash || rep.ee != ee {
+            return Err(format!(
+                "{} firmware and host f32 runs differ: hash {fw_hash:016x} vs {hash:016x}, \
+                 final ee {:x?} vs {ee:x?}",
+                board.label, rep.ee
+            ));
+        }
+        eprintln!(
+            "xtask: {} firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
+            board.label,
+            steps + 1
+        );
     }
-    eprintln!(
-        "xtask: firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
-        TEST_STEPS + 1
-    );
-    // the Cortex-M0 (soft float, no FPU) computes the same bits
-    let m0 = Build {
-        board: M0,
-        fleet: fleet_path.clone(),
-        steps: M0_TEST_STEPS,
-    };
-    let elf = m0.build(root)?;
-    let rep = m0.run(root, &elf, "test-paper-4-m0")?;
-    let (hash, ee) = host_f32(&fleet.config, fleet.step(), M0_TEST_STEPS)?;
-    if rep.hash()? != hash || rep.ee != ee {
-        return Err(format!(
-            "Cortex-M0 firmware and host f32 runs differ: hash {:016x} vs {hash:016x}",
-            rep.hash()?
-        ));
-    }
-    eprintln!(
-        "xtask: Cortex-M0 firmware run bit-identical to the host's ({} steps)",
-        M0_TEST_STEPS + 1
-    );
     let worst = f32_vs_f64(&fleet.config, fleet.step(), TEST_STEPS)?;
     if worst.is_nan() || worst >= 1e-3 {
         return Err(format!(
