@@ -201,7 +201,7 @@ pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// The markdown of the profile: totals by kind, then the 15 costliest routines.
+/// The markdown of the profile: totals by kind, then the 20 costliest routines.
 fn table(per_step: &[(&Symbol, u64, u64)]) -> String {
     use std::fmt::Write as _;
     let total: u64 = per_step.iter().map(|r| r.1).sum();
@@ -239,7 +239,7 @@ fn table(per_step: &[(&Symbol, u64, u64)]) -> String {
         "\n| routine | kind | instructions / period | entries / period | per entry |"
     );
     let _ = writeln!(t, "|---|---|---|---|---|");
-    for &(s, ins, ent) in top.iter().take(15) {
+    for &(s, ins, ent) in top.iter().take(20) {
         let per = ins.checked_div(ent).unwrap_or(ins);
         let _ = writeln!(
             t,
