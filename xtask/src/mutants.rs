@@ -288,7 +288,7 @@ fn write_section(
 /// outcomes of earlier cargo-mutants runs (their `--output` directories, e.g. shards
 /// run elsewhere, or a re-test of the survivors, whose outcome replaces the earlier
 /// one) instead of running: only the mutants of the sources at HEAD count, and each
-/// of them must have an outcome.
+/// of them must have an outcome (except with `--shard`, a sample).
 pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
     let mut jobs = 1;
     let mut shard: Option<String> = None;
@@ -342,11 +342,12 @@ pub fn table(root: &Path, args: &[String]) -> Result<(), String> {
         }
     }
     // only the mutants of the sources at HEAD count (an earlier run's mutants of
-    // lines that have moved since are dropped), and every one of them needs an outcome
+    // lines that have moved since are dropped), and, unless the run is a `--shard`
+    // sample, every one of them needs an outcome
     let listed = list_at_head(root, &files)?;
     latest.retain(|line, _| listed.contains(line));
     let untested: Vec<&String> = listed.iter().filter(|l| !latest.contains_key(*l)).collect();
-    if let Some(first) = untested.first() {
+    if let (Some(first), None) = (untested.first(), &shard) {
         return Err(format!(
             "{} mutants of the sources at HEAD have no outcome in the runs given (first: {first}); \
              test them, e.g. cargo mutants --iterate with the last run's --output",
