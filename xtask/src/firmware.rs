@@ -56,13 +56,13 @@ pub(crate) struct Board {
     label: &'static str,
     machine: &'static str,
     cpu: &'static str,
-    target: &'static str,
+    pub(crate) target: &'static str,
     /// Instructions per SysTick tick under `-icount shift=0` (1 ns each): 40 at the
     /// MPS2 boards' 25 MHz, 62.5 at the micro:bit's 16 MHz.
     instr_per_tick: f64,
 }
 
-const M4F: Board = Board {
+pub(crate) const M4F: Board = Board {
     label: "Cortex-M4F (mps2-an386)",
     machine: "mps2-an386",
     cpu: "cortex-m4",

@@ -11,7 +11,7 @@
 //! deterministic, so the figures reproduce exactly at the same sources, and
 //! `--check` requires the committed table to equal a fresh trace.
 
-use crate::firmware::{fleet_file, llvm_tool, Build, M0};
+use crate::firmware::{fleet_file, llvm_tool, Board, Build, M0, M4F};
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::{BufRead, BufReader};
@@ -80,15 +80,17 @@ fn holder(syms: &[Symbol], pc: u32) -> Option<usize> {
 }
 
 /// Builds the firmware for `steps`, traces it under QEMU and counts per symbol.
-fn counts(root: &Path, steps: u32) -> Result<(Counts, Vec<Symbol>), String> {
+fn counts(root: &Path, board: Board, steps: u32) -> Result<(Counts, Vec<Symbol>), String> {
     let b = Build {
-        board: M0,
+        board,
         fleet: fleet_file(root, "paper-4")?,
         steps,
     };
     let elf = b.build(root)?;
     let syms = symbols(&elf)?;
-    let trace = b.target_dir(root).join(format!("profile-m0-{steps}.trace"));
+    let trace = b
+        .target_dir(root)
+        .join(format!("profile-{}-{steps}.trace", board.target));
     let mut cmd = b.qemu(&elf);
     cmd.args(["-singlestep", "-d", "exec,nochain", "-D"])
         .arg(&trace)
@@ -171,20 +173,8 @@ fn tidy(name: &str) -> String {
 
 /// `cargo xtask profile-m0 [--check]`: writes (or, with `check`, checks) the table.
 pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
-    let (a, _) = counts(root, STEPS.0)?;
-    let (b, syms) = counts(root, STEPS.1)?;
-    let by_raw: BTreeMap<&str, &Symbol> = syms.iter().map(|s| (s.raw.as_str(), s)).collect();
-    let n = u64::from(STEPS.1 - STEPS.0);
-    let per_step: Vec<(&Symbol, u64, u64)> = b
-        .iter()
-        .filter_map(|(raw, &(ins, ent))| {
-            let (ia, ea) = a.get(raw).copied().unwrap_or_default();
-            let s = by_raw.get(raw.as_str())?;
-            Some((*s, ins.saturating_sub(ia) / n, ent.saturating_sub(ea) / n))
-        })
-        .filter(|r| r.1 > 0)
-        .collect();
-    let t = table(&per_step);
+    let (syms, per_step) = per_period(root, M0)?;
+    let t = table(&rows(&syms, &per_step), 20);
     let path = root.join("docs").join("BENCHMARKS.md");
     if check {
         return crate::firmware::check_section(&path, BEGIN, END, &t);
@@ -201,8 +191,47 @@ pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// The markdown of the profile: totals by kind, then the 20 costliest routines.
-fn table(per_step: &[(&Symbol, u64, u64)]) -> String {
+/// `cargo xtask profile-m4f [N]`: the same trace on the Cortex-M4F (mps2-an386),
+/// printed with the N (default 40) costliest routines, for optimisation work; no
+/// file is written.
+pub fn profile_m4f(root: &Path, top: usize) -> Result<(), String> {
+    let (syms, per_step) = per_period(root, M4F)?;
+    print!("{}", table(&rows(&syms, &per_step), top));
+    Ok(())
+}
+
+/// The per-period rows with their symbols.
+fn rows<'a>(syms: &'a [Symbol], per: &[(usize, u64, u64)]) -> Vec<(&'a Symbol, u64, u64)> {
+    per.iter()
+        .filter_map(|&(i, ins, ent)| Some((syms.get(i)?, ins, ent)))
+        .collect()
+}
+
+/// Instructions and entries per closed-loop period and symbol, from the traces of
+/// the two step counts of [`STEPS`] on `board`.
+fn per_period(root: &Path, board: Board) -> Result<(Vec<Symbol>, Vec<(usize, u64, u64)>), String> {
+    let (a, _) = counts(root, board, STEPS.0)?;
+    let (b, syms) = counts(root, board, STEPS.1)?;
+    let by_raw: BTreeMap<&str, usize> = syms
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.raw.as_str(), i))
+        .collect();
+    let n = u64::from(STEPS.1 - STEPS.0);
+    let per_step = b
+        .iter()
+        .filter_map(|(raw, &(ins, ent))| {
+            let (ia, ea) = a.get(raw).copied().unwrap_or_default();
+            let i = *by_raw.get(raw.as_str())?;
+            Some((i, ins.saturating_sub(ia) / n, ent.saturating_sub(ea) / n))
+        })
+        .filter(|r| r.1 > 0)
+        .collect();
+    Ok((syms, per_step))
+}
+
+/// The markdown of the profile: totals by kind, then the `top` costliest routines.
+fn table(per_step: &[(&Symbol, u64, u64)], top_n: usize) -> String {
     use std::fmt::Write as _;
     let total: u64 = per_step.iter().map(|r| r.1).sum();
     let mut kinds: BTreeMap<&str, (u64, u64)> = BTreeMap::new();
@@ -239,7 +268,7 @@ fn table(per_step: &[(&Symbol, u64, u64)]) -> String {
         "\n| routine | kind | instructions / period | entries / period | per entry |"
     );
     let _ = writeln!(t, "|---|---|---|---|---|");
-    for &(s, ins, ent) in top.iter().take(20) {
+    for &(s, ins, ent) in top.iter().take(top_n) {
         let per = ins.checked_div(ent).unwrap_or(ins);
         let _ = writeln!(
             t,
