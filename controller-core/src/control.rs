@@ -7,6 +7,7 @@ use crate::config::{ConfigError, FleetConfig, MAX_EE, MAX_ROBOTS};
 use crate::coordinator::Coordinator;
 use crate::error::Error;
 use crate::formation::{Formation, Points, Vec3};
+use crate::kinematic::null_space::Nominal;
 use crate::kinematic::{robot_command, RobotTask};
 use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState};
 use crate::scalar::Real;
@@ -62,6 +63,13 @@ impl<T: Real> History<T> {
 pub struct Controller<T> {
     coordinator: Coordinator<T>,
     history: History<T>,
+    /// Each robot's nominal virtual arm, from the configuration (not per step).
+    nominal: [Nominal<T>; MAX_ROBOTS],
+}
+
+/// [`Nominal::of`] every robot of `cfg` (the entries past them: of the unused slots).
+fn nominals<T: Real>(cfg: &FleetConfig<T>) -> [Nominal<T>; MAX_ROBOTS] {
+    cfg.robots.map(|r| Nominal::of(&r))
 }
 
 impl<T: Real> Controller<T> {
@@ -70,6 +78,7 @@ impl<T: Real> Controller<T> {
         Ok(Controller {
             coordinator: Coordinator::new(cfg)?,
             history: History::rest(),
+            nominal: nominals(&cfg),
         })
     }
 
@@ -105,6 +114,7 @@ impl<T: Real> Controller<T> {
         Ok(slot.write(Controller {
             coordinator: Coordinator::of_valid(cfg),
             history: History::rest(),
+            nominal: nominals(cfg),
         }))
     }
 
@@ -144,7 +154,9 @@ impl<T: Real> Controller<T> {
     /// `cfg` after validating; the geometry, mode and trajectory kind stay.
     /// On error the controller is unchanged.
     pub fn retune(&mut self, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
-        self.coordinator.retune(cfg)
+        self.coordinator.retune(cfg)?;
+        self.nominal = nominals(self.config());
+        Ok(())
     }
 
     /// Task planning and the formation law (eq. 7) at measured end-effector positions
@@ -206,10 +218,13 @@ impl<T: Real> Controller<T> {
             }
         }
         if Real::is_finite(t) {
-            // Only the fleet's robots: the entries past them stay at rest.
-            let n = self.config().n_robots;
-            for (h, c) in self.history.commands.iter_mut().zip(&out.commands).take(n) {
-                *h = *c;
+            if r.is_err() {
+                // The stop is remembered (a success remembered its commands in
+                // `step_inner`); only the fleet's robots: the others stay at rest.
+                let n = self.config().n_robots;
+                for h in self.history.commands.iter_mut().take(n) {
+                    *h = RobotCommand::zero();
+                }
             }
             self.history.t = Some(t);
         }
@@ -225,15 +240,17 @@ impl<T: Real> Controller<T> {
         }
     }
 
+    /// The step proper; on success each robot's command is also in the history
+    /// (the caller zeroes both on error).
     fn step_inner(
-        &self,
+        &mut self,
         t: T,
         dt: T,
         states: &[RobotState<T>],
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
-        let cfg = self.config();
+        let cfg = self.coordinator.config();
         let robots = cfg.robots();
         if states.len() < robots.len() {
             return Err(Error::Count {
@@ -250,18 +267,24 @@ impl<T: Real> Controller<T> {
         }
         let mut kin: [Option<ArmKinematics<T>>; MAX_EE] = [None; MAX_EE];
         let m = fleet_kinematics(cfg, states, &mut kin);
-        for (h, k) in out.ee.iter_mut().zip(kin.iter()).take(m) {
+        // h in a local array (the coordinator writes `out`), then into `out.ee`.
+        let mut ee = [[T::ZERO; 3]; MAX_EE];
+        for ((h, o), k) in ee.iter_mut().zip(out.ee.iter_mut()).zip(kin.iter()).take(m) {
             if let Some(k) = k {
-                *h = k.h;
+                (*h, *o) = (k.h, k.h);
             }
         }
         let mut xdot_ref = [[T::ZERO; 3]; MAX_EE];
-        let ee = out.ee;
-        let mut status = self
-            .coordinator
-            .step(t, &ee, reference, out, &mut xdot_ref)?;
+        let mut status =
+            self.coordinator
+                .step(t, ee.get(..m).unwrap_or(&ee), reference, out, &mut xdot_ref)?;
         let mut e = 0;
-        for (i, (rc, st)) in robots.iter().zip(states).enumerate() {
+        let per_robot = robots
+            .iter()
+            .zip(states)
+            .zip(&self.nominal)
+            .zip(self.history.commands.iter_mut());
+        for (i, (((rc, st), nominal), last)) in per_robot.enumerate() {
             // The robot's slice of the coordinator's output: what its own controller
             // would receive as its reference at this instant (DESIGN §12).
             let arms = e..e + rc.n_arms;
@@ -269,23 +292,16 @@ impl<T: Real> Controller<T> {
             let kins = kin.get(arms.clone()).unwrap_or(&[]);
             let h_d = out.ee_d.get(arms.clone()).unwrap_or(&[]);
             let hdot = xdot_ref.get(arms).unwrap_or(&[]);
-            let prev = self
-                .history
-                .commands
-                .get(i)
-                .copied()
-                .unwrap_or(RobotCommand::zero());
-            let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt);
+            let prev = *last;
+            let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt, nominal);
             let mut robot_status = Status::default();
             let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);
+            *last = cmd;
             if let (Some(c), Some(s)) = (out.commands.get_mut(i), out.robot_status.get_mut(i)) {
                 *c = cmd;
                 *s = robot_status;
             }
-        }
-        for c in out.commands.iter_mut().skip(robots.len()) {
-            *c = RobotCommand::zero();
         }
         Ok(status)
     }
@@ -404,6 +420,25 @@ mod tests {
             Err(Error::NonFinite)
         );
         assert_eq!(ctl.history().t, Some(0.02));
+    }
+
+    #[test]
+    fn a_step_writes_the_fleets_commands_and_an_error_all() {
+        let cfg = fleet();
+        let mut st = states(&cfg);
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        let mut mark = RobotCommand::zero();
+        mark.u = 7.0;
+        out.commands[2] = mark;
+        ctl.step(0.0, &st, None, &mut out).unwrap();
+        assert!(out.commands[0].u != 0.0 && out.commands[1].u != 0.0);
+        assert_eq!(out.commands[2], mark, "past the fleet: as it was");
+        assert_eq!(&ctl.history().commands[..2], &out.commands[..2]);
+        assert_eq!(ctl.history().commands[2], RobotCommand::zero());
+        st[0].pose[0] = f64::INFINITY;
+        assert!(ctl.step(0.01, &st, None, &mut out).is_err());
+        assert_eq!(out.commands[2], RobotCommand::zero(), "an error: all zero");
     }
 
     #[test]

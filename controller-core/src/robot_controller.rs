@@ -12,6 +12,7 @@
 use crate::config::{ConfigError, ControlConfig, FleetConfig, Gains, RobotConfig, MAX_ARMS};
 use crate::error::Error;
 use crate::formation::Vec3;
+use crate::kinematic::null_space::Nominal;
 use crate::kinematic::{self, RobotTask};
 use crate::robot::{arm_kinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
@@ -165,6 +166,8 @@ pub struct RobotController<T> {
     rate: [Vec3<T>; MAX_ARMS],
     prev: RobotCommand<T>,
     last_t: Option<T>,
+    /// The robot's nominal virtual arm, from its configuration.
+    nominal: Nominal<T>,
 }
 
 impl<T: Real> RobotController<T> {
@@ -183,6 +186,7 @@ impl<T: Real> RobotController<T> {
             rate: [[T::ZERO; 3]; MAX_ARMS],
             prev: RobotCommand::zero(),
             last_t: None,
+            nominal: Nominal::of(&config),
         })
     }
 
@@ -255,8 +259,19 @@ impl<T: Real> RobotController<T> {
         if next.config.n_arms != self.config.n_arms {
             return Err(ConfigError::ArmCount { robot: self.robot });
         }
-        (self.config, self.gains, self.control, self.period) =
-            (next.config, next.gains, next.control, next.period);
+        (
+            self.config,
+            self.gains,
+            self.control,
+            self.period,
+            self.nominal,
+        ) = (
+            next.config,
+            next.gains,
+            next.control,
+            next.period,
+            next.nominal,
+        );
         Ok(())
     }
 
@@ -336,6 +351,7 @@ impl<T: Real> RobotController<T> {
             &self.gains,
             &self.prev,
             dt,
+            &self.nominal,
         );
         out.command = kinematic::robot_command(&self.control, self.robot, &task, &mut status)?;
         out.status = status;

@@ -42,11 +42,15 @@ pub struct RobotTask<'a, T> {
     pub prev: &'a RobotCommand<T>,
     /// The control period this command holds for, s.
     pub dt: T,
+    /// The robot's nominal virtual arm (robust mode's null-space objective).
+    pub nominal: &'a null_space::Nominal<T>,
 }
 
 impl<'a, T: Real> RobotTask<'a, T> {
     /// The task of a robot whose arms have kinematics `kins` and references
     /// `h_d`, `ḣ_ref` (per arm, m and m/s): target = [`task_velocity`] per arm.
+    /// `nominal` is [`null_space::Nominal::of`] the robot's configuration.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         config: &'a RobotConfig<T>,
         state: &'a RobotState<T>,
@@ -55,6 +59,7 @@ impl<'a, T: Real> RobotTask<'a, T> {
         gains: &Gains<T>,
         prev: &'a RobotCommand<T>,
         dt: T,
+        nominal: &'a null_space::Nominal<T>,
     ) -> Self {
         let mut target = [[T::ZERO; 3]; MAX_ARMS];
         for (a, tg) in target.iter_mut().enumerate().take(config.n_arms) {
@@ -71,6 +76,7 @@ impl<'a, T: Real> RobotTask<'a, T> {
             target,
             prev,
             dt,
+            nominal,
         }
     }
 }
@@ -220,7 +226,7 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     let rc = task.config;
     let p = rc.platform.inputs();
     problem.w_inv = weights::w_inv::<T, C>(p, control);
-    problem.nu = null_space::objective::<T, C>(control, rc, task.state, task.kins);
+    problem.nu = null_space::objective::<T, C>(control, rc, task.state, task.kins, task.nominal);
     problem.damping = Some((control.damping_threshold, control.damping_max));
     let (mut v, damped) = problem.solve()?;
     if damped {

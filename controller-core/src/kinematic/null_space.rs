@@ -24,6 +24,56 @@ pub fn bound_repulsion<T: Real>(rp: &ControlConfig<T>, q: T, lo: T, hi: T) -> T 
     }
 }
 
+/// A robot's nominal virtual arm for the base-follows term of [`objective`], in the
+/// platform frame: the mean of its arms' nominal end-effector places `(x, y)` (m),
+/// and the bearing `b_n` (rad) and reach `ρ_n` (m) of that place from the mean mount
+/// point. It depends on the configuration only (`mount`, `q_nominal[0]`, `reach`),
+/// so a controller computes it once ([`Nominal::of`]) instead of every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nominal<T> {
+    /// Mean nominal end-effector place, platform frame, m.
+    pub x: T,
+    /// As `x`, lateral, m.
+    pub y: T,
+    /// Its bearing `b_n` from the mean mount point, rad.
+    pub bearing: T,
+    /// Its distance `ρ_n` from the mean mount point, m.
+    pub reach: T,
+}
+
+impl<T: Real> Nominal<T> {
+    /// The nominal virtual arm of robot configuration `rc`.
+    ///
+    /// ```
+    /// use comanip_core::{kinematic::null_space::Nominal, ArmConfig, Platform, RobotConfig};
+    ///
+    /// let mut arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+    /// arm.reach = 0.5;
+    /// let rc = RobotConfig::new(Platform::Unicycle, 0.3, [0.0; 3], arm);
+    /// let n: Nominal<f64> = Nominal::of(&rc);
+    /// // straight ahead of the mount at the arm's reach
+    /// assert!((n.x - 0.7).abs() < 1e-15 && n.y == 0.0 && n.bearing == 0.0);
+    /// assert!((n.reach - 0.5).abs() < 1e-15);
+    /// ```
+    pub fn of(rc: &RobotConfig<T>) -> Self {
+        let inv_n = T::ONE / T::of_usize(rc.n_arms);
+        let (mut nx, mut ny, mut mx, mut my) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
+        for arm in rc.arms() {
+            let (sb, cb) = Real::sin_cos(arm.q_nominal[0]);
+            nx += (arm.mount[0] + arm.reach * cb) * inv_n;
+            ny += (arm.mount[1] + arm.reach * sb) * inv_n;
+            mx += arm.mount[0] * inv_n;
+            my += arm.mount[1] * inv_n;
+        }
+        Nominal {
+            x: nx,
+            y: ny,
+            bearing: Real::atan2(ny - my, nx - mx),
+            reach: Real::hypot(nx - mx, ny - my),
+        }
+    }
+}
+
 /// The robust mode's null-space objective ν (DESIGN §4.5).
 ///
 /// - Joint ranges: [`bound_repulsion`] for every joint near a bound.
@@ -46,16 +96,15 @@ pub fn objective<T: Real, const C: usize>(
     rc: &RobotConfig<T>,
     st: &RobotState<T>,
     kins: &[Option<ArmKinematics<T>>],
+    nominal: &Nominal<T>,
 ) -> SVector<T, C> {
     let p = rc.platform.inputs();
     let omega_idx = p - 1;
     let mut nu = SVector::<T, C>::zeros();
     let inv_n = T::ONE / T::of_usize(rc.n_arms);
     let (sp, cp) = Real::sin_cos(st.pose[2]);
-    // Means over the arms: end-effector and mount (world), nominal end-effector
-    // and mount (platform frame).
+    // Means over the arms: end-effector and mount (world).
     let (mut hx, mut hy, mut px, mut py) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
-    let (mut nx, mut ny, mut mx, mut my) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
     for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
         for k in 1..JOINTS {
             let qn = arm.q_nominal.get(k).copied().unwrap_or(T::ZERO);
@@ -80,15 +129,9 @@ pub fn objective<T: Real, const C: usize>(
             px += kin.mount[0] * inv_n;
             py += kin.mount[1] * inv_n;
         }
-        let (sb, cb) = Real::sin_cos(arm.q_nominal[0]);
-        nx += (arm.mount[0] + arm.reach * cb) * inv_n;
-        ny += (arm.mount[1] + arm.reach * sb) * inv_n;
-        mx += arm.mount[0] * inv_n;
-        my += arm.mount[1] * inv_n;
     }
     let (dx, dy) = (hx - px, hy - py);
-    let bn = Real::atan2(ny - my, nx - mx);
-    let rho_n = Real::hypot(nx - mx, ny - my);
+    let (nx, ny, bn, rho_n) = (nominal.x, nominal.y, nominal.bearing, nominal.reach);
     let a = Real::wrap_angle(Real::atan2(dy, dx) - st.pose[2] - bn);
     add_at(&mut nu, omega_idx, 0, rp.base_heading_gain * a);
     if rc.platform == Platform::Omnidirectional {
@@ -169,12 +212,12 @@ mod tests {
             )),
             None,
         ];
-        let free = objective::<f64, 6>(&c, &rc, &st, &kins);
+        let free = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc));
         // q2 at 0.7 of a range ending at 0.8: pushed back by 3 · (0.7 − 0.6)
         rc.arms[0].q_max[1] = 0.8;
         // q1 at 0.1 of a range starting at 0: pushed up by 3 · 0.1
         rc.arms[0].q_min[0] = 0.0;
-        let near = objective::<f64, 6>(&c, &rc, &st, &kins);
+        let near = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc));
         let d = near - free;
         // inputs [u, ω, q̇1, q̇2, q̇3, q̇4]
         assert!(
@@ -204,10 +247,10 @@ mod tests {
         let st = RobotState::initial(&rc);
         let kin = |a: usize| crate::robot::arm_kinematics(0.3, &rc.arms[a], &st.pose, &st.q[a]);
         let kins = [Some(kin(0)), Some(kin(1))];
-        let free = objective::<f64, 10>(&c, &rc, &st, &kins);
+        let free = objective::<f64, 10>(&c, &rc, &st, &kins, &Nominal::of(&rc));
         // arm 2's q3 at -0.9 with its range starting at -1.0: pushed up by 3 · 0.1
         rc.arms[1].q_min[2] = -1.0;
-        let near = objective::<f64, 10>(&c, &rc, &st, &kins);
+        let near = objective::<f64, 10>(&c, &rc, &st, &kins, &Nominal::of(&rc));
         let d = near - free;
         assert!((d[2 + 4 + 2] - 0.3).abs() < 1e-14, "{d}");
         assert!(
@@ -229,7 +272,7 @@ mod tests {
         let mut st = RobotState::initial(&rc);
         st.q[0][0] = 0.8;
         let k = crate::robot::arm_kinematics(0.3, &rc.arms[0], &st.pose, &st.q[0]);
-        let nu = objective::<f64, 6>(&c, &rc, &st, &[Some(k), None]);
+        let nu = objective::<f64, 6>(&c, &rc, &st, &[Some(k), None], &Nominal::of(&rc));
         // the arm's bearing in the platform frame and its reach, from its kinematics
         let (dx, dy) = (k.h[0] - k.mount[0], k.h[1] - k.mount[1]);
         let bearing = dy.atan2(dx) - 0.3;

@@ -290,7 +290,17 @@ fn robot_parts(
         hdot[a] = [xr[3 * (e + a)], xr[3 * (e + a) + 1], xr[3 * (e + a) + 2]];
     }
     let prev = RobotCommand::zero();
-    let task = RobotTask::new(rc, st, &kins, (&hd, &hdot), &cfg.gains, &prev, 0.01);
+    let nominal = null_space::Nominal::of(rc);
+    let task = RobotTask::new(
+        rc,
+        st,
+        &kins,
+        (&hd, &hdot),
+        &cfg.gains,
+        &prev,
+        0.01,
+        &nominal,
+    );
     let target: Vec<f64> = task.target[..rc.n_arms].iter().flatten().copied().collect();
     close(&w("target"), &target, &case.rows[&format!("target {i}")]);
     if cfg.control.mode != ControlMode::Robust {
@@ -320,7 +330,7 @@ fn solve_parts<const R: usize, const C: usize>(
         w_inv.as_slice(),
         &case.rows[&format!("w_inv {i}")],
     );
-    let nu = null_space::objective::<f64, C>(c, rc, task.state, task.kins);
+    let nu = null_space::objective::<f64, C>(c, rc, task.state, task.kins, task.nominal);
     close(&w("nu"), nu.as_slice(), &case.rows[&format!("nu {i}")]);
     let mut j = SMatrix::<f64, R, C>::zeros();
     for a in 0..rc.n_arms {
