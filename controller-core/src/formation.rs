@@ -9,7 +9,7 @@
 use crate::config::{Gains, MAX_EE, MAX_ZETA};
 use crate::error::Error;
 use crate::kinds::Weighting;
-use crate::scalar::Real;
+use crate::scalar::{all_finite, Real};
 
 /// A point or vector in the inertial frame, m.
 pub type Vec3<T> = [T; 3];
@@ -266,7 +266,7 @@ pub fn formation_law<T: Real>(
     *out.lyapunov = v;
     f.inverse(zeta_d, out.ee_d);
     f.inverse_jacobian_apply(out.zeta, &xi, out.xdot_ref);
-    let finite = |p: &Points<T>| p.iter().take(m).flatten().all(|x| Real::is_finite(*x));
+    let finite = |p: &Points<T>| all_finite(p.get(..m).unwrap_or(p));
     if !Real::is_finite(v) || !finite(out.xdot_ref) || !finite(out.ee_d) {
         return Err(Error::NonFinite);
     }

@@ -4,7 +4,7 @@
 
 use crate::config::{ArmConfig, FleetConfig, RobotConfig, JOINTS, MAX_ARMS, MAX_EE};
 use crate::kinds::Platform;
-use crate::scalar::Real;
+use crate::scalar::{all_finite, Real};
 
 /// Maximum number of velocity inputs of one robot: 3 platform inputs + 2 × 4 joints.
 pub const MAX_INPUTS: usize = 3 + MAX_ARMS * JOINTS;
@@ -52,13 +52,8 @@ impl<T: Real> RobotState<T> {
     }
     /// True when the pose and the joints of the robot's arms are all finite.
     pub fn is_finite(&self, n_arms: usize) -> bool {
-        self.pose.iter().all(|x| Real::is_finite(*x))
-            && self
-                .q
-                .iter()
-                .take(n_arms)
-                .flatten()
-                .all(|x| Real::is_finite(*x))
+        let q = self.q.get(..n_arms).unwrap_or(&self.q);
+        all_finite(core::slice::from_ref(&self.pose)) && all_finite(q)
     }
 }
 
@@ -75,10 +70,7 @@ impl<T: Real> RobotCommand<T> {
     }
     /// True when every field is finite.
     pub fn is_finite(&self) -> bool {
-        [self.u, self.u_lat, self.omega, self.delta]
-            .iter()
-            .chain(self.dq.iter().flatten())
-            .all(|x| Real::is_finite(*x))
+        all_finite(&[[self.u, self.u_lat, self.omega, self.delta]]) && all_finite(&self.dq)
     }
 }
 

@@ -240,9 +240,54 @@ impl Real for f32 {
     }
 }
 
+/// True when every entry of `rows` is finite. One sum first: a sum of finite values
+/// is finite unless it overflows, and a NaN or an infinity makes it NaN or infinite;
+/// only a non-finite sum has the entries checked one by one. (An addition is one
+/// instruction on an FPU, a finiteness test several.)
+///
+/// ```
+/// use comanip_core::scalar::all_finite;
+///
+/// assert!(all_finite(&[[1.0, -2.0], [3.0, 4.0]]));
+/// assert!(all_finite(&[[f64::MAX, f64::MAX]]), "the sum overflows, the entries are finite");
+/// assert!(!all_finite(&[[1.0, f64::NAN]]) && !all_finite(&[[f64::INFINITY, f64::NEG_INFINITY]]));
+/// ```
+pub fn all_finite<T: Real, const N: usize>(rows: &[[T; N]]) -> bool {
+    let mut sum = T::ZERO;
+    for r in rows {
+        for x in r {
+            sum += *x;
+        }
+    }
+    Real::is_finite(sum) || rows.iter().flatten().all(|x| Real::is_finite(*x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::Real;
+
+    /// Against the entry-by-entry test, for every placement of a special value.
+    #[test]
+    fn all_finite_is_every_entry_finite() {
+        let specials = [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MAX,
+            -f32::MAX,
+            1.0,
+        ];
+        for a in specials {
+            for b in specials {
+                for c in specials {
+                    let rows = [[a, 2.0], [b, c]];
+                    let each = rows.iter().flatten().all(|x| x.is_finite());
+                    assert_eq!(super::all_finite(&rows), each, "{rows:?}");
+                }
+            }
+        }
+        assert!(super::all_finite::<f64, 3>(&[]));
+    }
 
     #[test]
     fn wrap_angle_range() {

@@ -22,7 +22,7 @@ use crate::formation::Vec3;
 use crate::kinds::{ControlMode, Platform};
 use crate::linalg::put;
 use crate::robot::{ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
-use crate::scalar::Real;
+use crate::scalar::{all_finite, Real};
 use crate::status::Status;
 use nalgebra::{SMatrix, SVector};
 
@@ -189,19 +189,31 @@ fn task_system<T: Real, const R: usize, const C: usize>(
 
 /// Solves eq. 8 for one robot. Returns the robot's velocity vector (first `C`
 /// entries) or `None` when the undamped system is singular or the result not finite.
-/// Paper mode: W = I, ν = 0, no damping; robust mode: [`robust_solve`].
+/// Paper mode: W = I, ν = 0, no damping; robust mode: the weights
+/// ([`weights::w_inv`]), the null-space objective ([`null_space::objective`]) and
+/// variable damping, solved by [`robust_solve`].
 fn solve_robot<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
     status: &mut Status,
 ) -> Option<[T; MAX_INPUTS]> {
-    let mut problem = solve::Problem::<T, R, C>::new(
-        SMatrix::zeros(),
-        SVector::zeros(),
-        SVector::repeat(T::ONE),
-        SVector::zeros(),
-        None,
-    );
+    // W⁻¹, ν and the damping of the mode, each built once in place.
+    let (w_inv, nu, damping) = match control.mode {
+        ControlMode::Paper => (SVector::repeat(T::ONE), SVector::zeros(), None),
+        ControlMode::Robust => (
+            weights::w_inv::<T, C>(task.config.platform.inputs(), control),
+            null_space::objective::<T, C>(
+                control,
+                task.config,
+                task.state,
+                task.kins,
+                task.nominal,
+            ),
+            Some((control.damping_threshold, control.damping_max)),
+        ),
+    };
+    let mut problem =
+        solve::Problem::<T, R, C>::new(SMatrix::zeros(), SVector::zeros(), w_inv, nu, damping);
     task_system(task, &mut problem);
     let v: SVector<T, C> = match control.mode {
         ControlMode::Paper => problem.solve()?.0,
@@ -211,11 +223,11 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
     for (o, x) in out.iter_mut().zip(v.iter()) {
         *o = *x;
     }
-    out.iter().all(|x| Real::is_finite(*x)).then_some(out)
+    all_finite(core::slice::from_ref(&out)).then_some(out)
 }
 
-/// The robust mode's solve (DESIGN §4.5): weights, damping and null-space objective,
-/// the car-like yaw clamp with re-solve, the joint ranges with re-solve, then the
+/// The robust mode's solve (DESIGN §4.5) of a `problem` with its weights, damping and
+/// null-space objective: the solve, the car-like yaw clamp with re-solve, the joint ranges with re-solve, then the
 /// velocity and acceleration limits.
 fn robust_solve<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
@@ -225,9 +237,6 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
 ) -> Option<SVector<T, C>> {
     let rc = task.config;
     let p = rc.platform.inputs();
-    problem.w_inv = weights::w_inv::<T, C>(p, control);
-    problem.nu = null_space::objective::<T, C>(control, rc, task.state, task.kins, task.nominal);
-    problem.damping = Some((control.damping_threshold, control.damping_max));
     let (mut v, damped) = problem.solve()?;
     if damped {
         status.set(Status::DAMPED);
