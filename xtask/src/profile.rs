@@ -32,6 +32,9 @@ struct Symbol {
     name: String,
 }
 
+/// Per symbol (index into the symbol list): instructions and entries per period.
+type PerPeriod = Vec<(usize, u64, u64)>;
+
 /// Per symbol (raw name): instructions executed, and entries (executions of its
 /// first address).
 type Counts = BTreeMap<String, (u64, u64)>;
@@ -174,7 +177,12 @@ fn tidy(name: &str) -> String {
 /// `cargo xtask profile-m0 [--check]`: writes (or, with `check`, checks) the table.
 pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
     let (syms, per_step) = per_period(root, M0)?;
-    let t = table(&rows(&syms, &per_step), 20);
+    let t = table(
+        &rows(&syms, &per_step),
+        20,
+        "`cargo xtask footprint` (`profile-m0` alone)",
+        "Cortex-M0",
+    );
     let path = root.join("docs").join("BENCHMARKS.md");
     if check {
         return crate::firmware::check_section(&path, BEGIN, END, &t);
@@ -196,7 +204,15 @@ pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
 /// file is written.
 pub fn profile_m4f(root: &Path, top: usize) -> Result<(), String> {
     let (syms, per_step) = per_period(root, M4F)?;
-    print!("{}", table(&rows(&syms, &per_step), top));
+    print!(
+        "{}",
+        table(
+            &rows(&syms, &per_step),
+            top,
+            "`cargo xtask profile-m4f`",
+            "Cortex-M4F"
+        )
+    );
     Ok(())
 }
 
@@ -209,7 +225,7 @@ fn rows<'a>(syms: &'a [Symbol], per: &[(usize, u64, u64)]) -> Vec<(&'a Symbol, u
 
 /// Instructions and entries per closed-loop period and symbol, from the traces of
 /// the two step counts of [`STEPS`] on `board`.
-fn per_period(root: &Path, board: Board) -> Result<(Vec<Symbol>, Vec<(usize, u64, u64)>), String> {
+fn per_period(root: &Path, board: Board) -> Result<(Vec<Symbol>, PerPeriod), String> {
     let (a, _) = counts(root, board, STEPS.0)?;
     let (b, syms) = counts(root, board, STEPS.1)?;
     let by_raw: BTreeMap<&str, usize> = syms
@@ -231,7 +247,7 @@ fn per_period(root: &Path, board: Board) -> Result<(Vec<Symbol>, Vec<(usize, u64
 }
 
 /// The markdown of the profile: totals by kind, then the `top` costliest routines.
-fn table(per_step: &[(&Symbol, u64, u64)], top_n: usize) -> String {
+fn table(per_step: &[(&Symbol, u64, u64)], top_n: usize, by: &str, board: &str) -> String {
     use std::fmt::Write as _;
     let total: u64 = per_step.iter().map(|r| r.1).sum();
     let mut kinds: BTreeMap<&str, (u64, u64)> = BTreeMap::new();
@@ -243,8 +259,8 @@ fn table(per_step: &[(&Symbol, u64, u64)], top_n: usize) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "Measured by `cargo xtask footprint` (`profile-m0` alone): the paper-4 firmware of \
-         the table above on the Cortex-M0, built for a {}- and a {}-step run, each traced by \
+        "Measured by {by}: the paper-4 firmware of \
+         the table above on the {board}, built for a {}- and a {}-step run, each traced by \
          QEMU (`-singlestep -d exec,nochain`); every executed address is attributed to its ELF \
          symbol (`llvm-nm`), and the difference of the two runs per closed-loop period \
          (controller step, plant step, the loop's hash and timing) is {total} instructions. \
