@@ -67,9 +67,20 @@ pub struct Controller<T> {
     nominal: [Nominal<T>; MAX_ROBOTS],
 }
 
-/// [`Nominal::of`] every robot of `cfg` (the entries past them: of the unused slots).
+/// [`Nominal::of`] every robot of `cfg` (zero past them), read in place: no copy
+/// of the robots' configurations on the stack.
 fn nominals<T: Real>(cfg: &FleetConfig<T>) -> [Nominal<T>; MAX_ROBOTS] {
-    cfg.robots.map(|r| Nominal::of(&r))
+    let zero = Nominal {
+        x: T::ZERO,
+        y: T::ZERO,
+        bearing: T::ZERO,
+        reach: T::ZERO,
+    };
+    let mut n = [zero; MAX_ROBOTS];
+    for (n, r) in n.iter_mut().zip(cfg.robots()) {
+        *n = Nominal::of(r);
+    }
+    n
 }
 
 impl<T: Real> Controller<T> {
