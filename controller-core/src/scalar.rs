@@ -240,10 +240,22 @@ impl Real for f32 {
     }
 }
 
-/// True when every entry of `rows` is finite. One sum first: a sum of finite values
-/// is finite unless it overflows, and a NaN or an infinity makes it NaN or infinite;
-/// only a non-finite sum has the entries checked one by one. (An addition is one
-/// instruction on an FPU, a finiteness test several.)
+/// Whether this target adds floats in hardware (x86, AArch64, ARM's hard-float ABI,
+/// RISC-V's F extension): then [`all_finite`] adds first, otherwise (soft float, e.g.
+/// the Cortex-M0) it tests each entry, as an addition there costs ≈ 60–85
+/// instructions and a finiteness test a few.
+const HARD_FLOAT: bool = cfg!(any(
+    target_arch = "x86_64",
+    target_feature = "sse2",
+    target_arch = "aarch64",
+    target_abi = "eabihf",
+    target_feature = "f"
+));
+
+/// True when every entry of `rows` is finite. With a hardware FPU ([`HARD_FLOAT`])
+/// one sum first: a sum of finite values is finite unless it overflows, and a NaN or
+/// an infinity makes it NaN or infinite; only a non-finite sum has the entries
+/// checked one by one (an addition is one instruction, a finiteness test several).
 ///
 /// ```
 /// use comanip_core::scalar::all_finite;
@@ -253,13 +265,17 @@ impl Real for f32 {
 /// assert!(!all_finite(&[[1.0, f64::NAN]]) && !all_finite(&[[f64::INFINITY, f64::NEG_INFINITY]]));
 /// ```
 pub fn all_finite<T: Real, const N: usize>(rows: &[[T; N]]) -> bool {
+    let each = || rows.iter().flatten().all(|x| Real::is_finite(*x));
+    if !HARD_FLOAT {
+        return each();
+    }
     let mut sum = T::ZERO;
     for r in rows {
         for x in r {
             sum += *x;
         }
     }
-    Real::is_finite(sum) || rows.iter().flatten().all(|x| Real::is_finite(*x))
+    Real::is_finite(sum) || each()
 }
 
 #[cfg(test)]
