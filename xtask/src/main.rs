@@ -192,7 +192,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|profile-m0 [--check]|profile-m4f [N]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|profile-m0 [--check]|profile-m4f [N] [--lines]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -265,8 +265,9 @@ fn main() -> ExitCode {
         Some("footprint-robot") => capi_robot::footprint(&root(), false),
         Some("footprint-capi") => capi_fleet::footprint(&root(), false),
         Some("profile-m4f") => {
-            let top = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(40);
-            profile::profile_m4f(&root(), top)
+            let top = args.iter().find_map(|a| a.parse().ok()).unwrap_or(40);
+            let lines = args.iter().any(|a| a == "--lines");
+            profile::profile_m4f(&root(), top, lines)
         }
         Some("profile-m0") => {
             profile::profile_m0(&root(), args.get(1).is_some_and(|a| a == "--check"))

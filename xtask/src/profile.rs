@@ -82,8 +82,17 @@ fn holder(syms: &[Symbol], pc: u32) -> Option<usize> {
     syms.partition_point(|s| s.addr <= pc).checked_sub(1)
 }
 
-/// Builds the firmware for `steps`, traces it under QEMU and counts per symbol.
-fn counts(root: &Path, board: Board, steps: u32) -> Result<(Counts, Vec<Symbol>), String> {
+/// One traced run: counts per symbol, the symbols, executions per address, the ELF.
+struct Traced {
+    counts: Counts,
+    syms: Vec<Symbol>,
+    pcs: BTreeMap<u32, u64>,
+    elf: std::path::PathBuf,
+}
+
+/// Builds the firmware for `steps`, traces it under QEMU and counts per symbol and
+/// per address.
+fn counts(root: &Path, board: Board, steps: u32) -> Result<Traced, String> {
     let b = Build {
         board,
         fleet: fleet_file(root, "paper-4")?,
@@ -107,6 +116,7 @@ fn counts(root: &Path, board: Board, steps: u32) -> Result<(Counts, Vec<Symbol>)
     }
     let file = fs::File::open(&trace).map_err(|e| format!("{}: {e}", trace.display()))?;
     let mut c = Counts::new();
+    let mut pcs = BTreeMap::new();
     for line in BufReader::new(file).lines() {
         let line = line.map_err(|e| format!("{}: {e}", trace.display()))?;
         // `Trace 0: 0xHOST [FLAGS/PC/…] symbol`
@@ -115,6 +125,7 @@ fn counts(root: &Path, board: Board, steps: u32) -> Result<(Counts, Vec<Symbol>)
             .and_then(|(_, r)| r.split('/').nth(1))
             .and_then(|p| u32::from_str_radix(p, 16).ok());
         let Some(pc) = pc else { continue };
+        *pcs.entry(pc).or_default() += 1;
         if let Some(s) = holder(&syms, pc).and_then(|i| syms.get(i)) {
             let e = c.entry(s.raw.clone()).or_default();
             e.0 += 1;
@@ -122,7 +133,17 @@ fn counts(root: &Path, board: Board, steps: u32) -> Result<(Counts, Vec<Symbol>)
         }
     }
     let _ = fs::remove_file(&trace);
-    Ok((c, syms))
+    // kept per step count: the two runs' ELFs differ
+    let kept = b
+        .target_dir(root)
+        .join(format!("profile-{}-{steps}.elf", board.target));
+    fs::copy(&elf, &kept).map_err(|e| format!("{}: {e}", kept.display()))?;
+    Ok(Traced {
+        counts: c,
+        syms,
+        pcs,
+        elf: kept,
+    })
 }
 
 /// The kind of a routine, from its name. `__aeabi_lmul` (64-bit multiply) and
@@ -176,7 +197,8 @@ fn tidy(name: &str) -> String {
 
 /// `cargo xtask profile-m0 [--check]`: writes (or, with `check`, checks) the table.
 pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
-    let (syms, per_step) = per_period(root, M0)?;
+    let a = counts(root, M0, STEPS.0)?;
+    let (syms, per_step) = per_period(&a, counts(root, M0, STEPS.1)?);
     let t = table(
         &rows(&syms, &per_step),
         20,
@@ -199,20 +221,19 @@ pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// `cargo xtask profile-m4f [N]`: the same trace on the Cortex-M4F (mps2-an386),
+/// `cargo xtask profile-m4f [N] [--lines]`: the same trace on the Cortex-M4F (mps2-an386),
 /// printed with the N (default 40) costliest routines, for optimisation work; no
-/// file is written.
-pub fn profile_m4f(root: &Path, top: usize) -> Result<(), String> {
-    let (syms, per_step) = per_period(root, M4F)?;
-    print!(
-        "{}",
-        table(
-            &rows(&syms, &per_step),
-            top,
-            "`cargo xtask profile-m4f`",
-            "Cortex-M4F"
-        )
-    );
+/// file is written. With `--lines` first the inline-aware tables (`llvm-symbolizer`):
+/// the N costliest inlined functions (inclusive) and source lines (exclusive).
+pub fn profile_m4f(root: &Path, top: usize, lines: bool) -> Result<(), String> {
+    let a = counts(root, M4F, STEPS.0)?;
+    let b = counts(root, M4F, STEPS.1)?;
+    if lines {
+        print!("{}", inlined::tables(&a, &b, top)?);
+    }
+    let (syms, per_step) = per_period(&a, b);
+    let by = "`cargo xtask profile-m4f`";
+    print!("{}", table(&rows(&syms, &per_step), top, by, "Cortex-M4F"));
     Ok(())
 }
 
@@ -223,27 +244,28 @@ fn rows<'a>(syms: &'a [Symbol], per: &[(usize, u64, u64)]) -> Vec<(&'a Symbol, u
         .collect()
 }
 
-/// Instructions and entries per closed-loop period and symbol, from the traces of
-/// the two step counts of [`STEPS`] on `board`.
-fn per_period(root: &Path, board: Board) -> Result<(Vec<Symbol>, PerPeriod), String> {
-    let (a, _) = counts(root, board, STEPS.0)?;
-    let (b, syms) = counts(root, board, STEPS.1)?;
-    let by_raw: BTreeMap<&str, usize> = syms
+/// Instructions and entries per closed-loop period and symbol, from the traces `a`
+/// and `b` of the two step counts of [`STEPS`].
+fn per_period(a: &Traced, b: Traced) -> (Vec<Symbol>, PerPeriod) {
+    let by_raw: BTreeMap<&str, usize> = b
+        .syms
         .iter()
         .enumerate()
         .map(|(i, s)| (s.raw.as_str(), i))
         .collect();
     let n = u64::from(STEPS.1 - STEPS.0);
     let per_step = b
+        .counts
         .iter()
         .filter_map(|(raw, &(ins, ent))| {
-            let (ia, ea) = a.get(raw).copied().unwrap_or_default();
+            let (ia, ea) = a.counts.get(raw).copied().unwrap_or_default();
             let i = *by_raw.get(raw.as_str())?;
             Some((i, ins.saturating_sub(ia) / n, ent.saturating_sub(ea) / n))
         })
         .filter(|r| r.1 > 0)
         .collect();
-    Ok((syms, per_step))
+    drop(by_raw);
+    (b.syms, per_step)
 }
 
 /// The markdown of the profile: totals by kind, then the `top` costliest routines.
@@ -294,4 +316,108 @@ fn table(per_step: &[(&Symbol, u64, u64)], top_n: usize, by: &str, board: &str) 
         );
     }
     t
+}
+
+/// Attribution to inlined functions and source lines (`llvm-symbolizer --inlining`
+/// on the traced ELFs' debug information): what the per-symbol table cannot show
+/// when LTO has inlined the whole step into a few symbols.
+mod inlined {
+    use super::{Traced, STEPS};
+    use std::collections::BTreeMap;
+    use std::fmt::Write as _;
+    use std::io::Write as _;
+    use std::process::{Command, Stdio};
+
+    /// Instructions per inlined function or per source line.
+    type ByName = BTreeMap<String, i64>;
+
+    /// Each traced address's execution count and inline chain, innermost first, as
+    /// (function, file:line:column).
+    type Chains = Vec<(u64, Vec<(String, String)>)>;
+
+    fn chains(t: &Traced) -> Result<Chains, String> {
+        let mut child = Command::new("llvm-symbolizer")
+            .args(["--inlining", "--functions=short", "-C", "--obj"])
+            .arg(&t.elf)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .spawn()
+            .map_err(|e| format!("llvm-symbolizer (Debian package llvm): {e}"))?;
+        let input: String = t.pcs.keys().map(|a| format!("{a:#x}\n")).collect();
+        child
+            .stdin
+            .take()
+            .ok_or("llvm-symbolizer: no stdin")?
+            .write_all(input.as_bytes())
+            .map_err(|e| e.to_string())?;
+        let out = child.wait_with_output().map_err(|e| e.to_string())?;
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let blocks: Vec<&str> = text.trim_end().split("\n\n").collect();
+        if blocks.len() != t.pcs.len() {
+            return Err("llvm-symbolizer: one answer per address expected".into());
+        }
+        Ok(t.pcs
+            .values()
+            .zip(blocks)
+            .map(|(&n, b)| {
+                let l: Vec<&str> = b.lines().collect();
+                let frames = l
+                    .chunks(2)
+                    .filter_map(|c| {
+                        let file = c.get(1)?.rsplit('/').next()?;
+                        Some((c.first()?.to_string(), file.to_string()))
+                    })
+                    .collect();
+                (n, frames)
+            })
+            .collect())
+    }
+
+    /// Inclusive counts per function of the inline chains (each function once per
+    /// address) and exclusive counts per source line of the innermost function.
+    fn by_name(t: &Traced) -> Result<(ByName, ByName), String> {
+        let (mut incl, mut excl) = (ByName::new(), ByName::new());
+        for (n, frames) in chains(t)? {
+            let n = i64::try_from(n).unwrap_or(i64::MAX);
+            if let Some((f, line)) = frames.first() {
+                *excl.entry(format!("`{f}` {line}")).or_default() += n;
+            }
+            let mut seen: Vec<&str> = Vec::new();
+            for (f, _) in &frames {
+                if !seen.contains(&f.as_str()) {
+                    seen.push(f);
+                    *incl.entry(format!("`{f}`")).or_default() += n;
+                }
+            }
+        }
+        Ok((incl, excl))
+    }
+
+    /// The two tables, the `top` largest rows each, per period (the difference of
+    /// the runs `a` and `b` divided by their step difference).
+    pub(super) fn tables(a: &Traced, b: &Traced, top: usize) -> Result<String, String> {
+        let ((ia, ea), (ib, eb)) = (by_name(a)?, by_name(b)?);
+        let n = i64::from(STEPS.1 - STEPS.0);
+        let mut t = String::new();
+        for (title, x, y) in [
+            ("inlined function (inclusive)", &ia, &ib),
+            (
+                "source line of the innermost function (exclusive)",
+                &ea,
+                &eb,
+            ),
+        ] {
+            let mut rows: Vec<(i64, &String)> = y
+                .iter()
+                .map(|(k, v)| ((v - x.get(k).copied().unwrap_or(0)) / n, k))
+                .filter(|r| r.0 > 0)
+                .collect();
+            rows.sort_by(|p, q| q.0.cmp(&p.0).then(p.1.cmp(q.1)));
+            let _ = writeln!(t, "\n| {title} | instructions / period |\n|---|---|");
+            for (v, k) in rows.iter().take(top) {
+                let _ = writeln!(t, "| {k} | {v} |");
+            }
+        }
+        Ok(t)
+    }
 }
