@@ -369,10 +369,10 @@ pub fn check_step<T: Real>(
         zeta_d_dot: r.zeta_d_dot.map(T::of),
     });
     let mut out = Output::<T>::zero();
-    for c in out.commands.iter_mut() {
-        c.u = T::of(7.0); // garbage the step must overwrite
-        c.dq[1][3] = T::of(-7.0);
-    }
+    let mut garbage = RobotCommand::zero();
+    garbage.u = T::of(7.0); // the step must overwrite the fleet's entries
+    garbage.dq[1][3] = T::of(-7.0);
+    out.commands = [garbage; MAX_ROBOTS];
     let tt = T::of(t);
     match ctl.step(tt, &states, reference.as_ref(), &mut out) {
         Err(e) => {
@@ -392,8 +392,9 @@ pub fn check_step<T: Real>(
                     );
                 }
             }
+            // `Output::commands`: a step leaves the entries past the fleet as they were
             for c in out.commands.iter().skip(cfg.n_robots) {
-                assert_eq!(*c, RobotCommand::zero(), "command past n_robots");
+                assert_eq!(*c, garbage, "command past n_robots written");
             }
             assert!(
                 out.lyapunov.to_f64().is_finite() && out.lyapunov >= T::ZERO,
