@@ -227,8 +227,8 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
 }
 
 /// The robust mode's solve (DESIGN §4.5) of a `problem` with its weights, damping and
-/// null-space objective: the solve, the car-like yaw clamp with re-solve, the joint ranges with re-solve, then the
-/// velocity and acceleration limits.
+/// null-space objective: the solve, the car-like yaw clamp with re-solve, the joint
+/// ranges with re-solve, then the velocity and acceleration limits.
 fn robust_solve<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
