@@ -264,7 +264,6 @@ fn per_period(a: &Traced, b: Traced) -> (Vec<Symbol>, PerPeriod) {
         })
         .filter(|r| r.1 > 0)
         .collect();
-    drop(by_raw);
     (b.syms, per_step)
 }
 
