@@ -183,12 +183,12 @@
 /**
  * Size in 8-byte words of the storage of a `double` controller.
  */
-#define COMANIP_CONTROLLER_WORDS 2368
+#define COMANIP_CONTROLLER_WORDS 2560
 
 /**
  * Size in 8-byte words of the storage of a `float` controller.
  */
-#define COMANIP_CONTROLLER_F_WORDS 1264
+#define COMANIP_CONTROLLER_F_WORDS 1344
 
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
@@ -313,12 +313,12 @@
 /**
  * Size in 8-byte words of the storage of a `double` robot controller.
  */
-#define COMANIP_ROBOT_CONTROLLER_WORDS 272
+#define COMANIP_ROBOT_CONTROLLER_WORDS 288
 
 /**
  * Size in 8-byte words of the storage of a `float` robot controller.
  */
-#define COMANIP_ROBOT_CONTROLLER_F_WORDS 144
+#define COMANIP_ROBOT_CONTROLLER_F_WORDS 152
 
 /**
  * Result of every API call. `COMANIP_OK` is 0; every other value is an error.

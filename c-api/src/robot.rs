@@ -28,9 +28,9 @@ pub const COMANIP_REPORT_LEN: usize = 72;
 /// silent) and is bringing its robot to rest.
 pub const COMANIP_FLAG_REFERENCE_STALE: u32 = 64;
 /// Size in 8-byte words of the storage of a `double` robot controller.
-pub const COMANIP_ROBOT_CONTROLLER_WORDS: usize = 272;
+pub const COMANIP_ROBOT_CONTROLLER_WORDS: usize = 288;
 /// Size in 8-byte words of the storage of a `float` robot controller.
-pub const COMANIP_ROBOT_CONTROLLER_F_WORDS: usize = 144;
+pub const COMANIP_ROBOT_CONTROLLER_F_WORDS: usize = 152;
 
 /// Caller-provided storage of a `double` robot controller (no allocation anywhere).
 /// Contents are private; initialise with `comanip_robot_init` before any other use.

@@ -7,9 +7,10 @@ use crate::config::{ConfigError, FleetConfig, MAX_EE, MAX_ROBOTS};
 use crate::coordinator::Coordinator;
 use crate::error::Error;
 use crate::formation::{Formation, Points, Vec3};
+use crate::kinematic::limits::Rates;
 use crate::kinematic::null_space::Nominal;
-use crate::kinematic::{robot_command, RobotTask};
-use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState};
+use crate::kinematic::{robot_command, Prepared, RobotTask};
+use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
 use crate::status::Status;
 use core::mem::MaybeUninit;
@@ -63,22 +64,29 @@ impl<T: Real> History<T> {
 pub struct Controller<T> {
     coordinator: Coordinator<T>,
     history: History<T>,
-    /// Each robot's nominal virtual arm, from the configuration (not per step).
-    nominal: [Nominal<T>; MAX_ROBOTS],
+    /// What each robot's robust solve needs of the configuration (not per step).
+    prepared: [Prepared<T>; MAX_ROBOTS],
 }
 
-/// [`Nominal::of`] every robot of `cfg` (zero past them), read in place: no copy
+/// [`Prepared::of`] every robot of `cfg` (zero past them), read in place: no copy
 /// of the robots' configurations on the stack.
-fn nominals<T: Real>(cfg: &FleetConfig<T>) -> [Nominal<T>; MAX_ROBOTS] {
-    let zero = Nominal {
-        x: T::ZERO,
-        y: T::ZERO,
-        bearing: T::ZERO,
-        reach: T::ZERO,
+fn prepare<T: Real>(cfg: &FleetConfig<T>) -> [Prepared<T>; MAX_ROBOTS] {
+    let zero = Prepared {
+        nominal: Nominal {
+            x: T::ZERO,
+            y: T::ZERO,
+            bearing: T::ZERO,
+            reach: T::ZERO,
+        },
+        rates: Rates {
+            speed: [T::ZERO; MAX_INPUTS],
+            ranged: false,
+            changing: false,
+        },
     };
     let mut n = [zero; MAX_ROBOTS];
     for (n, r) in n.iter_mut().zip(cfg.robots()) {
-        *n = Nominal::of(r);
+        *n = Prepared::of(&cfg.control, r);
     }
     n
 }
@@ -89,7 +97,7 @@ impl<T: Real> Controller<T> {
         Ok(Controller {
             coordinator: Coordinator::new(cfg)?,
             history: History::rest(),
-            nominal: nominals(&cfg),
+            prepared: prepare(&cfg),
         })
     }
 
@@ -125,7 +133,7 @@ impl<T: Real> Controller<T> {
         Ok(slot.write(Controller {
             coordinator: Coordinator::of_valid(cfg),
             history: History::rest(),
-            nominal: nominals(cfg),
+            prepared: prepare(cfg),
         }))
     }
 
@@ -166,7 +174,7 @@ impl<T: Real> Controller<T> {
     /// On error the controller is unchanged.
     pub fn retune(&mut self, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
         self.coordinator.retune(cfg)?;
-        self.nominal = nominals(self.config());
+        self.prepared = prepare(self.config());
         Ok(())
     }
 
@@ -293,9 +301,9 @@ impl<T: Real> Controller<T> {
         let per_robot = robots
             .iter()
             .zip(states)
-            .zip(&self.nominal)
+            .zip(&self.prepared)
             .zip(self.history.commands.iter_mut());
-        for (i, (((rc, st), nominal), last)) in per_robot.enumerate() {
+        for (i, (((rc, st), prepared), last)) in per_robot.enumerate() {
             // The robot's slice of the coordinator's output: what its own controller
             // would receive as its reference at this instant (DESIGN §12).
             let arms = e..e + rc.n_arms;
@@ -304,7 +312,7 @@ impl<T: Real> Controller<T> {
             let h_d = out.ee_d.get(arms.clone()).unwrap_or(&[]);
             let hdot = xdot_ref.get(arms).unwrap_or(&[]);
             let prev = *last;
-            let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt, nominal);
+            let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt, prepared);
             let mut robot_status = Status::default();
             let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);
@@ -322,7 +330,7 @@ impl<T: Real> Controller<T> {
 mod tests {
     use super::*;
     use crate::config::{ArmConfig, RobotConfig, Trajectory};
-    use crate::kinds::{Platform, TrajectoryKind};
+    use crate::kinds::{ControlMode, Platform, TrajectoryKind};
 
     fn fleet() -> FleetConfig<f64> {
         let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
@@ -468,6 +476,31 @@ mod tests {
         assert!(ctl.retune(&bad).is_err());
         assert_eq!(ctl.config().gains.k1, c2.gains.k1, "unchanged on error");
         assert_eq!(ctl.formation().m, 2);
+    }
+
+    #[test]
+    fn a_retuned_speed_limit_acts_as_in_a_new_controller() {
+        let mut cfg = fleet();
+        cfg.control.mode = ControlMode::Robust;
+        let st = states(&cfg);
+        let mut tuned = cfg;
+        (tuned.control.max_speed, tuned.control.max_joint_rate) = (0.001, 0.002);
+        let step = |ctl: &mut Controller<f64>| {
+            let mut out = Output::zero();
+            ctl.step(0.0, &st, None, &mut out).unwrap();
+            out.commands
+        };
+        let mut ctl = Controller::new(cfg).unwrap();
+        let free = step(&mut ctl.clone());
+        ctl.retune(&tuned).unwrap();
+        let limited = step(&mut ctl);
+        assert_eq!(limited, step(&mut Controller::new(tuned).unwrap()));
+        let fastest =
+            |c: &RobotCommand<f64>| (c.u.abs(), c.dq[0].iter().fold(0.0, |m, q| q.abs().max(m)));
+        let (u, dq) = fastest(&free[0]);
+        assert!(u > 0.001 && dq > 0.002, "the limits must bind: {u} {dq}");
+        let (u, dq) = fastest(&limited[0]);
+        assert!(u <= 0.001 && dq <= 0.002, "{u} {dq}");
     }
 
     #[test]

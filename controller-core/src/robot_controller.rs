@@ -12,7 +12,7 @@
 use crate::config::{ConfigError, ControlConfig, FleetConfig, Gains, RobotConfig, MAX_ARMS};
 use crate::error::Error;
 use crate::formation::Vec3;
-use crate::kinematic::null_space::Nominal;
+use crate::kinematic::Prepared;
 use crate::kinematic::{self, RobotTask};
 use crate::robot::{arm_kinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
@@ -166,8 +166,8 @@ pub struct RobotController<T> {
     rate: [Vec3<T>; MAX_ARMS],
     prev: RobotCommand<T>,
     last_t: Option<T>,
-    /// The robot's nominal virtual arm, from its configuration.
-    nominal: Nominal<T>,
+    /// What its robust solve needs of the configuration ([`Prepared::of`]).
+    prepared: Prepared<T>,
 }
 
 impl<T: Real> RobotController<T> {
@@ -186,7 +186,7 @@ impl<T: Real> RobotController<T> {
             rate: [[T::ZERO; 3]; MAX_ARMS],
             prev: RobotCommand::zero(),
             last_t: None,
-            nominal: Nominal::of(&config),
+            prepared: Prepared::of(&fleet.control, &config),
         })
     }
 
@@ -264,13 +264,13 @@ impl<T: Real> RobotController<T> {
             self.gains,
             self.control,
             self.period,
-            self.nominal,
+            self.prepared,
         ) = (
             next.config,
             next.gains,
             next.control,
             next.period,
-            next.nominal,
+            next.prepared,
         );
         Ok(())
     }
@@ -351,7 +351,7 @@ impl<T: Real> RobotController<T> {
             &self.gains,
             &self.prev,
             dt,
-            &self.nominal,
+            &self.prepared,
         );
         out.command = kinematic::robot_command(&self.control, self.robot, &task, &mut status)?;
         out.status = status;

@@ -107,9 +107,66 @@ pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConf
     )
 }
 
+/// A robot's velocity limits and which of its limit passes apply, from its
+/// configuration and the fleet's `[control]` limits only: a controller computes them
+/// once ([`Rates::of`], again on a retune) instead of every period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rates<T> {
+    /// Velocity limit of each input of `v = [v_p; q̇_arm1; q̇_arm2]` (m/s, rad/s; ∞
+    /// past the robot's inputs): the robot's own, else the fleet's.
+    pub speed: [T; MAX_INPUTS],
+    /// [`RobotConfig::has_joint_ranges`]: the joint-range passes apply.
+    pub ranged: bool,
+    /// [`RobotConfig::has_accel_limits`]: the acceleration-limit pass applies.
+    pub changing: bool,
+}
+
+impl<T: Real> Rates<T> {
+    /// The rates of robot `rc` under the fleet's `[control]` limits `control`.
+    ///
+    /// ```
+    /// use comanip_core::kinematic::limits::Rates;
+    /// use comanip_core::{ArmConfig, ControlConfig, Platform, RobotConfig};
+    ///
+    /// let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+    /// let mut rc = RobotConfig::new(Platform::Unicycle, 0.3, [0.0; 3], arm);
+    /// rc.max_speed = 0.5; // the robot's own; the others are the fleet's
+    /// let r = Rates::of(&ControlConfig::<f64>::default(), &rc);
+    /// assert_eq!(&r.speed[..6], &[0.5, 3.0, 3.0, 3.0, 3.0, 3.0]);
+    /// assert!(r.speed[6].is_infinite() && !r.ranged && !r.changing);
+    /// ```
+    pub fn of(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> Self {
+        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
+        let mut speed = [T::of(f64::INFINITY); MAX_INPUTS];
+        let p = rc.platform.inputs();
+        let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
+        for c in 0..p {
+            put_at(
+                &mut speed,
+                c,
+                if c == p - 1 { max_yaw_rate } else { max_speed },
+            );
+        }
+        for (a, arm) in rc.arms().iter().enumerate() {
+            for (k, dq_max) in arm.dq_max.iter().enumerate() {
+                put_at(
+                    &mut speed,
+                    p + JOINTS * a + k,
+                    or(*dq_max, control.max_joint_rate),
+                );
+            }
+        }
+        Rates {
+            speed,
+            ranged: rc.has_joint_ranges(),
+            changing: rc.has_accel_limits(),
+        }
+    }
+}
+
 impl<T: Real> Window<T> {
     /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`:
-    /// [`Window::unlimited`], then [`Window::limit`].
+    /// [`Window::unlimited`], then [`Window::limit`] with the robot's [`Rates::of`].
     pub fn new(
         control: &ControlConfig<T>,
         rc: &RobotConfig<T>,
@@ -118,7 +175,7 @@ impl<T: Real> Window<T> {
         dt: T,
     ) -> Self {
         let mut w = Self::unlimited(rc, prev);
-        w.limit(control, rc, st, dt);
+        w.limit(&Rates::of(control, rc), rc, st, dt);
         w
     }
 
@@ -139,36 +196,16 @@ impl<T: Real> Window<T> {
     }
 
     /// Sets the bounds of robot `rc` at state `st` for a period `dt` (s) on an
-    /// [`Window::unlimited`] window. A robot without joint ranges or acceleration
-    /// limits keeps ∓∞ there without evaluating their formulas (which give ∓∞ too).
-    pub fn limit(
-        &mut self,
-        control: &ControlConfig<T>,
-        rc: &RobotConfig<T>,
-        st: &RobotState<T>,
-        dt: T,
-    ) {
-        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
-        let p = rc.platform.inputs();
-        let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
-        for c in 0..p {
-            let speed = if c == p - 1 { max_yaw_rate } else { max_speed };
-            put_at(&mut self.speed, c, speed);
-        }
-        for (a, arm) in rc.arms().iter().enumerate() {
-            for (k, dq_max) in arm.dq_max.iter().enumerate() {
-                put_at(
-                    &mut self.speed,
-                    p + JOINTS * a + k,
-                    or(*dq_max, control.max_joint_rate),
-                );
-            }
-        }
-        self.ranged = rc.has_joint_ranges();
+    /// [`Window::unlimited`] window, given its [`Rates`]. A robot without joint ranges
+    /// or acceleration limits keeps ∓∞ there without evaluating their formulas (which
+    /// give ∓∞ too).
+    pub fn limit(&mut self, rates: &Rates<T>, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
+        self.speed = rates.speed;
+        self.ranged = rates.ranged;
         if self.ranged {
             self.joint_range_bounds(rc, st, dt);
         }
-        self.changing = rc.has_accel_limits();
+        self.changing = rates.changing;
         if self.changing {
             self.change_limits(rc, dt);
         }

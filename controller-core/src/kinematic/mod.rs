@@ -42,14 +42,35 @@ pub struct RobotTask<'a, T> {
     pub prev: &'a RobotCommand<T>,
     /// The control period this command holds for, s.
     pub dt: T,
-    /// The robot's nominal virtual arm (robust mode's null-space objective).
-    pub nominal: &'a null_space::Nominal<T>,
+    /// What the robust mode needs of the robot's configuration ([`Prepared::of`]).
+    pub prepared: &'a Prepared<T>,
+}
+
+/// What eq. 8's robust mode needs of a robot that depends only on its configuration
+/// and the fleet's `[control]` section: computed once by a controller (on creation and
+/// on a retune) instead of every period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prepared<T> {
+    /// The robot's nominal virtual arm (the null-space objective's base-follows term).
+    pub nominal: null_space::Nominal<T>,
+    /// Its velocity limits and which limit passes apply.
+    pub rates: limits::Rates<T>,
+}
+
+impl<T: Real> Prepared<T> {
+    /// Of robot `rc` under the fleet's `[control]` section `control`.
+    pub fn of(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> Self {
+        Prepared {
+            nominal: null_space::Nominal::of(rc),
+            rates: limits::Rates::of(control, rc),
+        }
+    }
 }
 
 impl<'a, T: Real> RobotTask<'a, T> {
     /// The task of a robot whose arms have kinematics `kins` and references
     /// `h_d`, `ḣ_ref` (per arm, m and m/s): target = [`task_velocity`] per arm.
-    /// `nominal` is [`null_space::Nominal::of`] the robot's configuration.
+    /// `prepared` is [`Prepared::of`] the robot's configuration.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         config: &'a RobotConfig<T>,
@@ -59,7 +80,7 @@ impl<'a, T: Real> RobotTask<'a, T> {
         gains: &Gains<T>,
         prev: &'a RobotCommand<T>,
         dt: T,
-        nominal: &'a null_space::Nominal<T>,
+        prepared: &'a Prepared<T>,
     ) -> Self {
         let mut target = [[T::ZERO; 3]; MAX_ARMS];
         for (a, tg) in target.iter_mut().enumerate().take(config.n_arms) {
@@ -76,7 +97,7 @@ impl<'a, T: Real> RobotTask<'a, T> {
             target,
             prev,
             dt,
-            nominal,
+            prepared,
         }
     }
 }
@@ -207,7 +228,7 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
                 task.config,
                 task.state,
                 task.kins,
-                task.nominal,
+                &task.prepared.nominal,
             ),
             Some((control.damping_threshold, control.damping_max)),
         ),
@@ -217,7 +238,7 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
     task_system(task, &mut problem);
     let v: SVector<T, C> = match control.mode {
         ControlMode::Paper => problem.solve()?.0,
-        ControlMode::Robust => robust_solve(control, task, &mut problem, status)?,
+        ControlMode::Robust => robust_solve(task, &mut problem, status)?,
     };
     let mut out = [T::ZERO; MAX_INPUTS];
     for (o, x) in out.iter_mut().zip(v.iter()) {
@@ -230,7 +251,6 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
 /// null-space objective: the solve, the car-like yaw clamp with re-solve, the joint
 /// ranges with re-solve, then the velocity and acceleration limits.
 fn robust_solve<T: Real, const R: usize, const C: usize>(
-    control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
     problem: &mut solve::Problem<T, R, C>,
     status: &mut Status,
@@ -245,7 +265,7 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
         v = steering::clamp_yaw(rc, problem, v, status)?;
     }
     let mut window = limits::Window::unlimited(rc, task.prev);
-    window.limit(control, rc, task.state, task.dt);
+    window.limit(&task.prepared.rates, rc, task.state, task.dt);
     v = limits::joint_ranges(&window, p, problem, v, status)?;
     limits::scale_to_limits(&window, &mut v, status);
     limits::limit_change(&window, &mut v, status);

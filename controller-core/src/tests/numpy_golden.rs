@@ -7,7 +7,7 @@
 //! A unit-test module of the crate (not an integration test) so that mutation testing
 //! rebuilds one test binary per mutant.
 #![allow(clippy::needless_range_loop)] // test code: index loops mirror the maths
-use crate::kinematic::{damping, null_space, solve, weights, RobotTask};
+use crate::kinematic::{damping, null_space, solve, weights, Prepared, RobotTask};
 use crate::robot::{arm_kinematics, ArmKinematics};
 use crate::*;
 use nalgebra::{SMatrix, SVector};
@@ -290,7 +290,7 @@ fn robot_parts(
         hdot[a] = [xr[3 * (e + a)], xr[3 * (e + a) + 1], xr[3 * (e + a) + 2]];
     }
     let prev = RobotCommand::zero();
-    let nominal = null_space::Nominal::of(rc);
+    let prepared = Prepared::of(&cfg.control, rc);
     let task = RobotTask::new(
         rc,
         st,
@@ -299,7 +299,7 @@ fn robot_parts(
         &cfg.gains,
         &prev,
         0.01,
-        &nominal,
+        &prepared,
     );
     let target: Vec<f64> = task.target[..rc.n_arms].iter().flatten().copied().collect();
     close(&w("target"), &target, &case.rows[&format!("target {i}")]);
@@ -330,7 +330,7 @@ fn solve_parts<const R: usize, const C: usize>(
         w_inv.as_slice(),
         &case.rows[&format!("w_inv {i}")],
     );
-    let nu = null_space::objective::<f64, C>(c, rc, task.state, task.kins, task.nominal);
+    let nu = null_space::objective::<f64, C>(c, rc, task.state, task.kins, &task.prepared.nominal);
     close(&w("nu"), nu.as_slice(), &case.rows[&format!("nu {i}")]);
     let mut j = SMatrix::<f64, R, C>::zeros();
     for a in 0..rc.n_arms {
