@@ -386,7 +386,8 @@ enum comanip_status
      */
     COMANIP_FORMATION_UNDEFINED = 12,
     /**
-     * Paper mode only: a robot's Jacobian is singular (the undamped law is undefined).
+     * A robot has no finite command: its Jacobian is singular in paper mode (the
+     * undamped law is undefined), or its solve or command overflows.
      */
     COMANIP_SINGULAR = 13,
     /**

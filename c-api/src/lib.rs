@@ -171,7 +171,8 @@ pub enum comanip_status {
     COMANIP_REFERENCE = 11,
     /// The formation is undefined: two chained end-effectors are stacked vertically.
     COMANIP_FORMATION_UNDEFINED = 12,
-    /// Paper mode only: a robot's Jacobian is singular (the undamped law is undefined).
+    /// A robot has no finite command: its Jacobian is singular in paper mode (the
+    /// undamped law is undefined), or its solve or command overflows.
     COMANIP_SINGULAR = 13,
     /// Configuration: a platform, trajectory, weighting, theta or mode kind is out of range.
     COMANIP_BAD_KIND = 14,
@@ -792,10 +793,8 @@ unsafe fn step_checked<T: Flavour>(
     if let Err(e) = st.ctl.step_with_period(tau, dt, states, rf, &mut st.out) {
         return step_error(e);
     }
+    // The core's step writes only finite commands (`Output::commands`).
     let cmds = st.out.commands.get(..n).unwrap_or(&[]);
-    if !commands_finite(cmds) {
-        return S::COMANIP_NON_FINITE;
-    }
     for (i, &c) in cmds.iter().enumerate() {
         // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
         unsafe { cmd.add(i).write(c.into()) };
@@ -890,20 +889,6 @@ unsafe fn external_reference<T: Real>(
         return Err(S::COMANIP_NON_FINITE);
     }
     Ok(Some(rf))
-}
-
-/// Every field of `cmds` finite. One sum first: it is finite only if every term
-/// is (a finite sum can overflow, then the fields are checked one by one).
-fn commands_finite<T: Real>(cmds: &[RobotCommand<T>]) -> bool {
-    let mut sum = T::ZERO;
-    for c in cmds {
-        let [a, b] = c.dq;
-        sum = sum
-            + ((c.u + c.u_lat) + (c.omega + c.delta))
-            + ((a[0] + a[1]) + (a[2] + a[3]))
-            + ((b[0] + b[1]) + (b[2] + b[3]));
-    }
-    Real::is_finite(sum) || cmds.iter().all(RobotCommand::is_finite)
 }
 
 /// Whether robot state `b` moved more than the limits `[position (m), angle (rad)]`
@@ -1136,7 +1121,7 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         10 => c"no data: no successful step since init, rearm or the last error",
         11 => c"external reference missing, or given for a non-external trajectory",
         12 => c"formation undefined: end-effectors stacked vertically",
-        13 => c"singular Jacobian (paper mode)",
+        13 => c"singular Jacobian (paper mode) or non-finite command",
         14 => c"platform, trajectory, weighting, theta or mode kind out of range",
         15 => c"the fleet has no robot",
         16 => c"more than COMANIP_MAX_ROBOTS robots",

@@ -504,6 +504,34 @@ mod tests {
     }
 
     #[test]
+    fn a_command_that_overflows_is_an_error_not_an_infinite_command() {
+        // A car-like robot's ω = u tan δ / L from a finite solve: with a huge (valid) task
+        // gain, δ near its bound and held there by the steering-rate limit, it overflows.
+        let mut cfg = fleet().cast::<f32>();
+        cfg.control.mode = ControlMode::Robust;
+        let c = &mut cfg.control;
+        (c.max_speed, c.max_yaw_rate, c.max_joint_rate) = (f32::MAX, f32::MAX, f32::MAX);
+        cfg.gains.k3 = [1e36; 3];
+        let car = &mut cfg.robots[0];
+        (car.platform, car.wheelbase, car.max_steer) = (Platform::CarLike, 1e-3, 1.5);
+        (car.max_steer_rate, car.max_accel) = (0.1, f32::INFINITY);
+        let st = [
+            RobotState::initial(&cfg.robots[0]),
+            RobotState::initial(&cfg.robots[1]),
+        ];
+        let mut ctl = Controller::new(cfg).unwrap();
+        let mut h = History::rest();
+        h.commands[0].delta = 1.5;
+        ctl.set_history(h);
+        let mut out = Output::zero();
+        assert_eq!(
+            ctl.step(0.0, &st, None, &mut out),
+            Err(Error::Singular { robot: 0 })
+        );
+        assert!(out.commands.iter().all(RobotCommand::is_finite));
+    }
+
+    #[test]
     fn external_reference_is_required_and_checked() {
         let mut cfg = fleet();
         cfg.trajectory = Trajectory::external();

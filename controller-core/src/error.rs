@@ -15,7 +15,8 @@ pub enum Error {
         /// 0-based pair index (k − 1).
         k: usize,
     },
-    /// `paper` mode only: J Jᵀ of robot `robot` is singular (the undamped law is undefined).
+    /// Robot `robot` has no finite command: J Jᵀ is singular in `paper` mode (the undamped
+    /// law is undefined), or the solve or the command is not finite (an overflow).
     Singular {
         /// 0-based robot index.
         robot: usize,
@@ -49,7 +50,11 @@ impl fmt::Display for Error {
                 k + 1
             ),
             Error::Singular { robot } => {
-                write!(f, "robot {}: singular Jacobian (paper mode)", robot + 1)
+                write!(
+                    f,
+                    "robot {}: singular Jacobian (paper mode) or non-finite command",
+                    robot + 1
+                )
             }
             Error::Reference => write!(f, "external reference missing or of wrong size"),
             Error::StepSize => write!(f, "step size must be finite and > 0"),

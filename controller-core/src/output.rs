@@ -30,9 +30,9 @@ impl<T: Real> Reference<T> {
 /// meaningful (all zero: a stopped fleet).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Output<T> {
-    /// Velocity commands per robot: a step writes the fleet's `n_robots` entries and
-    /// leaves the ones past them as they were (zero from [`Output::zero`]); an error
-    /// zeroes them all.
+    /// Velocity commands per robot: a step writes the fleet's `n_robots` entries (every
+    /// field finite: a command that would not be is an error) and leaves the ones past
+    /// them as they were (zero from [`Output::zero`]); an error zeroes them all.
     pub commands: [RobotCommand<T>; MAX_ROBOTS],
     /// Measured end-effector positions h (forward kinematics of the state), m.
     pub ee: Points<T>,

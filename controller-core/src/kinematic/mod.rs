@@ -119,8 +119,9 @@ pub fn task_velocity<T: Real>(
     t
 }
 
-/// Eq. 8 for robot `i`: its velocity command, flags set in `status`.
-/// Errors with [`Error::Singular`] when the paper-mode (undamped) system is singular.
+/// Eq. 8 for robot `i`: its velocity command (every field finite), flags set in
+/// `status`. Errors with [`Error::Singular`] when the paper-mode (undamped) system is
+/// singular or the command is not finite.
 pub fn robot_command<T: Real>(
     control: &ControlConfig<T>,
     i: usize,
@@ -136,7 +137,13 @@ pub fn robot_command<T: Real>(
         _ => None,
     }
     .ok_or(Error::Singular { robot: i })?;
-    Ok(finish_command(control, rc, &v, task.prev, task.dt, status))
+    let cmd = finish_command(control, rc, &v, task.prev, task.dt, status);
+    // `v` is finite and δ bounded: only a car-like robot's ω = u tan δ / L can overflow.
+    if Real::is_finite(cmd.omega) {
+        Ok(cmd)
+    } else {
+        Err(Error::Singular { robot: i })
+    }
 }
 
 /// The command of a velocity vector `v = [v_p; q̇…]`: a car-like platform's `(u, ω)`
