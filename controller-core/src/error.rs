@@ -68,3 +68,40 @@ impl fmt::Display for Error {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn messages_name_the_problem_with_one_based_indices() {
+        let cases = [
+            (Error::NonFinite, "non-finite input"),
+            (
+                Error::FormationUndefined { k: 0 },
+                "formation pair 1 undefined: end-effectors stacked vertically",
+            ),
+            (
+                Error::Singular { robot: 2 },
+                "robot 3: singular Jacobian (paper mode) or non-finite command",
+            ),
+            (
+                Error::Reference,
+                "external reference missing or of wrong size",
+            ),
+            (Error::StepSize, "step size must be finite and > 0"),
+            (Error::NoSuchRobot { robot: 4 }, "there is no robot 5"),
+            (
+                Error::Count {
+                    expected: 3,
+                    given: 2,
+                },
+                "2 robot states or commands given, the fleet has 3",
+            ),
+        ];
+        for (e, text) in cases {
+            assert_eq!(e.to_string(), text);
+        }
+    }
+}
