@@ -32,14 +32,20 @@ pub(crate) fn order_key(x: f64) -> i64 {
     (magnitude ^ sign) - sign
 }
 
+/// The previous-timestamp key of a robot that has none (after init or rearm): no
+/// timestamp is older.
+pub(crate) const NO_PREVIOUS: i64 = i64::MIN;
+
 /// A step time `t` checked against the previous successful step's, with what the
 /// measurements' checks share.
 pub(crate) struct StepClock {
     t: f64,
     key: i64,
     max_age: f64,
-    /// The previous step: its key, and whether `t − last_t ≤ max_age`.
-    last: Option<(i64, bool)>,
+    /// Timestamps whose key is at least this are fresh without a subtraction: the
+    /// previous step's key when its own age `t − last_t` is within `max_age`, else
+    /// `i64::MAX` (above every finite key: no shortcut).
+    fresh_from: i64,
     /// `t − last_t` when `t > last_t`.
     since_last: Option<f64>,
     /// `t − max_age`, computed when first needed.
@@ -59,7 +65,7 @@ impl StepClock {
             t,
             key,
             max_age,
-            last: None,
+            fresh_from: i64::MAX,
             since_last: None,
             threshold: None,
         };
@@ -70,7 +76,9 @@ impl StepClock {
             }
             let since = if key > last_key { t - last_t } else { 0.0 };
             clock.since_last = (key > last_key).then_some(since);
-            clock.last = Some((last_key, order_key(since) <= order_key(max_age)));
+            if order_key(since) <= order_key(max_age) {
+                clock.fresh_from = last_key;
+            }
         }
         Ok(clock)
     }
@@ -81,12 +89,12 @@ impl StepClock {
         self.since_last
     }
 
-    /// Checks one measurement's timestamp `ts` (s) given the same robot's timestamp
-    /// in the previous successful step (`None` after init or rearm), in order:
-    /// `COMANIP_NON_FINITE`, `COMANIP_TIMESTAMP_AHEAD` (`ts > t`),
+    /// Checks one measurement's timestamp `ts` (s) given the [`order_key`] of the same
+    /// robot's timestamp in the previous successful step ([`NO_PREVIOUS`] after init
+    /// or rearm), in order: `COMANIP_NON_FINITE`, `COMANIP_TIMESTAMP_AHEAD` (`ts > t`),
     /// `COMANIP_STALE_MEASUREMENT` (`t − ts > max_age`), `COMANIP_OLDER_MEASUREMENT`
-    /// (`ts < previous`).
-    pub(crate) fn check(&mut self, ts: f64, previous: Option<f64>) -> Result<(), comanip_status> {
+    /// (`ts < previous`). Returns the key of `ts`, the next step's `previous`.
+    pub(crate) fn check(&mut self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
         if !finite(ts) {
             return Err(S::COMANIP_NON_FINITE);
         }
@@ -97,10 +105,10 @@ impl StepClock {
         if self.stale(ts, key) {
             return Err(S::COMANIP_STALE_MEASUREMENT);
         }
-        if previous.is_some_and(|p| key < order_key(p)) {
+        if key < previous {
             return Err(S::COMANIP_OLDER_MEASUREMENT);
         }
-        Ok(())
+        Ok(key)
     }
 
     /// `t − ts > max_age` in double for `ts ≤ t` (key `key`). Rounding is monotone,
@@ -110,10 +118,8 @@ impl StepClock {
     /// that rounded threshold is fresh too. Only timestamps at or below the
     /// threshold pay for the subtraction.
     fn stale(&mut self, ts: f64, key: i64) -> bool {
-        if let Some((last_key, true)) = self.last {
-            if key >= last_key {
-                return false;
-            }
+        if key >= self.fresh_from {
+            return false;
         }
         let (t, max_age) = (self.t, self.max_age);
         let threshold = *self.threshold.get_or_insert_with(|| difference(t, max_age));
@@ -200,8 +206,12 @@ mod tests {
     }
 
     fn clock(t: f64, last: Option<f64>, ts: f64, prev: Option<f64>, age: f64) -> comanip_status {
+        let prev = prev.map_or(NO_PREVIOUS, order_key);
         match StepClock::new(t, last, age).and_then(|mut c| c.check(ts, prev)) {
-            Ok(()) => S::COMANIP_OK,
+            Ok(key) => {
+                assert_eq!(key, order_key(ts));
+                S::COMANIP_OK
+            }
             Err(e) => e,
         }
     }

@@ -374,8 +374,10 @@ pub(crate) struct State<T> {
     max_age: f64,
     /// Trajectory start time, s: the core sees `t - t_start` (clamped at 0).
     t_start: f64,
-    /// Each robot's measurement timestamp of the last successful step, s.
-    last_ts: [f64; COMANIP_MAX_ROBOTS],
+    /// Each robot's measurement timestamp of the last accepted measurement, as its
+    /// `clock::order_key` (read only while `have_t`: every error halts, and the rearm
+    /// that ends the halt clears `have_t`).
+    last_ts_key: [i64; COMANIP_MAX_ROBOTS],
     /// Plausibility limits between successive steps: position (m) and angle (rad,
     /// yaw and joints); infinite: off.
     max_jump: [T; 2],
@@ -671,7 +673,8 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).last_t).write(0.0);
                 ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age.to_f64());
                 ptr::addr_of_mut!((*ctl).t_start).write(0.0);
-                ptr::addr_of_mut!((*ctl).last_ts).write([0.0; COMANIP_MAX_ROBOTS]);
+                ptr::addr_of_mut!((*ctl).last_ts_key)
+                    .write([clock::NO_PREVIOUS; COMANIP_MAX_ROBOTS]);
                 ptr::addr_of_mut!((*ctl).max_jump).write([T::of(f64::INFINITY); 2]);
                 ptr::addr_of_mut!((*ctl).jump_check).write(false);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
@@ -799,10 +802,6 @@ unsafe fn step_checked<T: Flavour>(
         // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
         unsafe { cmd.add(i).write(c.into()) };
     }
-    for (i, ts) in st.last_ts.iter_mut().enumerate().take(n) {
-        // SAFETY: i < n = n_meas, the caller declared n_meas readable entries.
-        *ts = unsafe { ptr::addr_of!((*meas.add(i)).timestamp).read() };
-    }
     st.have_output = true;
     st.have_t = true;
     st.last_t = t;
@@ -810,8 +809,9 @@ unsafe fn step_checked<T: Flavour>(
 }
 
 /// Copies the fleet's measurements into `st.meas`, checking each one's timestamp
-/// (`clock`) and, when on, its move since the previous step. Non-finite poses and
-/// joints are left to the core's step, which refuses them (`COMANIP_NON_FINITE`).
+/// (`clock`, which also gives the key kept for the next step's check) and, when on,
+/// its move since the previous step. Non-finite poses and joints are left to the
+/// core's step, which refuses them (`COMANIP_NON_FINITE`).
 ///
 /// # Safety
 /// `meas` valid for `n_robots` reads.
@@ -821,24 +821,21 @@ unsafe fn take_measurements<T: Flavour>(
     meas: *const comanip_measurement<T>,
 ) -> Result<(), comanip_status> {
     let cfg = st.ctl.config();
-    let jump_check = st.have_t && st.jump_check;
-    for (i, ((s, rc), last_ts)) in st
-        .meas
-        .iter_mut()
-        .zip(cfg.robots())
-        .zip(&st.last_ts)
-        .enumerate()
-    {
+    let have_t = st.have_t;
+    let jump_check = have_t && st.jump_check;
+    let slots = st.meas.iter_mut().zip(st.last_ts_key.iter_mut());
+    for (i, (s, key)) in slots.take(cfg.n_robots).enumerate() {
         // SAFETY: i < n_robots, the caller declared that many readable entries.
         let m = unsafe { &*meas.add(i) };
-        clock.check(m.timestamp, st.have_t.then_some(*last_ts))?;
+        *key = clock.check(m.timestamp, if have_t { *key } else { clock::NO_PREVIOUS })?;
         if jump_check {
             let next = RobotState {
                 pose: m.pose,
                 q: m.q,
             };
-            if jumped(s, &next, rc.n_arms, st.max_jump) {
-                return Err(match next.is_finite(rc.n_arms) {
+            let n_arms = cfg.robots().get(i).map_or(0, |r| r.n_arms);
+            if jumped(s, &next, n_arms, st.max_jump) {
+                return Err(match next.is_finite(n_arms) {
                     true => S::COMANIP_IMPLAUSIBLE_JUMP,
                     false => S::COMANIP_NON_FINITE,
                 });

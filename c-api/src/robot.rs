@@ -351,7 +351,11 @@ fn measured<T: Real>(
     if !s.is_finite(st.ctl.config().n_arms) {
         return Err(S::COMANIP_NON_FINITE);
     }
-    clock.check(m.timestamp, st.have_t.then_some(st.meas_t))?;
+    let previous = match st.have_t {
+        true => clock::order_key(st.meas_t),
+        false => clock::NO_PREVIOUS,
+    };
+    clock.check(m.timestamp, previous)?;
     Ok(s)
 }
 
