@@ -2,9 +2,10 @@
 //!
 //! `libm`'s `sinf`/`cosf`/`tanf`/`atanf` evaluate in `f64` internally, which a
 //! single-precision FPU (Cortex-M4F) does in software at ~1,100 instructions a call.
-//! These versions use only `f32` additions, multiplications, divisions, comparisons
-//! and integer/bit conversions, written as plain Rust with no fused multiply-add, so
-//! every IEEE-754 target (x86_64, Cortex-M4F/M3/M0, RISC-V) computes the same bits.
+//! These versions use only `f32` additions, multiplications, divisions, square roots
+//! (all four correctly rounded by IEEE 754), comparisons and integer/bit conversions,
+//! written as plain Rust with no fused multiply-add, so every IEEE-754 target (x86_64,
+//! Cortex-M4F/M3/M0, RISC-V) computes the same bits.
 //!
 //! Polynomials are the Cephes single-precision minimax sets (S. L. Moshier), with
 //! Cody–Waite range reduction. Maximum errors against `f64` `libm` of the `f32`
@@ -20,8 +21,8 @@
 //! | [`atan`] | all f32 | 1.89 ulp (1.4e-7 abs) | 2 ulp |
 //! | [`atan2`] | \|y\|, \|x\| ≤ 1e6 | 3.09 ulp (2.7e-7 abs) | 3.5 ulp, 3e-7 |
 //! | [`tanh`] | all f32 | 1.32 ulp (7.9e-8 abs) | 3 ulp |
-//! | [`sqrt`] | all f32 ≥ 0, subnormals included | 0.75 ulp | 1 ulp |
-//! | [`hypot`] | \|x\|, \|y\| ≤ 1e30 | 1.41 ulp | 2 ulp |
+//! | [`sqrt`] | all f32 ≥ 0, subnormals included | 0.50 ulp (correctly rounded) | 0.5 ulp |
+//! | [`hypot`] | \|x\|, \|y\| ≤ 1e30 | 1.17 ulp | 2 ulp |
 //! | [`floor`] | all f32 | exact (bit-equal to `libm::floorf`) | exact |
 //!
 //! The table in `docs/BENCHMARKS.md` holds the measured figures. Beyond |x| = 8192
@@ -245,23 +246,12 @@ pub fn tanh(x: f32) -> f32 {
     }
 }
 
-/// Square root (NaN for negative input, `−0` for `−0`).
+/// Square root, correctly rounded (NaN for negative input, `−0` for `−0`): IEEE 754's
+/// basic operation, the same bits on every target ([`comanip_vsqrt::sqrt`]: the FPU's
+/// instruction on an Arm hard-float target, `libm::sqrtf` elsewhere).
+#[inline]
 pub fn sqrt(x: f32) -> f32 {
-    if !(x > 0.0) || x == f32::INFINITY {
-        // NaN, ±0, +∞ pass through; negatives give NaN.
-        return if x < 0.0 { f32::NAN } else { x };
-    }
-    // Scale subnormal and tiny inputs so the bit-level first guess is good.
-    let (xs, back) = if x < 1.0e-30 {
-        (x * 18_446_744_073_709_551_616.0, 2.328_306_4e-10) // 2⁶⁴, 2⁻³²
-    } else {
-        (x, 1.0)
-    };
-    let mut y = f32::from_bits(0x1fbd_1df5 + (xs.to_bits() >> 1));
-    y = 0.5 * (y + xs / y);
-    y = 0.5 * (y + xs / y);
-    y = 0.5 * (y + xs / y);
-    y * back
+    comanip_vsqrt::sqrt(x)
 }
 
 /// `sqrt(x² + y²)` without undue overflow or underflow.

@@ -208,7 +208,7 @@ fn sqrt_hypot_error() {
     assert_eq!(fm::sqrt(0.0).to_bits(), 0.0f32.to_bits());
     assert_eq!(fm::sqrt(-0.0).to_bits(), (-0.0f32).to_bits());
     assert_eq!(fm::sqrt(f32::INFINITY), f32::INFINITY);
-    report("sqrt", "all f32 ≥ 0", &e, 1.0, f64::INFINITY);
+    report("sqrt", "all f32 ≥ 0", &e, 0.5, f64::INFINITY);
 
     let mut eh = Err::default();
     let vs: Vec<f32> = inputs(-5.0, 5.0, 700)
