@@ -44,7 +44,9 @@ pub fn add_at<T: Real, const R: usize, const C: usize>(
 /// pivot is not above `64 ε · max(diag)` (the matrix is singular or indefinite to
 /// working precision).
 pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix<T, N, N>> {
-    let mut l = SMatrix::<T, N, N>::zeros();
+    // Started as a copy (inline loads and stores; a zero fill is a memset call on an
+    // MCU): the lower triangle is overwritten below, the upper one zeroed.
+    let mut l = *a;
     let mut scale = T::ZERO;
     for j in 0..N {
         scale = scale.max_of(at(a, j, j).abs());
@@ -67,6 +69,7 @@ pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix
                 s -= at(&l, i, k) * at(&l, j, k);
             }
             put(&mut l, i, j, s / ljj);
+            put(&mut l, j, i, T::ZERO);
         }
     }
     Some(l)
@@ -156,8 +159,9 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
         trace += at(a, i, i).abs();
     }
     let shift = s + s / T::of(1024.0) + T::of(1024.0) * T::EPSILON * trace;
-    // LDLᵀ in place: l(i, j) for i > j, d(j) on the diagonal.
-    let mut l = SMatrix::<T, N, N>::zeros();
+    // LDLᵀ: l(i, j) for i > j, d(j) on the diagonal, each written before it is read
+    // (the copy of `a` only gives the storage a value without a memset call).
+    let mut l = *a;
     for j in 0..N {
         let mut d = at(a, j, j) - shift;
         for k in 0..j {
