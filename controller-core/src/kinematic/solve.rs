@@ -76,8 +76,8 @@ impl<T: Real, const R: usize, const C: usize> Problem<T, R, C> {
     }
 }
 
-/// `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`.
-/// `damping = Some((ε, λ_max))` enables variable damping ([`damping::lambda2`]).
+/// `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`, evaluated as
+/// `ν + J^# (rhs − J ν)` (one factorisation, one solve). `damping = Some((ε, λ_max))` enables variable damping ([`damping::lambda2`]).
 /// Returns the velocity and whether damping engaged; `None` if the system is
 /// singular (only possible without damping: with it, λ² is raised just above the
 /// Cholesky pivot tolerance instead, so the robust mode never fails).
@@ -116,14 +116,13 @@ pub fn weighted_solve<T: Real, const R: usize, const C: usize>(
         }
         None => return None,
     };
-    let y = cholesky_solve(&l, rhs);
-    let mut v: SVector<T, C> = mul_atv(&jw, &y);
-    if nu.iter().any(|x| *x != T::ZERO) {
+    let v: SVector<T, C> = if nu.iter().any(|x| *x != T::ZERO) {
+        // J^# rhs + (I − J^# J) ν = ν + J^# (rhs − J ν): one solve instead of two
         let jn: SVector<T, R> = mul_av(j, nu);
-        let yn = cholesky_solve(&l, &jn);
-        let proj: SVector<T, C> = mul_atv(&jw, &yn);
-        v += nu - proj;
-    }
+        nu + mul_atv(&jw, &cholesky_solve(&l, &(rhs - jn)))
+    } else {
+        mul_atv(&jw, &cholesky_solve(&l, rhs))
+    };
     Some((v, damped))
 }
 
