@@ -37,6 +37,11 @@ fn scale<T: Real>(s: T, a: Vec3<T>) -> Vec3<T> {
 /// `P = (1−α)A + αB` and `S = (d, θ, φ)` of `Δ = B − A`.
 /// Errors when `hypot(Δx, Δy)` vanishes (φ and θ undefined).
 pub fn pair_forward<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>)> {
+    pair_forward_rho(a, b, alpha).map(|(p, s, _)| (p, s))
+}
+
+/// [`pair_forward`], with the horizontal distance `ρ = hypot(Δx, Δy)` (m).
+fn pair_forward_rho<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>, T)> {
     let p = add(scale(T::ONE - alpha, a), scale(alpha, b));
     let dl = sub(b, a);
     let rho = Real::hypot(dl[0], dl[1]);
@@ -46,7 +51,7 @@ pub fn pair_forward<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T
     }
     let theta = Real::atan2(dl[1], dl[0]);
     let phi = Real::atan2(dl[2], rho);
-    Some((p, [d, theta, phi]))
+    Some((p, [d, theta, phi], rho))
 }
 
 /// `Δ(S) = d [cos φ cos θ, cos φ sin θ, sin φ]` and `D = ∂Δ/∂(d, θ, φ)` as three columns.
@@ -110,9 +115,10 @@ impl Formation {
         let tiny = T::of(NEAR_SINGULAR);
         for k in 1..self.m {
             let hk = h.get(k).copied().unwrap_or([T::ZERO; 3]);
-            let (p, s) =
-                pair_forward(c, hk, self.alpha(k)).ok_or(Error::FormationUndefined { k: k - 1 })?;
-            if s[0] < tiny || Real::cos(s[2]) < tiny {
+            let (p, s, rho) = pair_forward_rho(c, hk, self.alpha(k))
+                .ok_or(Error::FormationUndefined { k: k - 1 })?;
+            // cos φ = ρ / d
+            if s[0] < tiny || rho < tiny * s[0] {
                 cond.near_singular = true;
             }
             set3(zeta, k, s);
