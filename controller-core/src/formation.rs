@@ -459,6 +459,22 @@ mod tests {
         // d exactly at NEAR_SINGULAR is not near-singular yet
         let c = f.forward(&[[0.0; 3], [1e-3, 0.0, 0.0], [1.0, 1.0, 0.0]], &mut z);
         assert!(!c.unwrap().near_singular);
+        // nor is cos φ = ρ/d exactly at it: a pair with ρ = NEAR_SINGULAR · d to the bit
+        let exact = |d: f64| {
+            let rho = NEAR_SINGULAR * d;
+            let mut up = (d * d - rho * rho).sqrt();
+            for _ in 0..8 {
+                match Real::hypot(rho, up) {
+                    h if h < d => up = up.next_up(),
+                    h if h > d => up = up.next_down(),
+                    _ => return Some([rho, 0.0, up]),
+                }
+            }
+            None
+        };
+        let b = (1..100).find_map(|k| exact(f64::from(k) * 0.25)).unwrap();
+        let c = f.forward(&[[0.0; 3], b, [b[0] + 1.0, 1.0, b[2]]], &mut z);
+        assert!(!c.unwrap().near_singular, "{b:?}");
         // horizontal distance exactly ε (1 + d) with d = 1: still undefined
         let eps = f64::EPSILON;
         assert_eq!(Real::hypot(2.0 * eps, 1.0), 1.0);
