@@ -185,10 +185,10 @@ impl Formation {
             let b = h.get(k).copied().unwrap_or(zero);
             let bdot = xdot.get(k).copied().unwrap_or(zero);
             let alpha: T = self.alpha(k);
-            let (p, s) = pair_forward(c, b, alpha).ok_or(Error::FormationUndefined { k: k - 1 })?;
+            let (p, s, rho) =
+                pair_forward_rho(c, b, alpha).ok_or(Error::FormationUndefined { k: k - 1 })?;
             let dl = sub(b, c);
             let dld = sub(bdot, cdot);
-            let rho = Real::hypot(dl[0], dl[1]);
             let d = s[0];
             let ddot = (dl[0] * dld[0] + dl[1] * dld[1] + dl[2] * dld[2]) / d;
             let rhodot = (dl[0] * dld[0] + dl[1] * dld[1]) / rho;
