@@ -237,7 +237,7 @@
 /**
  * As [`COMANIP_STACK_ROBOT_INIT`], for `comanip_robot_init_f`.
  */
-#define COMANIP_STACK_ROBOT_INIT_F 11264
+#define COMANIP_STACK_ROBOT_INIT_F 12288
 
 /**
  * Stack bound, bytes, of `comanip_robot_step` on Cortex-M4F, a reference message

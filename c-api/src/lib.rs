@@ -86,7 +86,7 @@ pub const COMANIP_STACK_STEP_F: usize = 6144;
 /// storage itself holds only that robot's). Once, at start-up.
 pub const COMANIP_STACK_ROBOT_INIT: usize = 20480;
 /// As [`COMANIP_STACK_ROBOT_INIT`], for `comanip_robot_init_f`.
-pub const COMANIP_STACK_ROBOT_INIT_F: usize = 11264;
+pub const COMANIP_STACK_ROBOT_INIT_F: usize = 12288;
 /// Stack bound, bytes, of `comanip_robot_step` on Cortex-M4F, a reference message
 /// included.
 pub const COMANIP_STACK_ROBOT_STEP: usize = 7168;
