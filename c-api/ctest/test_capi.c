@@ -314,8 +314,12 @@ static void test_order_and_jumps(const comanip_fleet_t *f)
     m[0].pose[0] += 5.0; /* 5 m jump, limits off: accepted */
     EXPECT(comanip_step(&ctl, 4.1, m, N, c, N), COMANIP_OK);
 
-    /* Limits on: 0.5 m, 0.3 rad. */
+    /* Limits on: 0.5 m, 0.3 rad. The first step after turning them on is not checked
+     * (no earlier state is kept while they are off): still 5 m off, accepted. */
     EXPECT(comanip_set_jump_limits(&ctl, 0.5, 0.3), COMANIP_OK);
+    measure(f, 4.15, m);
+    m[0].pose[0] += 5.0;
+    EXPECT(comanip_step(&ctl, 4.15, m, N, c, N), COMANIP_OK);
     measure(f, 4.2, m);
     poison(c, N); /* back by 5 m */
     expect_latch(comanip_step(&ctl, 4.2, m, N, c, N), COMANIP_IMPLAUSIBLE_JUMP, c, 1, 4.2);

@@ -1619,7 +1619,8 @@ comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comani
  * base" in the file comment) (double flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
- * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
+ * room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
+ * overlap; the step reads and writes them in place). On `COMANIP_OK` the first `n_robots`
  * commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
  * commands are set to zero velocities (a stopped fleet), the status says why,
  * and the controller latches HALTED: every later step returns `COMANIP_HALTED`
@@ -1675,8 +1676,9 @@ comanip_status comanip_set_trajectory_start(comanip_controller_t *ctl, double t_
  * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
  * a robot's platform moved more than `max_position` (m, horizontal distance), or
  * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
- * limit off (the default after init); after init or rearm the first step is
- * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * limit off (the default after init). The first step after init or rearm, and
+ * the first one after the limits are turned on, is not checked: no earlier state
+ * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
  * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
  * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
  */
@@ -1801,7 +1803,8 @@ comanip_status comanip_init_f(comanip_controller_f_t *ctl,
  * base" in the file comment) (float flavour).
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
- * room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
+ * room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
+ * overlap; the step reads and writes them in place). On `COMANIP_OK` the first `n_robots`
  * commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
  * commands are set to zero velocities (a stopped fleet), the status says why,
  * and the controller latches HALTED: every later step returns `COMANIP_HALTED`
@@ -1857,8 +1860,9 @@ comanip_status comanip_set_trajectory_start_f(comanip_controller_f_t *ctl, doubl
  * `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
  * a robot's platform moved more than `max_position` (m, horizontal distance), or
  * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
- * limit off (the default after init); after init or rearm the first step is
- * not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
+ * limit off (the default after init). The first step after init or rearm, and
+ * the first one after the limits are turned on, is not checked: no earlier state
+ * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
  * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
  * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
  */

@@ -57,9 +57,11 @@ pub unsafe extern "C" fn comanip_init(
 /// base" in the file comment) (double flavour).
 ///
 /// `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
-/// room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
-/// commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
-/// commands are set to zero velocities (a stopped fleet), the status says why,
+/// room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
+/// overlap; the step reads and writes them in place). On `COMANIP_OK` the first
+/// `n_robots` commands are written. On any error the first `min(n_cmd,
+/// COMANIP_MAX_ROBOTS)` commands are set to zero velocities (a stopped fleet), the
+/// status says why,
 /// and the controller latches HALTED: every later step returns `COMANIP_HALTED`
 /// with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
@@ -141,10 +143,12 @@ pub unsafe extern "C" fn comanip_set_trajectory_start(
 /// `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
 /// a robot's platform moved more than `max_position` (m, horizontal distance), or
 /// its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
-/// limit off (the default after init); after init or rearm the first step is
-/// not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
-/// refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
-/// `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+/// limit off (the default after init). The first step after init or rearm, and
+/// the first one after the limits are turned on, is not checked: no earlier state
+/// is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged)
+/// unless both are > 0 (NaN refused); `COMANIP_NULL_POINTER` /
+/// `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not
+/// halt.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_set_jump_limits(
     ctl: *mut comanip_controller_t,
@@ -324,9 +328,11 @@ pub unsafe extern "C" fn comanip_init_f(
 /// base" in the file comment) (float flavour).
 ///
 /// `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
-/// room for `n_cmd >= n_robots` commands. On `COMANIP_OK` the first `n_robots`
-/// commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
-/// commands are set to zero velocities (a stopped fleet), the status says why,
+/// room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
+/// overlap; the step reads and writes them in place). On `COMANIP_OK` the first
+/// `n_robots` commands are written. On any error the first `min(n_cmd,
+/// COMANIP_MAX_ROBOTS)` commands are set to zero velocities (a stopped fleet), the
+/// status says why,
 /// and the controller latches HALTED: every later step returns `COMANIP_HALTED`
 /// with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
 /// uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
@@ -408,10 +414,12 @@ pub unsafe extern "C" fn comanip_set_trajectory_start_f(
 /// `COMANIP_IMPLAUSIBLE_JUMP` (and halts) when, since the previous successful step,
 /// a robot's platform moved more than `max_position` (m, horizontal distance), or
 /// its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
-/// limit off (the default after init); after init or rearm the first step is
-/// not checked. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
-/// refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
-/// `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+/// limit off (the default after init). The first step after init or rearm, and
+/// the first one after the limits are turned on, is not checked: no earlier state
+/// is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged)
+/// unless both are > 0 (NaN refused); `COMANIP_NULL_POINTER` /
+/// `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not
+/// halt.
 #[no_mangle]
 pub unsafe extern "C" fn comanip_set_jump_limits_f(
     ctl: *mut comanip_controller_f_t,

@@ -26,8 +26,9 @@ use comanip_core::{
     RobotCommand, RobotState, TrajectoryKind,
 };
 use core::ffi::c_char;
-use core::mem::{align_of, size_of, MaybeUninit};
+use core::mem::{self, align_of, size_of, MaybeUninit};
 use core::ptr;
+use core::slice;
 
 use clock::{difference, order_key, StepClock};
 
@@ -276,6 +277,45 @@ pub struct comanip_measurement<T> {
     pub q: [[T; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
 }
 
+/// A measurement's robot state, read in place: `pose` and `q` follow each other in
+/// `comanip_measurement` as in the `repr(C)` [`RobotState`] (asserted below).
+impl<T> AsRef<RobotState<T>> for comanip_measurement<T> {
+    fn as_ref(&self) -> &RobotState<T> {
+        let at = mem::offset_of!(comanip_measurement<T>, pose);
+        // SAFETY: `at` is within `*self`, and from there `*self` holds a valid
+        // `RobotState<T>` (same fields, same order, same offsets: asserted below), aligned
+        // as `pose`, an array of `T`; the pointer comes from the whole `self`, and the
+        // reference it gives lives as long as `self`.
+        unsafe {
+            &*ptr::from_ref(self)
+                .cast::<u8>()
+                .add(at)
+                .cast::<RobotState<T>>()
+        }
+    }
+}
+
+// The layout `AsRef<RobotState<T>> for comanip_measurement<T>` relies on, in both
+// flavours: from `pose` on, a measurement is laid out as a `RobotState`.
+const _: () = {
+    macro_rules! view {
+        ($t:ty) => {
+            let at = mem::offset_of!(comanip_measurement<$t>, pose);
+            assert!(mem::offset_of!(RobotState<$t>, pose) == 0);
+            assert!(
+                mem::offset_of!(comanip_measurement<$t>, q) - at
+                    == mem::offset_of!(RobotState<$t>, q)
+            );
+            assert!(
+                at + mem::size_of::<RobotState<$t>>() <= mem::size_of::<comanip_measurement<$t>>()
+            );
+            assert!(at % mem::align_of::<RobotState<$t>>() == 0);
+        };
+    }
+    view!(f32);
+    view!(f64);
+};
+
 /// Velocity command of one robot. All zero means stopped.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -375,8 +415,8 @@ pub(crate) struct State<T> {
     /// Trajectory start time, s: the core sees `t - t_start` (clamped at 0).
     t_start: f64,
     /// Each robot's measurement timestamp of the last accepted measurement, as its
-    /// `clock::order_key` (read only while `have_t`: every error halts, and the rearm
-    /// that ends the halt clears `have_t`).
+    /// `clock::order_key`; `clock::NO_PREVIOUS` after init and rearm (every error
+    /// halts, and only a rearm ends the halt).
     last_ts_key: [i64; COMANIP_MAX_ROBOTS],
     /// Plausibility limits between successive steps: position (m) and angle (rad,
     /// yaw and joints); infinite: off.
@@ -385,9 +425,11 @@ pub(crate) struct State<T> {
     jump_check: bool,
     ctl: Controller<T>,
     out: Output<T>,
-    /// Scratch copy of the last measurements (kept here, not on the stack, so a
-    /// step does not zero-fill a 16-robot array each period).
+    /// The robots' states of the last successful step, for the jump check: copied
+    /// only while it is on (the step itself reads the caller's measurements in place).
     meas: [RobotState<T>; COMANIP_MAX_ROBOTS],
+    /// `meas` holds the last successful step's states (the check was on then).
+    have_meas: bool,
 }
 
 fn config_error(e: ConfigError) -> comanip_status {
@@ -679,6 +721,7 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).jump_check).write(false);
                 ptr::addr_of_mut!((*ctl).out).write(Output::zero());
                 ptr::addr_of_mut!((*ctl).meas).write([RobotState::zero(); COMANIP_MAX_ROBOTS]);
+                ptr::addr_of_mut!((*ctl).have_meas).write(false);
                 ptr::addr_of_mut!((*ctl).magic).write(T::MAGIC);
             }
             S::COMANIP_OK
@@ -766,8 +809,10 @@ unsafe fn step_checked<T: Flavour>(
         Ok(c) => c,
         Err(e) => return e,
     };
-    // SAFETY: meas is valid for n = n_meas reads (contract).
-    if let Err(e) = unsafe { take_measurements(st, &mut clock, meas) } {
+    // SAFETY: meas is non-NULL, aligned and valid for n = n_meas reads (contract),
+    // and the caller does not write it during the call.
+    let meas = unsafe { slice::from_raw_parts(meas, n) };
+    if let Err(e) = check_measurements(st, &mut clock, meas) {
         return e;
     }
     let rf_store;
@@ -792,57 +837,58 @@ unsafe fn step_checked<T: Flavour>(
         0.0
     });
     let dt = clock.since_last().map_or(cfg.simulation.step, T::of);
-    let states = st.meas.get(..n).unwrap_or(&[]);
-    if let Err(e) = st.ctl.step_with_period(tau, dt, states, rf, &mut st.out) {
+    // SAFETY: cmd is non-NULL, aligned and valid for n <= n_cmd writes (contract);
+    // MaybeUninit: the caller's array need not be initialised.
+    let slots =
+        unsafe { slice::from_raw_parts_mut(cmd.cast::<MaybeUninit<comanip_command<T>>>(), n) };
+    // The core writes the commands to the caller's array, and only finite ones
+    // (`Output::commands`).
+    if let Err(e) = st
+        .ctl
+        .step_with_period_into(tau, dt, meas, rf, &mut st.out, slots)
+    {
         return step_error(e);
     }
-    // The core's step writes only finite commands (`Output::commands`).
-    let cmds = st.out.commands.get(..n).unwrap_or(&[]);
-    for (i, &c) in cmds.iter().enumerate() {
-        // SAFETY: i < n <= n_cmd, the caller declared n_cmd writable entries.
-        unsafe { cmd.add(i).write(c.into()) };
+    if st.jump_check {
+        for (s, m) in st.meas.iter_mut().zip(meas) {
+            *s = *m.as_ref();
+        }
     }
+    st.have_meas = st.jump_check;
     st.have_output = true;
     st.have_t = true;
     st.last_t = t;
     S::COMANIP_OK
 }
 
-/// Copies the fleet's measurements into `st.meas`, checking each one's timestamp
+/// Checks the fleet's measurements `meas` (one per robot): each one's timestamp
 /// (`clock`, which also gives the key kept for the next step's check) and, when on,
-/// its move since the previous step. Non-finite poses and joints are left to the
-/// core's step, which refuses them (`COMANIP_NON_FINITE`).
-///
-/// # Safety
-/// `meas` valid for `n_robots` reads.
-unsafe fn take_measurements<T: Flavour>(
+/// its move since the previous successful step. Non-finite poses and joints are left
+/// to the core's step, which refuses them (`COMANIP_NON_FINITE`).
+#[inline(always)]
+fn check_measurements<T: Flavour>(
     st: &mut State<T>,
     clock: &mut StepClock,
-    meas: *const comanip_measurement<T>,
+    meas: &[comanip_measurement<T>],
 ) -> Result<(), comanip_status> {
-    let cfg = st.ctl.config();
-    let have_t = st.have_t;
-    let jump_check = have_t && st.jump_check;
-    let slots = st.meas.iter_mut().zip(st.last_ts_key.iter_mut());
-    for (i, (s, key)) in slots.take(cfg.n_robots).enumerate() {
-        // SAFETY: i < n_robots, the caller declared that many readable entries.
-        let m = unsafe { &*meas.add(i) };
-        *key = clock.check(m.timestamp, if have_t { *key } else { clock::NO_PREVIOUS })?;
-        if jump_check {
-            let next = RobotState {
-                pose: m.pose,
-                q: m.q,
-            };
-            let n_arms = cfg.robots().get(i).map_or(0, |r| r.n_arms);
-            if jumped(s, &next, n_arms, st.max_jump) {
-                return Err(match next.is_finite(n_arms) {
-                    true => S::COMANIP_IMPLAUSIBLE_JUMP,
-                    false => S::COMANIP_NON_FINITE,
-                });
-            }
+    let keys = st.last_ts_key.iter_mut();
+    if !(st.have_t && st.have_meas && st.jump_check) {
+        for (m, key) in meas.iter().zip(keys) {
+            *key = clock.check(m.timestamp, *key)?;
         }
-        s.pose = m.pose;
-        s.q = m.q;
+        return Ok(());
+    }
+    let cfg = st.ctl.config();
+    for (i, ((m, key), last)) in meas.iter().zip(keys).zip(&st.meas).enumerate() {
+        *key = clock.check(m.timestamp, *key)?;
+        let next = m.as_ref();
+        let n_arms = cfg.robots().get(i).map_or(0, |r| r.n_arms);
+        if jumped(last, next, n_arms, st.max_jump) {
+            return Err(match next.is_finite(n_arms) {
+                true => S::COMANIP_IMPLAUSIBLE_JUMP,
+                false => S::COMANIP_NON_FINITE,
+            });
+        }
     }
     Ok(())
 }
@@ -952,6 +998,7 @@ pub(crate) unsafe fn rearm<T: Flavour>(ctl: *mut State<T>) -> comanip_status {
         Ok(st) => {
             st.halt = S::COMANIP_OK;
             st.have_t = false;
+            st.last_ts_key = [clock::NO_PREVIOUS; COMANIP_MAX_ROBOTS];
             st.have_output = false;
             // The robots were stopped: the acceleration limits start again from rest.
             st.ctl.reset();
@@ -1188,6 +1235,26 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn view_is_the_fields<T: Real>() {
+        let mut m = comanip_measurement::<T> {
+            timestamp: 7.5,
+            pose: [T::of(1.0), T::of(-2.0), T::of(0.5)],
+            q: [[T::ZERO; COMANIP_JOINTS]; COMANIP_MAX_ARMS],
+        };
+        for (k, q) in m.q.iter_mut().flatten().enumerate() {
+            *q = T::of(0.1 * k as f64 + 0.05);
+        }
+        let view: &RobotState<T> = m.as_ref();
+        assert_eq!((view.pose, view.q), (m.pose, m.q));
+        assert!(core::ptr::eq(&view.pose, &m.pose) && core::ptr::eq(&view.q, &m.q));
+    }
+
+    #[test]
+    fn a_measurement_is_viewed_as_its_robot_state_in_place() {
+        view_is_the_fields::<f32>();
+        view_is_the_fields::<f64>();
+    }
 
     #[test]
     fn status_texts_are_distinct() {

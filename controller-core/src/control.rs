@@ -15,6 +15,7 @@ use crate::scalar::Real;
 use crate::status::Status;
 use core::mem::MaybeUninit;
 
+use crate::output::{CommandSink, IntoOutput};
 pub use crate::output::{Output, Reference};
 
 /// What the controller remembers between periods (DESIGN §4.7): the commands it
@@ -212,19 +213,41 @@ impl<T: Real> Controller<T> {
     /// caller whose clock is more precise than `T` (the C API's `double` time in
     /// the `float` flavour): `t` then only places the trajectory, while `dt` (the
     /// acceleration limits' period, DESIGN §4.7) stays exact however large `t` is.
-    /// A `dt` that is not finite and > 0 is [`Error::StepSize`].
-    pub fn step_with_period(
+    /// A `dt` that is not finite and > 0 is [`Error::StepSize`]. `states` may be
+    /// anything that holds a robot's state (the C API passes its callers' measurements,
+    /// read in place).
+    pub fn step_with_period<S: AsRef<RobotState<T>>>(
         &mut self,
         t: T,
         dt: T,
-        states: &[RobotState<T>],
+        states: &[S],
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
+        self.step_with_period_into(t, dt, states, reference, out, &mut IntoOutput)
+    }
+
+    /// As [`Controller::step_with_period`], with the commands written to `commands`
+    /// ([`CommandSink`]) instead of `out.commands` (the C API writes its callers'
+    /// command array in place). On error the fleet's robots' commands are zero there
+    /// too.
+    pub fn step_with_period_into<S, W>(
+        &mut self,
+        t: T,
+        dt: T,
+        states: &[S],
+        reference: Option<&Reference<T>>,
+        out: &mut Output<T>,
+        commands: &mut W,
+    ) -> Result<Status, Error>
+    where
+        S: AsRef<RobotState<T>>,
+        W: CommandSink<T> + ?Sized,
+    {
         let r = if !Real::is_finite(t) {
             Err(Error::NonFinite)
         } else if Real::is_finite(dt) && dt > T::ZERO {
-            self.step_inner(t, dt, states, reference, out)
+            self.step_inner(t, dt, states, reference, out, commands)
         } else {
             Err(Error::StepSize)
         };
@@ -234,6 +257,7 @@ impl<T: Real> Controller<T> {
                 out.commands = [RobotCommand::zero(); MAX_ROBOTS];
                 out.status = Status::default();
                 out.robot_status = [Status::default(); MAX_ROBOTS];
+                commands.stop(out, self.config().n_robots);
             }
         }
         if Real::is_finite(t) {
@@ -261,13 +285,14 @@ impl<T: Real> Controller<T> {
 
     /// The step proper; on success each robot's command is also in the history
     /// (the caller zeroes both on error).
-    fn step_inner(
+    fn step_inner<S: AsRef<RobotState<T>>, W: CommandSink<T> + ?Sized>(
         &mut self,
         t: T,
         dt: T,
-        states: &[RobotState<T>],
+        states: &[S],
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
+        commands: &mut W,
     ) -> Result<Status, Error> {
         let cfg = self.coordinator.config();
         let robots = cfg.robots();
@@ -280,7 +305,7 @@ impl<T: Real> Controller<T> {
         if !robots
             .iter()
             .zip(states)
-            .all(|(r, s)| s.is_finite(r.n_arms))
+            .all(|(r, s)| s.as_ref().is_finite(r.n_arms))
         {
             return Err(Error::NonFinite);
         }
@@ -312,15 +337,16 @@ impl<T: Real> Controller<T> {
             let h_d = out.ee_d.get(arms.clone()).unwrap_or(&[]);
             let hdot = xdot_ref.get(arms).unwrap_or(&[]);
             let prev = *last;
+            let st = st.as_ref();
             let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt, prepared);
             let mut robot_status = Status::default();
             let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);
             *last = cmd;
-            if let (Some(c), Some(s)) = (out.commands.get_mut(i), out.robot_status.get_mut(i)) {
-                *c = cmd;
+            if let Some(s) = out.robot_status.get_mut(i) {
                 *s = robot_status;
             }
+            commands.put(out, i, cmd);
         }
         Ok(status)
     }

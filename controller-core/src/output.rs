@@ -6,6 +6,7 @@ use crate::formation::{Points, Zeta};
 use crate::robot::RobotCommand;
 use crate::scalar::Real;
 use crate::status::Status;
+use core::mem::MaybeUninit;
 
 /// An external reference: ζ_d and ζ̇_d (first 3M entries), for trajectory `external`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,6 +70,61 @@ impl<T: Real> Output<T> {
             lyapunov: T::ZERO,
             status: Status::default(),
             robot_status: [Status::default(); MAX_ROBOTS],
+        }
+    }
+}
+
+/// Where a controller step writes the robots' commands: into its [`Output`]
+/// ([`IntoOutput`], what [`Controller::step`](crate::Controller::step) does), or into
+/// the caller's own slots, written in place (`[MaybeUninit<C>]` for any `C` made from
+/// a [`RobotCommand`]: the C API's caller-provided command array).
+pub trait CommandSink<T> {
+    /// Writes robot `i`'s command (0-based, fleet order); `out` is the step's output.
+    fn put(&mut self, out: &mut Output<T>, i: usize, cmd: RobotCommand<T>);
+    /// After a failed step, whose `out.commands` are already zero: the commands of
+    /// the fleet's `n` robots are zero.
+    fn stop(&mut self, out: &mut Output<T>, n: usize);
+}
+
+/// The commands go to [`Output::commands`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IntoOutput;
+
+impl<T> CommandSink<T> for IntoOutput {
+    fn put(&mut self, out: &mut Output<T>, i: usize, cmd: RobotCommand<T>) {
+        if let Some(c) = out.commands.get_mut(i) {
+            *c = cmd;
+        }
+    }
+    fn stop(&mut self, _out: &mut Output<T>, _n: usize) {}
+}
+
+/// The commands go to the slots, converted: robot `i`'s to slot `i` (none past the
+/// slots' end); [`Output::commands`] is left as it was.
+///
+/// ```
+/// use comanip_core::output::{CommandSink, Output};
+/// use comanip_core::RobotCommand;
+/// use core::mem::MaybeUninit;
+///
+/// let mut slots = [MaybeUninit::<RobotCommand<f64>>::uninit(); 2];
+/// let mut out = Output::zero();
+/// let mut cmd = RobotCommand::zero();
+/// cmd.u = 0.5;
+/// slots[..].put(&mut out, 1, cmd);
+/// // SAFETY: slot 1 was written just above.
+/// assert_eq!(unsafe { slots[1].assume_init() }.u, 0.5);
+/// assert_eq!(out.commands[1].u, 0.0);
+/// ```
+impl<T: Real, C: From<RobotCommand<T>>> CommandSink<T> for [MaybeUninit<C>] {
+    fn put(&mut self, _out: &mut Output<T>, i: usize, cmd: RobotCommand<T>) {
+        if let Some(c) = self.get_mut(i) {
+            c.write(cmd.into());
+        }
+    }
+    fn stop(&mut self, _out: &mut Output<T>, n: usize) {
+        for c in self.iter_mut().take(n) {
+            c.write(RobotCommand::zero().into());
         }
     }
 }

@@ -9,7 +9,9 @@ use crate::scalar::{all_finite, Real};
 /// Maximum number of velocity inputs of one robot: 3 platform inputs + 2 × 4 joints.
 pub const MAX_INPUTS: usize = 3 + MAX_ARMS * JOINTS;
 
-/// Measured (or simulated) state of one robot.
+/// Measured (or simulated) state of one robot. Laid out as in C (`pose`, then `q`), so
+/// that a C struct holding the same two arrays in that order can be viewed as one.
+#[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotState<T> {
     /// Platform pose `(x, y, ψ)`: m, m, rad.
@@ -57,6 +59,15 @@ impl<T: Real> RobotState<T> {
     }
 }
 
+/// A robot state is a view of itself: the controller's steps take a slice of anything
+/// that holds one (`&[S]` with `S: AsRef<RobotState<T>>`), e.g. a measurement with its
+/// timestamp, read in place.
+impl<T> AsRef<RobotState<T>> for RobotState<T> {
+    fn as_ref(&self) -> &RobotState<T> {
+        self
+    }
+}
+
 impl<T: Real> RobotCommand<T> {
     /// A stopped robot.
     pub fn zero() -> Self {
@@ -101,15 +112,17 @@ pub struct ArmKinematics<T> {
 }
 
 /// Evaluates the forward kinematics of every end-effector of the fleet, robot by
-/// robot and arm by arm (DESIGN §1 numbering). Returns the number written (M, or fewer
-/// when `states` has fewer robots).
-pub fn fleet_kinematics<T: Real>(
+/// robot and arm by arm (DESIGN §1 numbering), from the robots' `states` (one per robot,
+/// anything that holds a [`RobotState`]). Returns the number written (M, or fewer when
+/// `states` has fewer robots).
+pub fn fleet_kinematics<T: Real, S: AsRef<RobotState<T>>>(
     cfg: &FleetConfig<T>,
-    states: &[RobotState<T>],
+    states: &[S],
     kin: &mut [Option<ArmKinematics<T>>; MAX_EE],
 ) -> usize {
     let mut e = 0;
     for (r, s) in cfg.robots().iter().zip(states) {
+        let s = s.as_ref();
         for (arm, q) in r.arms().iter().zip(s.q.iter()) {
             if let Some(slot) = kin.get_mut(e) {
                 *slot = Some(arm_kinematics(r.height, arm, &s.pose, q));

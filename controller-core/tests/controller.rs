@@ -445,3 +445,79 @@ fn bad_at(c: &FleetConfig<f64>) -> (ParamId, Option<usize>, Option<usize>, Optio
         other => panic!("expected a value error, got {other:?}"),
     }
 }
+
+/// A state held inside a caller's own record (as the C API's measurement holds it).
+#[derive(Clone, Copy)]
+struct Measured {
+    _timestamp: f64,
+    state: RobotState<f64>,
+}
+
+impl AsRef<RobotState<f64>> for Measured {
+    fn as_ref(&self) -> &RobotState<f64> {
+        &self.state
+    }
+}
+
+/// A caller's command record, made from the core's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Sent(RobotCommand<f64>);
+
+impl From<RobotCommand<f64>> for Sent {
+    fn from(c: RobotCommand<f64>) -> Self {
+        Sent(c)
+    }
+}
+
+/// `step_with_period_into`: states read from the caller's records, commands written to
+/// the caller's (uninitialised) slots; the same step as `step_with_period`.
+#[test]
+fn states_and_commands_in_the_callers_records_give_the_same_step() {
+    use std::mem::MaybeUninit;
+    let mut cfg = two_robot_fleet();
+    cfg.control.mode = ControlMode::Robust;
+    cfg.robots[0].max_accel = 1.0;
+    let st = states_of(&cfg);
+    let records: Vec<Measured> = st
+        .iter()
+        .map(|&state| Measured {
+            _timestamp: 0.0,
+            state,
+        })
+        .collect();
+    let (mut a, mut b) = (Controller::new(cfg).unwrap(), Controller::new(cfg).unwrap());
+    let (mut out_a, mut out_b) = (Output::zero(), Output::zero());
+    let mut slots = [MaybeUninit::<Sent>::uninit(); 3];
+    for (t, dt) in [(0.0, 0.01), (0.01, 0.01), (0.03, 0.02)] {
+        let sa = a.step_with_period(t, dt, &st, None, &mut out_a).unwrap();
+        let sb = b
+            .step_with_period_into(t, dt, &records, None, &mut out_b, &mut slots[..])
+            .unwrap();
+        assert_eq!(sa, sb);
+        for (i, slot) in slots.iter().take(2).enumerate() {
+            // SAFETY: the step wrote the fleet's two slots.
+            assert_eq!(unsafe { slot.assume_init() }, Sent(out_a.commands[i]));
+        }
+        assert_ne!(out_a.commands[0], RobotCommand::zero());
+        assert_eq!(
+            out_b.commands,
+            [RobotCommand::zero(); MAX_ROBOTS],
+            "not written"
+        );
+        assert_eq!((out_a.ee, out_a.zeta), (out_b.ee, out_b.zeta));
+        assert_eq!(out_a.robot_status, out_b.robot_status);
+        assert_eq!(a.history(), b.history());
+    }
+    // an error: the fleet's slots are zero too, and the stop is remembered
+    let mut bad = records.clone();
+    bad[1].state.pose[0] = f64::NAN;
+    assert_eq!(
+        b.step_with_period_into(0.05, 0.02, &bad, None, &mut out_b, &mut slots[..]),
+        Err(Error::NonFinite)
+    );
+    for slot in slots.iter().take(2) {
+        // SAFETY: the failed step wrote zero to the fleet's two slots.
+        assert_eq!(unsafe { slot.assume_init() }, Sent(RobotCommand::zero()));
+    }
+    assert_eq!(b.history().commands[0], RobotCommand::zero());
+}
