@@ -23,6 +23,28 @@ pub(crate) fn difference(a: f64, b: f64) -> f64 {
     a - b
 }
 
+/// `a − b` for `a > b`, bit for bit the double subtraction, without double arithmetic
+/// when both are positive normal doubles of the same binade (a step's time and the
+/// previous one's, but for a crossing of a power of two): their difference is then
+/// exact (Sterbenz) and is the difference of their bit patterns times the binade's
+/// unit in the last place, which integer operations normalise. Anything else takes
+/// [`difference`].
+#[inline(always)]
+pub(crate) fn later_minus_earlier(a: f64, b: f64) -> f64 {
+    const FRACTION: u64 = (1 << 52) - 1;
+    let (ab, bb) = (a.to_bits(), b.to_bits());
+    let e = ab >> 52; // the sign bit included: 0 only for positive a
+    if e == bb >> 52 && e != 0 && e < 0x7ff && ab > bb {
+        let d = ab - bb; // 0 < d < 2^52: the difference in units of 2^(e − 1075)
+        let shift = u64::from(d.leading_zeros() - 11); // brings d's top bit to bit 52
+        if e > shift {
+            // a normal double: exponent field e − shift, fraction the rest of d
+            return f64::from_bits(((e - shift) << 52) | ((d << shift) & FRACTION));
+        }
+    }
+    difference(a, b)
+}
+
 /// The rank of a non-NaN double in the ordered doubles, with −0 and +0 equal: for
 /// non-NaN `a`, `b`, `a < b` ⇔ `order_key(a) < order_key(b)` (and so for `==`, `>`).
 pub(crate) fn order_key(x: f64) -> i64 {
@@ -56,6 +78,7 @@ impl StepClock {
     /// Checks `t` (s): `COMANIP_NON_FINITE`, or `COMANIP_TIME_BACKWARDS` when it is
     /// earlier than `last_t`, the previous successful step's time (`None` after init
     /// or rearm). `max_age` (s, > 0, may be infinite) is the watchdog's age.
+    #[inline(always)]
     pub(crate) fn new(t: f64, last_t: Option<f64>, max_age: f64) -> Result<Self, comanip_status> {
         if !finite(t) {
             return Err(S::COMANIP_NON_FINITE);
@@ -74,7 +97,11 @@ impl StepClock {
             if key < last_key {
                 return Err(S::COMANIP_TIME_BACKWARDS);
             }
-            let since = if key > last_key { t - last_t } else { 0.0 };
+            let since = if key > last_key {
+                later_minus_earlier(t, last_t)
+            } else {
+                0.0
+            };
             clock.since_last = (key > last_key).then_some(since);
             if order_key(since) <= order_key(max_age) {
                 clock.fresh_from = last_key;
@@ -252,6 +279,28 @@ mod tests {
             }
         }
         assert!(n > 100_000, "{n}");
+    }
+
+    #[test]
+    fn later_minus_earlier_is_the_double_subtraction() {
+        let mut s = samples();
+        // same binades at every scale, a step's worth apart, and their crossings
+        for k in -1074..1024 {
+            let x = 2f64.powi(k);
+            s.extend([x, x.next_up(), x.next_down(), x * 1.75, x * 1.0001]);
+        }
+        s.extend([1e7 + 0.01, 1e7 + 0.02, 3.0, 3.5, 4.0 - 1e-9]);
+        let mut n = 0;
+        for &a in &s {
+            for &b in &s {
+                if a > b {
+                    let (got, want) = (later_minus_earlier(a, b), a - b);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{a:e} - {b:e}");
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 10_000_000, "{n}");
     }
 
     #[test]
