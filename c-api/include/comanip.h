@@ -183,12 +183,12 @@
 /**
  * Size in 8-byte words of the storage of a `double` controller.
  */
-#define COMANIP_CONTROLLER_WORDS 2560
+#define COMANIP_CONTROLLER_WORDS 2752
 
 /**
  * Size in 8-byte words of the storage of a `float` controller.
  */
-#define COMANIP_CONTROLLER_F_WORDS 1344
+#define COMANIP_CONTROLLER_F_WORDS 1440
 
 /**
  * Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.

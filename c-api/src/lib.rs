@@ -53,9 +53,9 @@ pub const COMANIP_MAX_ZETA: usize = 48;
 /// Maximum number of formation shape triples (M - 1).
 pub const COMANIP_MAX_SHAPES: usize = 15;
 /// Size in 8-byte words of the storage of a `double` controller.
-pub const COMANIP_CONTROLLER_WORDS: usize = 2560;
+pub const COMANIP_CONTROLLER_WORDS: usize = 2752;
 /// Size in 8-byte words of the storage of a `float` controller.
-pub const COMANIP_CONTROLLER_F_WORDS: usize = 1344;
+pub const COMANIP_CONTROLLER_F_WORDS: usize = 1440;
 
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
 pub const COMANIP_N_STATUS: i32 = 51;

@@ -67,6 +67,33 @@ pub struct Controller<T> {
     history: History<T>,
     /// What each robot's robust solve needs of the configuration (not per step).
     prepared: [Prepared<T>; MAX_ROBOTS],
+    scratch: Scratch<T>,
+}
+
+/// A step's working arrays, kept in the controller so that a step does not zero-fill
+/// them every period (a `memset` call each on an MCU): each step writes the entries
+/// it reads. No state: any two are equal.
+#[derive(Clone, Copy, Debug)]
+struct Scratch<T> {
+    /// The measured end-effector positions h of the step, m.
+    ee: Points<T>,
+    /// Their reference velocities ẋ_ref from the formation law, m/s.
+    xdot_ref: Points<T>,
+}
+
+impl<T: Real> Scratch<T> {
+    fn new() -> Self {
+        Scratch {
+            ee: [[T::ZERO; 3]; MAX_EE],
+            xdot_ref: [[T::ZERO; 3]; MAX_EE],
+        }
+    }
+}
+
+impl<T> PartialEq for Scratch<T> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// [`Prepared::of`] every robot of `cfg` (zero past them), read in place: no copy
@@ -99,6 +126,7 @@ impl<T: Real> Controller<T> {
             coordinator: Coordinator::new(cfg)?,
             history: History::rest(),
             prepared: prepare(&cfg),
+            scratch: Scratch::new(),
         })
     }
 
@@ -135,6 +163,7 @@ impl<T: Real> Controller<T> {
             coordinator: Coordinator::of_valid(cfg),
             history: History::rest(),
             prepared: prepare(cfg),
+            scratch: Scratch::new(),
         }))
     }
 
@@ -311,17 +340,15 @@ impl<T: Real> Controller<T> {
         }
         let mut kin: [Option<ArmKinematics<T>>; MAX_EE] = [None; MAX_EE];
         let m = fleet_kinematics(cfg, states, &mut kin);
-        // h in a local array (the coordinator writes `out`), then into `out.ee`.
-        let mut ee = [[T::ZERO; 3]; MAX_EE];
+        // h in the scratch array (the coordinator writes `out`), and into `out.ee`.
+        let Scratch { ee, xdot_ref } = &mut self.scratch;
         for ((h, o), k) in ee.iter_mut().zip(out.ee.iter_mut()).zip(kin.iter()).take(m) {
             if let Some(k) = k {
                 (*h, *o) = (k.h, k.h);
             }
         }
-        let mut xdot_ref = [[T::ZERO; 3]; MAX_EE];
-        let mut status =
-            self.coordinator
-                .step(t, ee.get(..m).unwrap_or(&ee), reference, out, &mut xdot_ref)?;
+        let h = ee.get(..m).unwrap_or(&ee[..]);
+        let mut status = self.coordinator.step(t, h, reference, out, xdot_ref)?;
         let mut e = 0;
         let per_robot = robots
             .iter()
@@ -434,6 +461,19 @@ mod tests {
         ctl.step_with_period(0.01, 0.04, &st, None, &mut out)
             .unwrap();
         assert!(out.commands[0].u.abs() > 0.039 && out.commands[0].u.abs() <= 0.04 + 1e-12);
+    }
+
+    #[test]
+    fn equality_is_of_the_state_not_of_a_steps_working_arrays() {
+        let cfg = fleet();
+        let st = states(&cfg);
+        let mut stepped = Controller::new(cfg).unwrap();
+        let mut out = Output::zero();
+        stepped.step(0.0, &st, None, &mut out).unwrap();
+        assert_eq!(stepped, stepped.clone());
+        // back at rest: the same state as a new controller, whatever the step left
+        stepped.reset();
+        assert_eq!(stepped, Controller::new(cfg).unwrap());
     }
 
     #[test]
