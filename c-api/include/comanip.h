@@ -1620,9 +1620,10 @@ comanip_status comanip_init(comanip_controller_t *ctl, size_t size, const comani
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
- * overlap; the step reads and writes them in place). On `COMANIP_OK` the first `n_robots`
- * commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
- * commands are set to zero velocities (a stopped fleet), the status says why,
+ * overlap; the step reads and writes them in place). On `COMANIP_OK` the first
+ * `n_robots` commands are written. On any error the first `min(n_cmd,
+ * COMANIP_MAX_ROBOTS)` commands are set to zero velocities (a stopped fleet), the
+ * status says why,
  * and the controller latches HALTED: every later step returns `COMANIP_HALTED`
  * with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
@@ -1678,9 +1679,10 @@ comanip_status comanip_set_trajectory_start(comanip_controller_t *ctl, double t_
  * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
  * limit off (the default after init). The first step after init or rearm, and
  * the first one after the limits are turned on, is not checked: no earlier state
- * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
- * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
- * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged)
+ * unless both are > 0 (NaN refused); `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not
+ * halt.
  */
 comanip_status comanip_set_jump_limits(comanip_controller_t *ctl,
                                        double max_position,
@@ -1804,9 +1806,10 @@ comanip_status comanip_init_f(comanip_controller_f_t *ctl,
  *
  * `meas` holds exactly `n_meas = n_robots` measurements (fleet order); `cmd` has
  * room for `n_cmd >= n_robots` commands (the two arrays and the controller do not
- * overlap; the step reads and writes them in place). On `COMANIP_OK` the first `n_robots`
- * commands are written. On any error the first `min(n_cmd, COMANIP_MAX_ROBOTS)`
- * commands are set to zero velocities (a stopped fleet), the status says why,
+ * overlap; the step reads and writes them in place). On `COMANIP_OK` the first
+ * `n_robots` commands are written. On any error the first `min(n_cmd,
+ * COMANIP_MAX_ROBOTS)` commands are set to zero velocities (a stopped fleet), the
+ * status says why,
  * and the controller latches HALTED: every later step returns `COMANIP_HALTED`
  * with zero commands until `comanip_rearm`. Checks, in order: NULL `ctl`,
  * uninitialised storage, halted, NULL `meas`/`cmd`, lengths, non-finite `t`,
@@ -1862,9 +1865,10 @@ comanip_status comanip_set_trajectory_start_f(comanip_controller_f_t *ctl, doubl
  * its yaw (wrapped) or any joint more than `max_angle` (rad). `INFINITY` turns a
  * limit off (the default after init). The first step after init or rearm, and
  * the first one after the limits are turned on, is not checked: no earlier state
- * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged) unless both are > 0 (NaN
- * refused); `COMANIP_NULL_POINTER` / `COMANIP_NOT_INITIALIZED` /
- * `COMANIP_BAD_ALIGNMENT` for bad storage. Does not halt.
+ * is kept while the check is off. `COMANIP_BAD_ARGUMENT` (limits unchanged)
+ * unless both are > 0 (NaN refused); `COMANIP_NULL_POINTER` /
+ * `COMANIP_NOT_INITIALIZED` / `COMANIP_BAD_ALIGNMENT` for bad storage. Does not
+ * halt.
  */
 comanip_status comanip_set_jump_limits_f(comanip_controller_f_t *ctl,
                                          float max_position,
