@@ -123,7 +123,9 @@
  * a controller's state is in its storage. Calls on different controllers are independent
  * and may run at the same time (threads, or interrupts of different priorities). Calls
  * on one controller must not overlap: use it from one thread or interrupt context, or
- * guard it (a mutex, or disabling the interrupt). No call blocks, allocates, or touches
+ * guard it (a mutex, or disabling the interrupt). The arrays a call is given
+ * (measurements, commands, references) are read and written in place during the call:
+ * nothing else may write them until it returns. No call blocks, allocates, or touches
  * hardware; an interrupt handler that steps a float controller uses the FPU, so the
  * interrupted code's FPU registers must be saved (Cortex-M4F lazy stacking, on by default,
  * does it). comanip_status_str returns static strings. Host builds catch Rust panics at
