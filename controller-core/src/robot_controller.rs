@@ -364,7 +364,8 @@ impl<T: Real> RobotController<T> {
         if self.control.mode != crate::kinds::ControlMode::Robust {
             return RobotCommand::zero();
         }
-        let w = kinematic::limits::Window::new(&self.control, &self.config, state, &self.prev, dt);
+        let rates = &self.prepared.rates;
+        let w = kinematic::limits::Window::new(rates, &self.config, state, &self.prev, dt);
         let mut v = nalgebra::SVector::<T, MAX_INPUTS>::zeros();
         kinematic::limits::limit_change(&w, &mut v, status);
         let mut a = [T::ZERO; MAX_INPUTS];

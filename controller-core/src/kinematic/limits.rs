@@ -100,11 +100,19 @@ fn joint_rate_bounds<T: Real>(q: T, q_min: T, q_max: T, a: T, dt: T) -> (T, T) {
 /// The platform's speed limit (|u|, |u_lat|, m/s) and yaw-rate limit (|ω|, rad/s):
 /// the robot's own, else the fleet's `[control]` ones.
 pub fn platform_speed_limits<T: Real>(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> (T, T) {
-    let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
     (
-        or(rc.max_speed, control.max_speed),
-        or(rc.max_yaw_rate, control.max_yaw_rate),
+        own_or_fleet(rc.max_speed, control.max_speed),
+        own_or_fleet(rc.max_yaw_rate, control.max_yaw_rate),
     )
+}
+
+/// A robot's own limit `own` where it sets one (finite), else the fleet's `fleet`.
+fn own_or_fleet<T: Real>(own: T, fleet: T) -> T {
+    if Real::is_finite(own) {
+        own
+    } else {
+        fleet
+    }
 }
 
 /// A robot's velocity limits and which of its limit passes apply, from its
@@ -136,7 +144,6 @@ impl<T: Real> Rates<T> {
     /// assert!(r.speed[6].is_infinite() && !r.ranged && !r.changing);
     /// ```
     pub fn of(control: &ControlConfig<T>, rc: &RobotConfig<T>) -> Self {
-        let or = |x: T, fleet: T| if Real::is_finite(x) { x } else { fleet };
         let mut speed = [T::of(f64::INFINITY); MAX_INPUTS];
         let p = rc.platform.inputs();
         let (max_speed, max_yaw_rate) = platform_speed_limits(control, rc);
@@ -152,7 +159,7 @@ impl<T: Real> Rates<T> {
                 put_at(
                     &mut speed,
                     p + JOINTS * a + k,
-                    or(*dq_max, control.max_joint_rate),
+                    own_or_fleet(*dq_max, control.max_joint_rate),
                 );
             }
         }
@@ -165,17 +172,17 @@ impl<T: Real> Rates<T> {
 }
 
 impl<T: Real> Window<T> {
-    /// The bounds of robot `rc` at state `st` for a period `dt` (s) after command `prev`:
-    /// [`Window::unlimited`], then [`Window::limit`] with the robot's [`Rates::of`].
+    /// The bounds of robot `rc`, whose [`Rates`] are `rates`, at state `st` for a period
+    /// `dt` (s) after command `prev`: [`Window::unlimited`], then [`Window::limit`].
     pub fn new(
-        control: &ControlConfig<T>,
+        rates: &Rates<T>,
         rc: &RobotConfig<T>,
         st: &RobotState<T>,
         prev: &RobotCommand<T>,
         dt: T,
     ) -> Self {
         let mut w = Self::unlimited(rc, prev);
-        w.limit(&Rates::of(control, rc), rc, st, dt);
+        w.limit(rates, rc, st, dt);
         w
     }
 
@@ -398,7 +405,13 @@ mod tests {
 
     /// The window of robot `rc` at rest in its initial state, for a 10 ms period.
     fn at_rest(c: &ControlConfig<f64>, rc: &RobotConfig<f64>) -> Window<f64> {
-        Window::new(c, rc, &RobotState::initial(rc), &RobotCommand::zero(), 0.01)
+        Window::new(
+            &Rates::of(c, rc),
+            rc,
+            &RobotState::initial(rc),
+            &RobotCommand::zero(),
+            0.01,
+        )
     }
 
     /// `clamp_to_window` of a vector whose only non-zero input is q̇1 = `x`.
@@ -493,7 +506,13 @@ mod tests {
         rc.max_accel = 1.0; // 0.01 m/s per 10 ms
         let mut prev = RobotCommand::zero();
         prev.u = 0.2;
-        let w = Window::new(&c, &rc, &RobotState::initial(&rc), &prev, 0.01);
+        let w = Window::new(
+            &Rates::of(&c, &rc),
+            &rc,
+            &RobotState::initial(&rc),
+            &prev,
+            0.01,
+        );
         let mut v = SVector::<f64, 6>::from_column_slice(&[0.3, 0.05, 0.0, 0.0, 0.0, 0.0]);
         let mut st = Status::default();
         limit_change(&w, &mut v, &mut st);
@@ -513,7 +532,7 @@ mod tests {
         // only a joint range (q1 = 0.0 with q_max 0.01: at most 1 rad/s for 10 ms)
         let mut rc = robot();
         rc.arms[0].q_max[0] = 0.01;
-        let w = Window::new(&c, &rc, &st, &RobotCommand::zero(), 0.01);
+        let w = Window::new(&Rates::of(&c, &rc), &rc, &st, &RobotCommand::zero(), 0.01);
         assert!(w.ranged && !w.changing);
         let (lo, hi) = w.bounds(2);
         assert_eq!(lo, -3.0);
@@ -521,7 +540,7 @@ mod tests {
         // only an acceleration limit (2 rad/s² from rest: ±0.02 rad/s for 10 ms)
         let mut rc = robot();
         rc.arms[0].ddq_max[0] = 2.0;
-        let w = Window::new(&c, &rc, &st, &RobotCommand::zero(), 0.01);
+        let w = Window::new(&Rates::of(&c, &rc), &rc, &st, &RobotCommand::zero(), 0.01);
         assert!(!w.ranged && w.changing);
         assert_eq!(w.bounds(2), (-0.02, 0.02));
     }
@@ -559,7 +578,13 @@ mod tests {
         rc.arms[0].q_max = [1.0; 4];
         let mut prev = RobotCommand::zero();
         prev.omega = 0.5;
-        let w = Window::new(&c, &rc, &RobotState::initial(&rc), &prev, 0.01);
+        let w = Window::new(
+            &Rates::of(&c, &rc),
+            &rc,
+            &RobotState::initial(&rc),
+            &prev,
+            0.01,
+        );
         assert_eq!(&w.speed[..3], &[1.0, 1.0, 1.5]);
         assert_eq!(&w.change[..7], &[0.04, 0.04, 0.08, 0.1, 0.2, 0.3, 0.4]);
         assert_eq!(w.prev[2], 0.5);
@@ -671,7 +696,7 @@ mod tests {
         let mut rc = robot();
         let st = RobotState::initial(&rc);
         let prev = RobotCommand::zero();
-        let fast = Window::new(&c, &rc, &st, &prev, 0.01);
+        let fast = Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01);
         assert!(!fast.ranged && !fast.changing);
         let mut full = fast;
         (full.ranged, full.changing) = (true, true);
@@ -697,12 +722,12 @@ mod tests {
         }
         // a finite bound of either kind turns its pass on
         rc.arms[0].q_max[2] = 0.0;
-        assert!(Window::new(&c, &rc, &st, &prev, 0.01).ranged);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).ranged);
         rc.max_yaw_accel = 2.0;
-        assert!(Window::new(&c, &rc, &st, &prev, 0.01).changing);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).changing);
         rc.max_yaw_accel = f64::INFINITY;
         rc.arms[0].ddq_max[3] = 4.0;
-        assert!(Window::new(&c, &rc, &st, &prev, 0.01).changing);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).changing);
     }
 
     #[test]
