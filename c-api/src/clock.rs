@@ -65,8 +65,9 @@ pub(crate) struct StepClock {
     key: i64,
     max_age: f64,
     /// Timestamps whose key is at least this are fresh without a subtraction: the
-    /// previous step's key when its own age `t − last_t` is within `max_age`, else
-    /// `i64::MAX` (above every finite key: no shortcut).
+    /// previous step's key when its own age `t − last_t` is within `max_age` and
+    /// `last_t` is not below −0 (so the key is at least 0), else `i64::MAX` (above
+    /// every finite key: no shortcut).
     fresh_from: i64,
     /// `t − last_t` when `t > last_t`.
     since_last: Option<f64>,
@@ -97,13 +98,13 @@ impl StepClock {
             if key < last_key {
                 return Err(S::COMANIP_TIME_BACKWARDS);
             }
-            let since = if key > last_key {
-                later_minus_earlier(t, last_t)
-            } else {
-                0.0
-            };
-            clock.since_last = (key > last_key).then_some(since);
-            if order_key(since) <= order_key(max_age) {
+            clock.since_last = (key > last_key).then(|| later_minus_earlier(t, last_t));
+            // No time since the previous step is within any `max_age` (> 0); both
+            // positive, they order as their bit patterns.
+            let fresh = clock
+                .since_last
+                .is_none_or(|since| since.to_bits() <= max_age.to_bits());
+            if fresh && last_key >= 0 {
                 clock.fresh_from = last_key;
             }
         }
@@ -121,7 +122,24 @@ impl StepClock {
     /// or rearm), in order: `COMANIP_NON_FINITE`, `COMANIP_TIMESTAMP_AHEAD` (`ts > t`),
     /// `COMANIP_STALE_MEASUREMENT` (`t − ts > max_age`), `COMANIP_OLDER_MEASUREMENT`
     /// (`ts < previous`). Returns the key of `ts`, the next step's `previous`.
+    ///
+    /// A timestamp between the previous step's time and `t`, and not older than
+    /// `previous`, passes every check on its bit pattern alone: `fresh_from` is 0 or
+    /// more, so a pattern at least that is a non-negative double's, whose key is the
+    /// pattern, and at most `t`'s key it is finite and not ahead; at least
+    /// `fresh_from` it is fresh. Every other timestamp takes [`Self::check_in_full`].
+    #[inline(always)]
     pub(crate) fn check(&mut self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
+        let bits = ts.to_bits() as i64;
+        if bits >= self.fresh_from && bits <= self.key && bits >= previous {
+            return Ok(bits);
+        }
+        self.check_in_full(ts, previous)
+    }
+
+    /// [`Self::check`]'s checks one by one, in their order.
+    #[inline(never)]
+    fn check_in_full(&mut self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
         if !finite(ts) {
             return Err(S::COMANIP_NON_FINITE);
         }
