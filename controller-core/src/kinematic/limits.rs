@@ -14,7 +14,7 @@
 //!    the last bit.
 
 use super::solve::Problem;
-use crate::config::{ControlConfig, RobotConfig, JOINTS};
+use crate::config::{ControlConfig, RobotConfig, JOINTS, MAX_ARMS};
 use crate::linalg::{at, put};
 use crate::robot::{RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
@@ -42,27 +42,21 @@ pub struct Window<T> {
     pub changing: bool,
 }
 
-/// The velocity vector `[u, (u_lat,) ω, q̇…]` of a robot's command.
+/// The velocity vector `[u, (u_lat,) ω, q̇…]` of a robot's command, zero past the
+/// robot's inputs: one array literal per platform and arm count (no zero fill and
+/// scatter on every step).
 pub fn vector_of<T: Real>(rc: &RobotConfig<T>, cmd: &RobotCommand<T>) -> [T; MAX_INPUTS] {
-    let mut v = [T::ZERO; MAX_INPUTS];
-    let p = rc.platform.inputs();
-    let platform = [cmd.u, cmd.u_lat, cmd.omega];
-    let platform = if p == 3 {
-        platform
-    } else {
-        [cmd.u, cmd.omega, T::ZERO]
-    };
-    for (x, y) in v.iter_mut().zip(platform.iter().take(p)) {
-        *x = *y;
+    let z = T::ZERO;
+    let (u, l, w) = (cmd.u, cmd.u_lat, cmd.omega);
+    let [a, b] = &cmd.dq;
+    match (rc.platform.inputs() == 3, rc.n_arms.min(MAX_ARMS)) {
+        (true, 2) => [u, l, w, a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]],
+        (true, 1) => [u, l, w, a[0], a[1], a[2], a[3], z, z, z, z],
+        (true, _) => [u, l, w, z, z, z, z, z, z, z, z],
+        (false, 2) => [u, w, a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], z],
+        (false, 1) => [u, w, a[0], a[1], a[2], a[3], z, z, z, z, z],
+        (false, _) => [u, w, z, z, z, z, z, z, z, z, z],
     }
-    for (a, dq) in cmd.dq.iter().enumerate().take(rc.n_arms) {
-        for (k, q) in dq.iter().enumerate() {
-            if let Some(x) = v.get_mut(p + JOINTS * a + k) {
-                *x = *q;
-            }
-        }
-    }
-    v
 }
 
 /// The largest speed towards a bound `d` away (m or rad) from which braking by `a·dt`
