@@ -167,7 +167,7 @@ impl<T: Real> Rates<T> {
 
 impl<T: Real> Window<T> {
     /// The bounds of robot `rc`, whose [`Rates`] are `rates`, at state `st` for a period
-    /// `dt` (s) after command `prev`: [`Window::unlimited`], then [`Window::limit`].
+    /// `dt` (s) after command `prev`: [`Window::of_speeds`], then [`Window::limit`].
     pub fn new(
         rates: &Rates<T>,
         rc: &RobotConfig<T>,
@@ -175,18 +175,19 @@ impl<T: Real> Window<T> {
         prev: &RobotCommand<T>,
         dt: T,
     ) -> Self {
-        let mut w = Self::unlimited(rc, prev);
+        let mut w = Self::of_speeds(rates, rc, prev);
         w.limit(rates, rc, st, dt);
         w
     }
 
-    /// No bound at all (every entry ∓∞) after command `prev`. With [`Window::limit`]
-    /// on the caller's own variable, the window is built where it is used, not
-    /// copied there (220 B per robot and step on an MCU).
-    pub fn unlimited(rc: &RobotConfig<T>, prev: &RobotCommand<T>) -> Self {
+    /// The speed limits of `rates` only (every range and change entry ∓∞) after
+    /// command `prev`. With [`Window::limit`] on the caller's own variable, the window
+    /// is built where it is used, not copied there (220 B per robot and step on an
+    /// MCU).
+    pub fn of_speeds(rates: &Rates<T>, rc: &RobotConfig<T>, prev: &RobotCommand<T>) -> Self {
         let inf = T::of(f64::INFINITY);
         Window {
-            speed: [inf; MAX_INPUTS],
+            speed: rates.speed,
             range_lo: [-inf; MAX_INPUTS],
             range_hi: [inf; MAX_INPUTS],
             prev: vector_of(rc, prev),
@@ -196,12 +197,11 @@ impl<T: Real> Window<T> {
         }
     }
 
-    /// Sets the bounds of robot `rc` at state `st` for a period `dt` (s) on an
-    /// [`Window::unlimited`] window, given its [`Rates`]. A robot without joint ranges
+    /// Sets the range and change bounds of robot `rc` at state `st` for a period `dt`
+    /// (s) on a [`Window::of_speeds`] window of the same [`Rates`]. A robot without joint ranges
     /// or acceleration limits keeps ∓∞ there without evaluating their formulas (which
     /// give ∓∞ too).
     pub fn limit(&mut self, rates: &Rates<T>, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
-        self.speed = rates.speed;
         self.ranged = rates.ranged;
         if self.ranged {
             self.joint_range_bounds(rc, st, dt);

@@ -271,7 +271,7 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     if rc.platform == Platform::CarLike {
         v = steering::clamp_yaw(rc, problem, v, status)?;
     }
-    let mut window = limits::Window::unlimited(rc, task.prev);
+    let mut window = limits::Window::of_speeds(&task.prepared.rates, rc, task.prev);
     window.limit(&task.prepared.rates, rc, task.state, task.dt);
     v = limits::joint_ranges(&window, p, problem, v, status)?;
     limits::scale_to_limits(&window, &mut v, status);
