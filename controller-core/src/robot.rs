@@ -183,13 +183,10 @@ impl<T: Real> ArmKinematics<T> {
         arm: &ArmConfig<T>,
         arm_index: usize,
     ) -> [[T; 3]; MAX_INPUTS] {
-        let mut cols = [[T::ZERO; 3]; MAX_INPUTS];
-        self.jacobian_columns(platform, arm, arm_index, |c, col| {
-            if let Some(x) = cols.get_mut(c) {
-                *x = col;
-            }
-        });
-        cols
+        core::array::from_fn(|c| {
+            let input = Input::of(platform, arm_index, c);
+            input.map_or([T::ZERO; 3], |i| self.column(arm, i))
+        })
     }
 
     /// The nonzero columns of [`ArmKinematics::jacobian`], each given to `put` with its
@@ -202,32 +199,74 @@ impl<T: Real> ArmKinematics<T> {
         arm_index: usize,
         mut put: impl FnMut(usize, [T; 3]),
     ) {
+        put(0, self.column(arm, Input::U));
+        let mut c = 1;
+        if platform == Platform::Omnidirectional {
+            put(c, self.column(arm, Input::ULat));
+            c += 1;
+        }
+        put(c, self.column(arm, Input::Omega));
+        let start = platform.inputs() + JOINTS * arm_index;
+        for k in 0..JOINTS {
+            put(start + k, self.column(arm, Input::Joint(k)));
+        }
+    }
+
+    /// The Jacobian column `∂h/∂v` of `input` (a joint's past the arm's fourth: zero).
+    /// Inlined: its callers name the input, and only that column's terms remain.
+    #[inline(always)]
+    pub(crate) fn column(&self, arm: &ArmConfig<T>, input: Input) -> [T; 3] {
         let z = T::ZERO;
         let [sp, cp] = self.s_psi;
         let [spq, cpq] = self.s_psiq;
-        let [mx, my] = arm.mount;
         let r = self.r;
-        put(0, [cp, sp, z]);
-        let mut c = 1;
-        if platform == Platform::Omnidirectional {
-            put(c, [-sp, cp, z]);
-            c += 1;
+        match input {
+            Input::U => [cp, sp, z],
+            Input::ULat => [-sp, cp, z],
+            Input::Omega => {
+                let [mx, my] = arm.mount;
+                [
+                    -(mx * sp + my * cp) - r * spq,
+                    (mx * cp - my * sp) + r * cpq,
+                    z,
+                ]
+            }
+            Input::Joint(0) => [-r * spq, r * cpq, z],
+            Input::Joint(k) => match (self.dr.get(k - 1), self.dz.get(k - 1)) {
+                (Some(&dr), Some(&dz)) => [cpq * dr, spq * dr, dz],
+                _ => [z; 3],
+            },
         }
-        let col_psi = [
-            -(mx * sp + my * cp) - r * spq,
-            (mx * cp - my * sp) + r * cpq,
-            z,
-        ];
-        put(c, col_psi);
-        let joints = [
-            [-r * spq, r * cpq, z],
-            [cpq * self.dr[0], spq * self.dr[0], self.dz[0]],
-            [cpq * self.dr[1], spq * self.dr[1], self.dz[1]],
-            [cpq * self.dr[2], spq * self.dr[2], self.dz[2]],
-        ];
-        let start = platform.inputs() + JOINTS * arm_index;
-        for (k, j) in joints.into_iter().enumerate() {
-            put(start + k, j);
+    }
+}
+
+/// The input a Jacobian column belongs to, as seen from one arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Input {
+    /// Forward speed.
+    U,
+    /// Lateral speed (omnidirectional platforms).
+    ULat,
+    /// Yaw rate (or the steering's, car-like).
+    Omega,
+    /// This arm's joint `k` (0-based).
+    Joint(usize),
+}
+
+impl Input {
+    /// Input `c` (0-based, the command vector's order) of a robot of kind `platform`
+    /// as seen from its arm `arm_index`: `None` for the other arm's joints and past
+    /// the robot's inputs.
+    pub(crate) fn of(platform: Platform, arm_index: usize, c: usize) -> Option<Self> {
+        let p = platform.inputs();
+        match c {
+            0 => Some(Input::U),
+            _ if c + 1 < p => Some(Input::ULat),
+            _ if c + 1 == p => Some(Input::Omega),
+            _ => match c.checked_sub(p + JOINTS * arm_index) {
+                Some(k) if k < JOINTS => Some(Input::Joint(k)),
+                _ => None,
+            },
         }
     }
 }
@@ -278,6 +317,38 @@ mod tests {
         r.wheelbase = 0.5;
         r.max_steer = 0.4;
         r
+    }
+
+    /// The one-arm solve builds its Jacobian from `Input::of` and `column`, the two-arm
+    /// solve from `jacobian_columns`: the same columns, bit for bit, each where it
+    /// belongs, and every other column zero.
+    #[test]
+    fn jacobian_columns_are_the_jacobians_nonzero_columns() {
+        let (a, q) = (arm(), [0.4, 0.6, -0.9, 0.3]);
+        let k = arm_kinematics(0.3, &a, &[0.5, -0.2, 0.8], &q);
+        for platform in [
+            Platform::Unicycle,
+            Platform::CarLike,
+            Platform::Omnidirectional,
+        ] {
+            for arm_index in 0..MAX_ARMS {
+                let mut cols = [[f64::NAN; 3]; MAX_INPUTS];
+                let mut puts = 0;
+                k.jacobian_columns(platform, &a, arm_index, |c, col| {
+                    cols[c] = col;
+                    puts += 1;
+                });
+                assert_eq!(puts, platform.inputs() + JOINTS);
+                let full = k.jacobian(platform, &a, arm_index);
+                for (c, (put, want)) in cols.iter().zip(&full).enumerate() {
+                    let input = Input::of(platform, arm_index, c);
+                    match input {
+                        Some(_) => assert_eq!(put, want, "{platform:?} arm {arm_index} column {c}"),
+                        None => assert!(put[0].is_nan() && *want == [0.0; 3], "column {c}"),
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -21,7 +21,7 @@ use crate::error::Error;
 use crate::formation::Vec3;
 use crate::kinds::{ControlMode, Platform};
 use crate::linalg::put;
-use crate::robot::{ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
+use crate::robot::{ArmKinematics, Input, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::{all_finite, Real};
 use crate::status::Status;
 use nalgebra::{SMatrix, SVector};
@@ -194,25 +194,62 @@ fn command_of<T: Real>(
     cmd
 }
 
-/// The robot's Jacobian `J` (`R` = 3 rows per arm, `C` inputs) and task vector,
-/// written into `problem` (whose other entries are left as they are).
-fn task_system<T: Real, const R: usize, const C: usize>(
+/// The robot's Jacobian `J` (`R` = 3 rows per arm, `C` inputs; eq. 8) as far as it is
+/// built by value: arm `a`'s rows `3a..3a + 3` hold its end-effector's columns
+/// ([`ArmKinematics::jacobian`]), zero for an arm without kinematics. A one-arm robot's
+/// `J` is all its arm's columns: it is built entry by entry, each column computed once
+/// for its three rows, with no zero fill first. A two-arm robot's has the other arm's
+/// joint columns zero: it is zero here, and [`two_arm_columns`] writes its arms'
+/// columns in place.
+fn task_jacobian<T: Real, const R: usize, const C: usize>(
     task: &RobotTask<'_, T>,
-    problem: &mut solve::Problem<T, R, C>,
+) -> SMatrix<T, R, C> {
+    let rc = task.config;
+    if R != 3 {
+        return SMatrix::zeros();
+    }
+    let column = |c| match (task.kins.first(), rc.arms().first()) {
+        (Some(Some(k)), Some(arm)) => Input::of(rc.platform, 0, c).map(|i| k.column(arm, i)),
+        _ => None,
+    };
+    let mut last: Option<(usize, [T; 3])> = None;
+    SMatrix::from_fn(|r, c| {
+        let col = match last {
+            Some((lc, col)) if lc == c => col,
+            _ => column(c).unwrap_or([T::ZERO; 3]),
+        };
+        last = Some((c, col));
+        col.get(r).copied().unwrap_or(T::ZERO)
+    })
+}
+
+/// Writes a two-arm robot's arm columns into its zero [`task_jacobian`] `j`.
+fn two_arm_columns<T: Real, const R: usize, const C: usize>(
+    task: &RobotTask<'_, T>,
+    j: &mut SMatrix<T, R, C>,
 ) {
     let rc = task.config;
     for (a, (k, arm)) in task.kins.iter().zip(rc.arms()).enumerate() {
         if let Some(k) = k {
             k.jacobian_columns(rc.platform, arm, a, |c, col| {
                 for (ax, x) in col.into_iter().enumerate() {
-                    put(&mut problem.j, 3 * a + ax, c, x);
+                    put(j, 3 * a + ax, c, x);
                 }
             });
         }
     }
-    for (r, x) in task.target.iter().flatten().take(R).enumerate() {
-        put(&mut problem.rhs, r, 0, *x);
-    }
+}
+
+/// The robot's task vector (eq. 8's right-hand side: its end-effectors' targets, 3 per
+/// arm).
+fn task_rhs<T: Real, const R: usize>(task: &RobotTask<'_, T>) -> SVector<T, R> {
+    SVector::from_fn(|r, _| {
+        let target = task.target.get(r / 3);
+        target
+            .and_then(|t| t.get(r % 3))
+            .copied()
+            .unwrap_or(T::ZERO)
+    })
 }
 
 /// Solves eq. 8 for one robot. Returns the robot's velocity vector (first `C`
@@ -241,8 +278,10 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
         ),
     };
     let mut problem =
-        solve::Problem::<T, R, C>::new(SMatrix::zeros(), SVector::zeros(), w_inv, nu, damping);
-    task_system(task, &mut problem);
+        solve::Problem::<T, R, C>::new(task_jacobian(task), task_rhs(task), w_inv, nu, damping);
+    if R != 3 {
+        two_arm_columns(task, &mut problem.j);
+    }
     let v: SVector<T, C> = match control.mode {
         ControlMode::Paper => problem.solve()?.0,
         ControlMode::Robust => robust_solve(task, &mut problem, status)?,
