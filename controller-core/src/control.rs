@@ -313,7 +313,10 @@ impl<T: Real> Controller<T> {
     }
 
     /// The step proper; on success each robot's command is also in the history
-    /// (the caller zeroes both on error).
+    /// (the caller zeroes both on error). Out of line: one function for every caller
+    /// (the M4F firmware's loop, which inlines everything else, spills less around
+    /// it).
+    #[inline(never)]
     fn step_inner<S: AsRef<RobotState<T>>, W: CommandSink<T> + ?Sized>(
         &mut self,
         t: T,
