@@ -134,6 +134,9 @@ pub fn fleet_kinematics<T: Real, S: AsRef<RobotState<T>>>(
 }
 
 /// Forward kinematics of one arm on a platform at `pose` (paper eq. 1, DESIGN §2).
+/// Inlined into the fleet's and a robot's controller alike (see
+/// [`crate::kinematic::RobotTask::new`]).
+#[inline(always)]
 pub fn arm_kinematics<T: Real>(
     height: T,
     arm: &ArmConfig<T>,

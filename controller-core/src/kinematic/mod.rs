@@ -71,7 +71,12 @@ impl<'a, T: Real> RobotTask<'a, T> {
     /// The task of a robot whose arms have kinematics `kins` and references
     /// `h_d`, `ḣ_ref` (per arm, m and m/s): target = [`task_velocity`] per arm.
     /// `prepared` is [`Prepared::of`] the robot's configuration.
+    ///
+    /// Inlined, as [`finish_command`] and [`crate::robot::arm_kinematics`]: the fleet's
+    /// and a robot's controller both call them, and a library with both (the C API)
+    /// would otherwise call them out of line on every robot's step.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn new(
         config: &'a RobotConfig<T>,
         state: &'a RobotState<T>,
@@ -149,6 +154,7 @@ pub fn robot_command<T: Real>(
 /// The command of a velocity vector `v = [v_p; q̇…]`: a car-like platform's `(u, ω)`
 /// becomes `(u, δ)`, and in robust mode δ's change from `prev` is rate-limited over the
 /// period `dt` (DESIGN §4.5.5).
+#[inline(always)]
 pub fn finish_command<T: Real>(
     control: &ControlConfig<T>,
     rc: &RobotConfig<T>,
@@ -167,6 +173,8 @@ pub fn finish_command<T: Real>(
 
 /// The robot's command from its velocity vector `v = [v_p; q̇_arm1; q̇_arm2]`; a
 /// car-like platform's `(u, ω)` becomes `(u, δ)` (DESIGN §2).
+/// Inlined into [`finish_command`]'s callers (see [`RobotTask::new`]).
+#[inline(always)]
 fn command_of<T: Real>(
     rc: &RobotConfig<T>,
     v: &[T; MAX_INPUTS],
