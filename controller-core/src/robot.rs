@@ -250,7 +250,7 @@ pub(crate) enum Input {
     U,
     /// Lateral speed (omnidirectional platforms).
     ULat,
-    /// Yaw rate (or the steering's, car-like).
+    /// Yaw rate (a car-like platform's too, before it becomes a steering angle).
     Omega,
     /// This arm's joint `k` (0-based).
     Joint(usize),

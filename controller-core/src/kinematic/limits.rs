@@ -198,9 +198,9 @@ impl<T: Real> Window<T> {
     }
 
     /// Sets the range and change bounds of robot `rc` at state `st` for a period `dt`
-    /// (s) on a [`Window::of_speeds`] window of the same [`Rates`]. A robot without joint ranges
-    /// or acceleration limits keeps ∓∞ there without evaluating their formulas (which
-    /// give ∓∞ too).
+    /// (s) on a [`Window::of_speeds`] window of the same [`Rates`]. A robot without
+    /// joint ranges or acceleration limits keeps ∓∞ there without evaluating their
+    /// formulas (which give ∓∞ too).
     pub fn limit(&mut self, rates: &Rates<T>, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
         self.ranged = rates.ranged;
         if self.ranged {
