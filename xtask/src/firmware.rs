@@ -332,17 +332,22 @@ fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
 }
 
 /// The fleet file of `name`: `m8` (examples/firmware/fleets), `gen-M` (the generated
-/// fleet of M single-arm robots of the host benchmarks, written to
-/// `target/firmware/gen-M.toml`), or a reference fleet.
+/// fleet of M single-arm robots of the host benchmarks, robust mode, written to
+/// `target/firmware/gen-M.toml`), `gen-M-paper` (the same fleet in paper mode), or a
+/// reference fleet.
 pub(crate) fn fleet_file(root: &Path, name: &str) -> Result<PathBuf, String> {
     if name == "m8" {
         return Ok(root.join("examples/firmware/fleets/m8.toml"));
     }
-    if let Some(m) = name
-        .strip_prefix("gen-")
-        .and_then(|m| m.parse::<usize>().ok())
-    {
-        let text = comanip_fleet::generated::generated_fleet_toml(m, false, "robust");
+    let generated = name.strip_prefix("gen-").and_then(|rest| {
+        let (m, mode) = match rest.strip_suffix("-paper") {
+            Some(m) => (m, "paper"),
+            None => (rest, "robust"),
+        };
+        Some((m.parse::<usize>().ok()?, mode))
+    });
+    if let Some((m, mode)) = generated {
+        let text = comanip_fleet::generated::generated_fleet_toml(m, false, mode);
         let dir = root.join("target").join("firmware");
         fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let p = dir.join(format!("{name}.toml"));
@@ -419,7 +424,7 @@ struct Row {
 /// docs/BENCHMARKS.md; with `check`, requires the committed table to equal the
 /// fresh measurement instead (QEMU's instruction counts are deterministic).
 pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
-    let cases: [(Board, &str, u32); 9] = [
+    let cases: [(Board, &str, u32); 10] = [
         (M4F, "paper-2", 6000),
         (M4F, "paper-4", 6000),
         (M4F, "limits", 6000),
@@ -429,6 +434,7 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
         (M4F, "gen-4", SCALING_STEPS),
         (M4F, "gen-8", SCALING_STEPS),
         (M4F, "gen-16", SCALING_STEPS),
+        (M4F, "gen-4-paper", SCALING_STEPS),
     ];
     let mut rows = Vec::new();
     for (board, name, steps) in cases {
@@ -459,7 +465,8 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
          QEMU 7.2 `-icount shift=0`, SysTick = 40 instructions/tick on MPS2 and 62.5 on the \
          micro:bit, baseline removed; mean over the run's steps; the Cortex-M0 (soft float) \
          and the scaling rows gen-M (the host benchmarks' generated fleets of M single-arm \
-         robots, robust mode) run 600 steps instead of 6000).\n"
+         robots, robust mode; gen-4-paper: gen-4 in paper mode) run 600 steps instead of \
+         6000).\n"
     );
     let _ = writeln!(
         t,
