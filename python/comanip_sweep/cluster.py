@@ -7,9 +7,9 @@
   the sweep, or the worker closes).
 - `execute` submits the runs that have no result yet, at most `window` at a time, and
   writes each result as it arrives (store.Store). A worker that dies takes its running
-  tasks with it; the scheduler runs them again elsewhere (up to its `allowed-failures`,
-  3 by default) and a run that kills workers more often than that is recorded as
-  failed. A run that raises (an FMU refusing a parameter, a diverging loop) is a result
+  tasks with it, and the results it held of finished ones; the scheduler runs them
+  again elsewhere (up to its `allowed-failures`, 3 by default) and a run that kills
+  workers more often than that is recorded as failed. A run that raises (an FMU refusing a parameter, a diverging loop) is a result
   too: its status, error and parameters are recorded and the sweep goes on.
 """
 import contextlib
@@ -122,6 +122,11 @@ def execute(client, sweep, fmus, out, duration, step, todo, progress=None, on_re
     try:
         submit(window)
         for f in ac:
+            if f.status in ("pending", "lost"):
+                # It finished on a worker that died before its result was read: the
+                # scheduler computes it again elsewhere; wait for that.
+                ac.add(f)
+                continue
             run = pending.pop(f.key)
             if f.status == "finished":
                 r = f.result()
