@@ -397,15 +397,19 @@ mod tests {
     use crate::config::ArmConfig;
     use crate::kinds::Platform;
 
-    /// The window of robot `rc` at rest in its initial state, for a 10 ms period.
+    /// The window of robot `rc` in its initial state after command `prev`, for a 10 ms
+    /// period.
+    fn after(
+        c: &ControlConfig<f64>,
+        rc: &RobotConfig<f64>,
+        prev: &RobotCommand<f64>,
+    ) -> Window<f64> {
+        Window::new(&Rates::of(c, rc), rc, &RobotState::initial(rc), prev, 0.01)
+    }
+
+    /// [`after`] a zero command: at rest.
     fn at_rest(c: &ControlConfig<f64>, rc: &RobotConfig<f64>) -> Window<f64> {
-        Window::new(
-            &Rates::of(c, rc),
-            rc,
-            &RobotState::initial(rc),
-            &RobotCommand::zero(),
-            0.01,
-        )
+        after(c, rc, &RobotCommand::zero())
     }
 
     /// `clamp_to_window` of a vector whose only non-zero input is q̇1 = `x`.
@@ -500,13 +504,7 @@ mod tests {
         rc.max_accel = 1.0; // 0.01 m/s per 10 ms
         let mut prev = RobotCommand::zero();
         prev.u = 0.2;
-        let w = Window::new(
-            &Rates::of(&c, &rc),
-            &rc,
-            &RobotState::initial(&rc),
-            &prev,
-            0.01,
-        );
+        let w = after(&c, &rc, &prev);
         let mut v = SVector::<f64, 6>::from_column_slice(&[0.3, 0.05, 0.0, 0.0, 0.0, 0.0]);
         let mut st = Status::default();
         limit_change(&w, &mut v, &mut st);
@@ -572,13 +570,7 @@ mod tests {
         rc.arms[0].q_max = [1.0; 4];
         let mut prev = RobotCommand::zero();
         prev.omega = 0.5;
-        let w = Window::new(
-            &Rates::of(&c, &rc),
-            &rc,
-            &RobotState::initial(&rc),
-            &prev,
-            0.01,
-        );
+        let w = after(&c, &rc, &prev);
         assert_eq!(&w.speed[..3], &[1.0, 1.0, 1.5]);
         assert_eq!(&w.change[..7], &[0.04, 0.04, 0.08, 0.1, 0.2, 0.3, 0.4]);
         assert_eq!(w.prev[2], 0.5);
