@@ -117,6 +117,13 @@ def test_non_finite_and_refused_values(ctrl):
         with pytest.raises(FMICallException):
             s.doStep(0.0, 0.01)  # the error state allows no step...
         s.setFMUstate(state)  # ...until a saved state is restored
+        # Every value of a call is checked before any is stored: the good value
+        # before the bad one is not stored either.
+        with pytest.raises(FMICallException):
+            s.setReal([x, ctrl.vr["robot[1].y"]], [before + 1.0, bad])
+        assert "non-finite" in last_error()
+        assert s.getReal([x])[0] == before
+        s.setFMUstate(state)
     s.doStep(0.0, 0.01)
     with pytest.raises(FMICallException):
         s.setReal([ctrl.vr["gains.k1"]], [-1.0])  # negative gain: refused by the core

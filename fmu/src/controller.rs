@@ -16,6 +16,8 @@ use comanip_fleet::Fleet;
 /// The controller FMU's model.
 pub struct ControllerModel {
     table: Table,
+    /// Per value reference, where its number lives (from `table.binds`).
+    slots: Vec<Slot>,
     initial_cfg: FleetConfig<f64>,
     ctl: Controller<f64>,
     states: Vec<RobotState<f64>>,
@@ -28,6 +30,9 @@ pub struct ControllerModel {
     /// last step's commands): every evaluation at this point starts from it, `doStep`
     /// commits the evaluation it ends with.
     committed: History<f64>,
+    /// The controller's memory is known to equal `committed` (no step since the
+    /// last commit): the first evaluation of a point then need not copy it back.
+    memory_committed: bool,
 }
 
 impl ControllerModel {
@@ -47,6 +52,7 @@ impl ControllerModel {
             }
         }
         Ok(ControllerModel {
+            slots: table.binds.iter().map(Slot::of).collect(),
             table,
             initial_cfg: cfg,
             ctl,
@@ -56,6 +62,7 @@ impl ControllerModel {
             out: Output::zero(),
             cache: None,
             committed: History::rest(),
+            memory_committed: true,
         })
     }
 
@@ -69,7 +76,10 @@ impl ControllerModel {
             TrajectoryKind::External => Some(&self.reference),
             _ => None,
         };
-        self.ctl.set_history(self.committed);
+        if !self.memory_committed {
+            self.ctl.set_history(self.committed);
+        }
+        self.memory_committed = false;
         let r = self
             .ctl
             .step(t, &self.states, reference, &mut self.out)
@@ -89,12 +99,8 @@ impl ControllerModel {
     }
 
     fn input(&self, s: &SignalAt) -> Option<f64> {
-        let st = self.states.get(s.robot);
         match s.signal.id {
-            S::X => st.map(|x| x.pose[0]),
-            S::Y => st.map(|x| x.pose[1]),
-            S::Psi => st.map(|x| x.pose[2]),
-            S::Q => st.and_then(|x| x.q.get(s.arm)?.get(s.index).copied()),
+            S::X | S::Y | S::Psi | S::Q => state_index(s).and_then(|(r, k)| self.state(r, k)),
             S::RefZetaD => self.reference.zeta_d.get(s.index).copied(),
             S::RefZetaDDot => self.reference.zeta_d_dot.get(s.index).copied(),
             _ => None,
@@ -102,16 +108,36 @@ impl ControllerModel {
     }
 
     fn input_mut(&mut self, s: &SignalAt) -> Option<&mut f64> {
-        let st = self.states.get_mut(s.robot);
         match s.signal.id {
-            S::X => st.map(|x| &mut x.pose[0]),
-            S::Y => st.map(|x| &mut x.pose[1]),
-            S::Psi => st.map(|x| &mut x.pose[2]),
-            S::Q => st.and_then(|x| x.q.get_mut(s.arm)?.get_mut(s.index)),
+            S::X | S::Y | S::Psi | S::Q => state_index(s).and_then(|(r, k)| self.state_mut(r, k)),
             S::RefZetaD => self.reference.zeta_d.get_mut(s.index),
             S::RefZetaDDot => self.reference.zeta_d_dot.get_mut(s.index),
             _ => None,
         }
+    }
+
+    /// Component `k` of robot `robot`'s measured state (order of [`state_index`]).
+    fn state(&self, robot: usize, k: usize) -> Option<f64> {
+        let s = self.states.get(robot)?;
+        match k.checked_sub(3) {
+            None => s.pose.get(k).copied(),
+            Some(j) => s.q.get(j / JOINTS)?.get(j % JOINTS).copied(),
+        }
+    }
+
+    /// [`Self::state`], writable.
+    fn state_mut(&mut self, robot: usize, k: usize) -> Option<&mut f64> {
+        let s = self.states.get_mut(robot)?;
+        match k.checked_sub(3) {
+            None => s.pose.get_mut(k),
+            Some(j) => s.q.get_mut(j / JOINTS)?.get_mut(j % JOINTS),
+        }
+    }
+
+    /// Component `k` of robot `robot`'s command in the last step's output (order of
+    /// [`command_values`]).
+    fn command(&self, robot: usize, k: usize) -> Option<f64> {
+        command_component(self.out.commands.get(robot)?, k)
     }
 
     fn store(&mut self, b: Bind, v: f64) -> Result<(), ModelError> {
@@ -135,15 +161,12 @@ impl ControllerModel {
     /// An output of the last step (`ok`: the step succeeded; after a failure only
     /// the zero commands are meaningful).
     fn output(&self, s: &SignalAt, ok: bool) -> f64 {
-        let c = self.out.commands.get(s.robot);
         let o = &self.out;
         let z = |v: &[f64]| v.get(s.index).copied();
         let x = match s.signal.id {
-            S::U => c.map(|c| c.u),
-            S::Omega => c.map(|c| c.omega),
-            S::ULat => c.map(|c| c.u_lat),
-            S::Delta => c.map(|c| c.delta),
-            S::Dq => c.and_then(|c| c.dq.get(s.arm)?.get(s.index).copied()),
+            S::U | S::Omega | S::ULat | S::Delta | S::Dq => {
+                command_index(s).and_then(|(r, k)| self.command(r, k))
+            }
             _ if !ok => None,
             S::EeX | S::EeY | S::EeZ => {
                 let k = [S::EeX, S::EeY, S::EeZ]
@@ -162,6 +185,38 @@ impl ControllerModel {
         x.unwrap_or(0.0)
     }
 
+    /// Runs the step of this communication point unless `step` already holds its
+    /// result; true if it succeeded.
+    fn step_once(&mut self, step: &mut Option<Result<(), ModelError>>, t: f64) -> bool {
+        match step {
+            Some(r) => r.is_ok(),
+            None => {
+                let r = self.compute(t);
+                *step = Some(r);
+                r.is_ok()
+            }
+        }
+    }
+
+    /// The value of a variable that has no [`Slot`]: a stored input or parameter,
+    /// or an output of the step (run through `step` at most once per call).
+    fn general_value(
+        &mut self,
+        vr: usize,
+        step: &mut Option<Result<(), ModelError>>,
+        t: f64,
+    ) -> Option<f64> {
+        let b = *self.table.binds.get(vr)?;
+        if let Some(v) = self.stored(b) {
+            return Some(v);
+        }
+        let ok = self.step_once(step, t);
+        match b {
+            Bind::Signal(s) => Some(self.output(&s, ok)),
+            _ => None,
+        }
+    }
+
     fn stored_vrs(&self) -> impl Iterator<Item = usize> + '_ {
         self.table
             .vars
@@ -178,23 +233,97 @@ pub(crate) const COMMAND_VALUES: usize = 4 + MAX_ARMS * JOINTS;
 /// Numbers in a saved [`History`]: every robot's command, then the time (NaN: none).
 const HISTORY_VALUES: usize = MAX_ROBOTS * COMMAND_VALUES + 1;
 
+/// Component `k` of a command: u, u_lat, ω, δ, then the joint rates arm by arm
+/// (`None` past [`COMMAND_VALUES`]).
+fn command_component(c: &RobotCommand<f64>, k: usize) -> Option<f64> {
+    match k {
+        0 => Some(c.u),
+        1 => Some(c.u_lat),
+        2 => Some(c.omega),
+        3 => Some(c.delta),
+        _ => c.dq.get((k - 4) / JOINTS)?.get((k - 4) % JOINTS).copied(),
+    }
+}
+
+/// [`command_component`], writable.
+fn command_component_mut(c: &mut RobotCommand<f64>, k: usize) -> Option<&mut f64> {
+    match k {
+        0 => Some(&mut c.u),
+        1 => Some(&mut c.u_lat),
+        2 => Some(&mut c.omega),
+        3 => Some(&mut c.delta),
+        _ => c.dq.get_mut((k - 4) / JOINTS)?.get_mut((k - 4) % JOINTS),
+    }
+}
+
 /// A command as [`COMMAND_VALUES`] numbers.
 pub(crate) fn command_values(c: &RobotCommand<f64>) -> impl Iterator<Item = f64> + '_ {
-    [c.u, c.u_lat, c.omega, c.delta]
-        .into_iter()
-        .chain(c.dq.iter().flatten().copied())
+    (0..COMMAND_VALUES).map(|k| command_component(c, k).unwrap_or(0.0))
 }
 
 /// Inverse of [`command_values`] (missing numbers are 0).
 pub(crate) fn command_of(it: &mut impl Iterator<Item = f64>) -> RobotCommand<f64> {
     let mut c = RobotCommand::zero();
-    for x in [&mut c.u, &mut c.u_lat, &mut c.omega, &mut c.delta]
-        .into_iter()
-        .chain(c.dq.iter_mut().flatten())
-    {
-        *x = it.next().unwrap_or(0.0);
+    for k in 0..COMMAND_VALUES {
+        if let Some(x) = command_component_mut(&mut c, k) {
+            *x = it.next().unwrap_or(0.0);
+        }
     }
     c
+}
+
+/// The robot and component ([`ControllerModel::state`]) of a state signal: x, y, ψ,
+/// then the joints arm by arm.
+fn state_index(s: &SignalAt) -> Option<(usize, usize)> {
+    let k = match s.signal.id {
+        S::X => 0,
+        S::Y => 1,
+        S::Psi => 2,
+        S::Q => 3 + s.arm * JOINTS + s.index,
+        _ => return None,
+    };
+    Some((s.robot, k))
+}
+
+/// The robot and component ([`command_component`]) of a command signal.
+fn command_index(s: &SignalAt) -> Option<(usize, usize)> {
+    let k = match s.signal.id {
+        S::U => 0,
+        S::ULat => 1,
+        S::Omega => 2,
+        S::Delta => 3,
+        S::Dq => 4 + s.arm * JOINTS + s.index,
+        _ => return None,
+    };
+    Some((s.robot, k))
+}
+
+/// Where a variable's number lives, resolved once from its binding: the
+/// per-value loops of `fmi2GetReal` and `fmi2SetReal` index with it instead of
+/// matching every value's signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    /// Component `k` of robot `robot`'s measured state ([`state_index`]).
+    State { robot: usize, k: usize },
+    /// Component `k` of robot `robot`'s command ([`command_index`]).
+    Command { robot: usize, k: usize },
+    /// Anything else: the binding's general path.
+    Other,
+}
+
+impl Slot {
+    fn of(b: &Bind) -> Slot {
+        let Bind::Signal(s) = b else {
+            return Slot::Other;
+        };
+        if let Some((robot, k)) = state_index(s) {
+            Slot::State { robot, k }
+        } else if let Some((robot, k)) = command_index(s) {
+            Slot::Command { robot, k }
+        } else {
+            Slot::Other
+        }
+    }
 }
 
 fn history_values(h: &History<f64>) -> Vec<f64> {
@@ -229,29 +358,45 @@ impl Model for ControllerModel {
         // this communication point, computed (or taken from the cache) once per call.
         let mut step: Option<Result<(), ModelError>> = None;
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
-            let b = self.table.binds[vr as usize];
-            if let Some(v) = self.stored(b) {
-                *o = v;
-                continue;
-            }
-            let ok = match &step {
-                Some(r) => r.is_ok(),
-                None => {
-                    let r = self.compute(t);
-                    let ok = r.is_ok();
-                    step = Some(r);
-                    ok
+            let vr = vr as usize;
+            *o = match self.slots.get(vr) {
+                Some(&Slot::State { robot, k }) => self.state(robot, k),
+                Some(&Slot::Command { robot, k }) => {
+                    if step.is_none() {
+                        step = Some(self.compute(t));
+                    }
+                    self.command(robot, k)
                 }
-            };
-            if let Bind::Signal(s) = b {
-                *o = self.output(&s, ok);
+                _ => self.general_value(vr, &mut step, t),
             }
+            .unwrap_or(0.0);
         }
         step.unwrap_or(Ok(()))
     }
 
+    fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Result<(), (usize, ModelError)> {
+        self.cache = None;
+        for (i, (&vr, &v)) in vrs.iter().zip(vals).enumerate() {
+            let vr = vr as usize;
+            let slot = match self.slots.get(vr) {
+                Some(&Slot::State { robot, k }) => self.state_mut(robot, k),
+                _ => None,
+            };
+            match slot {
+                Some(x) => *x = v,
+                None => self.set_real(vr, v).map_err(|e| (i, e))?,
+            }
+        }
+        Ok(())
+    }
+
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
-        self.store(self.table.binds[vr], v)
+        let b = *self
+            .table
+            .binds
+            .get(vr)
+            .ok_or(ModelError::InvalidValueReference(vr))?;
+        self.store(b, v)
     }
 
     fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError> {
@@ -276,8 +421,16 @@ impl Model for ControllerModel {
     fn do_step(&mut self, t: f64, _h: f64) -> Result<(), ModelError> {
         // The commands of this communication point hold over the step: the next
         // point's limits act on their change (an error here already set them to 0).
+        // Only the fleet's robots have commands: the rest of the memory stays as it
+        // was (at rest), and copying the fleet's part spares a 1.5 KB copy per step.
         let _ = self.compute(t);
-        self.committed = *self.ctl.history();
+        let h = self.ctl.history();
+        let n = self.states.len();
+        for (c, new) in self.committed.commands.iter_mut().zip(&h.commands).take(n) {
+            *c = *new;
+        }
+        self.committed.t = h.t;
+        self.memory_committed = true;
         self.cache = None;
         Ok(())
     }
@@ -296,6 +449,7 @@ impl Model for ControllerModel {
         self.reference = self.initial_reference;
         self.cache = None;
         self.committed = History::rest();
+        self.memory_committed = false;
     }
 
     fn save(&self) -> Vec<u8> {
@@ -318,6 +472,7 @@ impl Model for ControllerModel {
             }
         }
         self.committed = history_of(vals.get(vrs.len()..).unwrap_or(&[]));
+        self.memory_committed = false;
         self.cache = None;
         Ok(())
     }

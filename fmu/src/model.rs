@@ -182,6 +182,15 @@ pub trait Model: Send {
         }
         first
     }
+    /// Writes several reals (checked value references, finite values) in order; on
+    /// an error, returns the position in `vrs` of the value it refused, which is not
+    /// stored, nor are the values after it. One dynamic call per `fmi2SetReal`.
+    fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Result<(), (usize, ModelError)> {
+        for (i, (&vr, &v)) in vrs.iter().zip(vals).enumerate() {
+            self.set_real(vr as usize, v).map_err(|e| (i, e))?;
+        }
+        Ok(())
+    }
     /// Reads an integer at communication time `t` (outputs may be computed lazily).
     fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError>;
     /// Writes an integer parameter.

@@ -60,11 +60,14 @@ impl Instance {
     /// current state.
     #[inline]
     fn check_settable(&mut self, vr: Fmi2ValueReference, ty: Ty) -> Result<usize, Fmi2Status> {
-        let idx = self.check_vr(vr, ty)?;
-        let ok = match self.access.get(idx).map(|a| a.settable) {
-            Some(Settable::Always) => true,
-            Some(Settable::BeforeInit) => self.state & (INSTANTIATED | INITIALIZATION_MODE) != 0,
-            Some(Settable::Never) | None => false,
+        let idx = vr as usize;
+        let Some(a) = self.access.get(idx).filter(|a| a.ty == ty) else {
+            return Err(self.invalid_vr(vr, ty));
+        };
+        let ok = match a.settable {
+            Settable::Always => true,
+            Settable::BeforeInit => self.state & (INSTANTIATED | INITIALIZATION_MODE) != 0,
+            Settable::Never => false,
         };
         if ok {
             Ok(idx)
@@ -148,7 +151,8 @@ impl Instance {
     }
 
     /// `fmi2SetReal`: inputs, tunable parameters, fixed parameters before the end
-    /// of initialisation; NaN/Inf are refused and not stored.
+    /// of initialisation. Every reference and value is checked before any is
+    /// stored: a NaN/Inf or a reference that is not settable stores nothing.
     pub(crate) fn set_reals(
         &mut self,
         vrs: Option<&[Fmi2ValueReference]>,
@@ -165,11 +169,11 @@ impl Instance {
             if !v.is_finite() {
                 return self.non_finite(idx, v);
             }
-            if let Err(e) = self.model.set_real(idx, v) {
-                return self.set_refused(idx, e);
-            }
         }
-        OK
+        match self.model.set_reals(vrs, vals) {
+            Ok(()) => OK,
+            Err((i, e)) => self.set_refused(vrs.get(i).map_or(0, |&r| r as usize), e),
+        }
     }
 
     /// `fmi2SetInteger` (the plant's `substeps`).
