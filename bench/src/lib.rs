@@ -125,10 +125,10 @@ impl CapiReal for f32 {
 }
 
 impl<T: CapiReal> CapiStep<T> {
-    /// A C API controller for the fleet, measuring `states` (timestamps 0).
+    /// A C API controller for the fleet, measuring `states` (each step stamps them
+    /// at its time, as a firmware stamps fresh measurements).
     pub fn new(cfg: &FleetConfig<f64>, states: &[RobotState<T>]) -> Self {
-        let mut cfg_t: FleetConfig<T> = cfg.cast();
-        cfg_t.control.max_measurement_age = T::of(f64::INFINITY);
+        let cfg_t: FleetConfig<T> = cfg.cast();
         let desc = capi::from_config(&cfg_t);
         let mut storage = vec![0u64; capi::COMANIP_CONTROLLER_WORDS];
         // SAFETY: storage has COMANIP_CONTROLLER_WORDS words (enough for both flavours).
@@ -149,9 +149,12 @@ impl<T: CapiReal> CapiStep<T> {
         }
     }
 
-    /// One `comanip_step` at time `t` (≥ the previous one).
+    /// One `comanip_step` at time `t` (≥ the previous one), the measurements stamped at `t`.
     #[inline]
     pub fn step(&mut self, t: T) -> capi::comanip_status {
+        for m in &mut self.meas {
+            m.timestamp = t.to_f64();
+        }
         // SAFETY: live storage initialised by comanip_init; lengths are the vectors'.
         unsafe {
             T::step(
