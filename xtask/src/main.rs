@@ -6,6 +6,8 @@
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 //! - `cargo xtask decentralized [--check]` — `docs/DECENTRALIZED.md`: the decentralized
 //!   FMUs of paper-4 under delay and loss, and a coordinator silence (see `decentralized.rs`).
+//! - `cargo xtask wrappers [--check]` — the C API's and the controller FMU's cost over
+//!   the core step in instructions (callgrind), a table in `docs/BENCHMARKS.md`.
 //! - `cargo xtask mutants [-j N] [--shard K/N] [FILE…]` — mutation testing of the core's mathematics
 //!   modules with cargo-mutants; the table goes into `docs/TESTING.md` (see `mutants.rs`).
 //! - `cargo xtask sweep FILE [--scheduler ADDR] [--workers N] [--out DIR]` — a Monte-Carlo
@@ -33,6 +35,7 @@ mod schema;
 mod ssp;
 mod stamp;
 mod sweep;
+mod wrappers;
 mod zip;
 
 use std::path::{Path, PathBuf};
@@ -147,11 +150,13 @@ fn test(only: &[String]) -> Result<(), String> {
     }
     if wanted("footprint") {
         // docs/BENCHMARKS.md's footprint tables equal a fresh QEMU measurement
-        // (instruction counts under -icount are deterministic).
+        // (instruction counts under -icount are deterministic), its wrapper table a
+        // fresh callgrind count.
         firmware::footprint(&root(), true)?;
         capi_robot::footprint(&root(), true)?;
         capi_fleet::footprint(&root(), true)?;
         profile::profile_m0(&root(), true)?;
+        wrappers::wrappers(&root(), true)?;
     }
     if wanted("fmu") {
         fmu::test(&root())?;
@@ -192,7 +197,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|footprint-capi|profile-m0 [--check]|profile-m4f [N] [--lines]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|wrappers [--check]|footprint-capi|profile-m0 [--check]|profile-m4f [N] [--lines]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -273,6 +278,9 @@ fn main() -> ExitCode {
             profile::profile_m0(&root(), args.get(1).is_some_and(|a| a == "--check"))
         }
         Some("bench") => bench::bench(&root()),
+        Some("wrappers") => {
+            wrappers::wrappers(&root(), args.get(1).is_some_and(|a| a == "--check"))
+        }
         Some("fuzz") => fuzz_command(&args[1..]),
         Some("robustness") => robustness::robustness(&root(), &args[1..]),
         Some("fmu") => fmu_command(&args[1..]),

@@ -1,14 +1,14 @@
-//! Deterministic wrapper overhead: run one path for N periods, to be counted with
-//! `valgrind --tool=callgrind` (instructions, not seconds; repeatable on a loaded
-//! machine). `cargo xtask bench` and docs/BENCHMARKS.md use it as
+//! Deterministic wrapper overhead: runs one path (`direct` core step, `capi`
+//! `comanip_step`, `fmu` period, or `none`: the set-up alone) for N periods, to be
+//! counted with `valgrind --tool=callgrind` (instructions, not seconds: repeatable on
+//! a loaded machine). `cargo xtask wrappers [--check]` runs
 //!
 //! ```sh
-//! for p in direct capi fmu; do
-//!   valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.$p \
-//!     target/release/instructions paper-2 $p 2000
-//! done
+//! valgrind --tool=callgrind --callgrind-out-file=/dev/null \
+//!   target/release/instructions paper-2 fmu 1000
 //! ```
-//! and subtract a `none` run (set-up only) from each.
+//! for every fleet and path, subtracts the `none` run from each, and writes the table
+//! "Wrappers in instructions" in docs/BENCHMARKS.md.
 use comanip_bench::{reference_fleet, warm_states, CapiStep, FmuStep};
 use comanip_core::{Controller, Output};
 use std::hint::black_box;
@@ -26,6 +26,10 @@ fn main() {
     let mut out = Output::zero();
     let mut capi = CapiStep::<f64>::new(&f.config, &states);
     let mut fmu = FmuStep::new("instructions", &text, &states);
+    if path == "fmu" {
+        // For the report: how many values one FMI period moves.
+        println!("inputs {} commands {}", fmu.in_vr.len(), fmu.cmd_vr.len());
+    }
     let mut t = 0.0f64;
     for _ in 0..n {
         t += 0.01;
