@@ -156,6 +156,11 @@ impl Real for f64 {
     fn cos(self) -> Self {
         libm::cos(self)
     }
+    /// One argument reduction for both (libm's `sincos`: the same kernels as `sin`
+    /// and `cos`, so the same bits).
+    fn sin_cos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
     fn tan(self) -> Self {
         libm::tan(self)
     }
@@ -281,6 +286,46 @@ pub fn all_finite<T: Real, const N: usize>(rows: &[[T; N]]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::Real;
+
+    /// f64 `sin_cos` gives `sin` and `cos` bit for bit: tiny, small, reduced and
+    /// huge arguments of both signs, every octant, and the specials.
+    #[test]
+    fn f64_sin_cos_is_sin_and_cos() {
+        let check = |x: f64| {
+            let (s, c) = Real::sin_cos(x);
+            let want = (Real::sin(x), Real::cos(x));
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "{x:e}"
+            );
+        };
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            2e-8,
+            1.5e-8,
+            f64::MAX,
+            f64::NAN,
+            f64::INFINITY,
+        ] {
+            check(x);
+        }
+        let mut x = 1e-9f64;
+        while x < 1e9 {
+            for y in [x, -x, x * core::f64::consts::FRAC_PI_4] {
+                check(y);
+            }
+            x *= 1.0137;
+        }
+        for k in -40..=40 {
+            let q = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            for y in [q, q.next_up(), q.next_down()] {
+                check(y);
+            }
+        }
+    }
 
     /// Against the entry-by-entry test, for every placement of a special value.
     #[test]
