@@ -99,6 +99,7 @@ impl<T: Real> Coordinator<T> {
     /// Task planning and the formation law (eq. 7) at time `t` (s) and measured
     /// end-effector positions `h` (M entries, m): fills ζ, ζ_d, ζ̇_d, ζ̃, V and h_d = f⁻¹(ζ_d) in `out`, and writes
     /// `ẋ_ref = J_F⁻¹(ζ) (ζ̇_d + K1 tanh(K2 ζ̃))` into `xdot_ref[..M]`.
+    #[inline(always)]
     pub fn step(
         &self,
         t: T,
