@@ -37,11 +37,20 @@ fn scale<T: Real>(s: T, a: Vec3<T>) -> Vec3<T> {
 /// `P = (1−α)A + αB` and `S = (d, θ, φ)` of `Δ = B − A`.
 /// Errors when `hypot(Δx, Δy)` vanishes (φ and θ undefined).
 pub fn pair_forward<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>)> {
-    pair_forward_rho(a, b, alpha).map(|(p, s, _)| (p, s))
+    pair_forward_dir(a, b, alpha).map(|(p, s, _)| (p, s))
 }
 
-/// [`pair_forward`], with the horizontal distance `ρ = hypot(Δx, Δy)` (m).
-fn pair_forward_rho<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T>, Vec3<T>, T)> {
+/// A pair's direction as (sin θ, cos θ, sin φ, cos φ).
+pub type Direction<T> = [T; 4];
+
+/// [`pair_forward`], with the direction of `Δ` from its components: sin θ = Δy/ρ,
+/// cos θ = Δx/ρ, sin φ = Δz/d, cos φ = ρ/d (ρ = hypot(Δx, Δy), m), the sines and
+/// cosines of the returned angles up to rounding, without evaluating them.
+fn pair_forward_dir<T: Real>(
+    a: Vec3<T>,
+    b: Vec3<T>,
+    alpha: T,
+) -> Option<(Vec3<T>, Vec3<T>, Direction<T>)> {
     let p = add(scale(T::ONE - alpha, a), scale(alpha, b));
     let dl = sub(b, a);
     let rho = Real::hypot(dl[0], dl[1]);
@@ -51,18 +60,32 @@ fn pair_forward_rho<T: Real>(a: Vec3<T>, b: Vec3<T>, alpha: T) -> Option<(Vec3<T
     }
     let theta = Real::atan2(dl[1], dl[0]);
     let phi = Real::atan2(dl[2], rho);
-    Some((p, [d, theta, phi], rho))
+    let (per_rho, per_d) = (T::ONE / rho, T::ONE / d);
+    let dir = [dl[1] * per_rho, dl[0] * per_rho, dl[2] * per_d, rho * per_d];
+    Some((p, [d, theta, phi], dir))
+}
+
+/// The direction of a shape `S = (d, θ, φ)` from its angles.
+fn direction<T: Real>(s: Vec3<T>) -> Direction<T> {
+    let (st, ct) = Real::sin_cos(s[1]);
+    let (sf, cf) = Real::sin_cos(s[2]);
+    [st, ct, sf, cf]
+}
+
+/// `Δ/d = [cos φ cos θ, cos φ sin θ, sin φ]` and `D = ∂Δ/∂(d, θ, φ)` as three columns,
+/// for length `d` (m) and direction `dir`.
+fn shape_columns<T: Real>(d: T, dir: Direction<T>) -> [Vec3<T>; 3] {
+    let [st, ct, sf, cf] = dir;
+    let unit = [cf * ct, cf * st, sf];
+    let dtheta = [-d * cf * st, d * cf * ct, T::ZERO];
+    let dphi = [-d * sf * ct, -d * sf * st, d * cf];
+    [unit, dtheta, dphi]
 }
 
 /// `Δ(S) = d [cos φ cos θ, cos φ sin θ, sin φ]` and `D = ∂Δ/∂(d, θ, φ)` as three columns.
 pub fn shape_delta<T: Real>(s: Vec3<T>) -> (Vec3<T>, [Vec3<T>; 3]) {
-    let [d, theta, phi] = s;
-    let (st, ct) = Real::sin_cos(theta);
-    let (sf, cf) = Real::sin_cos(phi);
-    let unit = [cf * ct, cf * st, sf];
-    let dtheta = [-d * cf * st, d * cf * ct, T::ZERO];
-    let dphi = [-d * sf * ct, -d * sf * st, d * cf];
-    (scale(d, unit), [unit, dtheta, dphi])
+    let cols = shape_columns(s[0], direction(s));
+    (scale(s[0], cols[0]), cols)
 }
 
 /// Inverse pair transform (DESIGN §3): `A = P − αΔ`, `B = P + (1−α)Δ`.
@@ -110,18 +133,32 @@ impl Formation {
 
     /// Forward map ζ = f(x): `h[..M]` → `zeta[..3M]`.
     pub fn forward<T: Real>(&self, h: &[Vec3<T>], zeta: &mut [T]) -> Result<Conditioning, Error> {
+        self.forward_dirs(h, zeta, &mut [])
+    }
+
+    /// [`Self::forward`], also writing pair k's direction into `dirs[k]` (where
+    /// `dirs` has room).
+    fn forward_dirs<T: Real>(
+        &self,
+        h: &[Vec3<T>],
+        zeta: &mut [T],
+        dirs: &mut [Direction<T>],
+    ) -> Result<Conditioning, Error> {
         let mut c = h.first().copied().unwrap_or([T::ZERO; 3]);
         let mut cond = Conditioning::default();
         let tiny = T::of(NEAR_SINGULAR);
         for k in 1..self.m {
             let hk = h.get(k).copied().unwrap_or([T::ZERO; 3]);
-            let (p, s, rho) = pair_forward_rho(c, hk, self.alpha(k))
+            let (p, s, dir) = pair_forward_dir(c, hk, self.alpha(k))
                 .ok_or(Error::FormationUndefined { k: k - 1 })?;
-            // cos φ = ρ / d
-            if s[0] < tiny || rho < tiny * s[0] {
+            // dir[3] = cos φ
+            if s[0] < tiny || dir[3] < tiny {
                 cond.near_singular = true;
             }
             set3(zeta, k, s);
+            if let Some(x) = dirs.get_mut(k) {
+                *x = dir;
+            }
             c = p;
         }
         set3(zeta, 0, c);
@@ -151,9 +188,21 @@ impl Formation {
         zeta_dot: &[T],
         xdot: &mut [Vec3<T>],
     ) {
+        self.inverse_jacobian_apply_dirs(zeta, zeta_dot, xdot, |k| direction(get3(zeta, k)));
+    }
+
+    /// [`Self::inverse_jacobian_apply`] with pair k's direction `dir(k)` given (as the
+    /// forward map found it) instead of evaluated from ζ's angles.
+    fn inverse_jacobian_apply_dirs<T: Real>(
+        &self,
+        zeta: &[T],
+        zeta_dot: &[T],
+        xdot: &mut [Vec3<T>],
+        dir: impl Fn(usize) -> Direction<T>,
+    ) {
         let mut cdot = get3(zeta_dot, 0);
         for k in (1..self.m).rev() {
-            let (_, dcols) = shape_delta(get3(zeta, k));
+            let dcols = shape_columns(get3(zeta, k)[0], dir(k));
             let sd = get3(zeta_dot, k);
             let ddelta = add(
                 add(scale(sd[0], dcols[0]), scale(sd[1], dcols[1])),
@@ -185,9 +234,9 @@ impl Formation {
             let b = h.get(k).copied().unwrap_or(zero);
             let bdot = xdot.get(k).copied().unwrap_or(zero);
             let alpha: T = self.alpha(k);
-            let (p, s, rho) =
-                pair_forward_rho(c, b, alpha).ok_or(Error::FormationUndefined { k: k - 1 })?;
+            let (p, s) = pair_forward(c, b, alpha).ok_or(Error::FormationUndefined { k: k - 1 })?;
             let dl = sub(b, c);
+            let rho = Real::hypot(dl[0], dl[1]);
             let dld = sub(bdot, cdot);
             let d = s[0];
             let ddot = (dl[0] * dld[0] + dl[1] * dld[1] + dl[2] * dld[2]) / d;
@@ -244,7 +293,8 @@ pub fn formation_law<T: Real>(
     out: LawOutput<'_, T>,
 ) -> Result<Conditioning, Error> {
     let m = f.m;
-    let cond = f.forward(h, out.zeta)?;
+    let mut dirs = [[T::ZERO; 4]; MAX_EE];
+    let cond = f.forward_dirs(h, out.zeta, &mut dirs)?;
     let n = 3 * m;
     for ((e, zd), z) in out
         .error
@@ -271,7 +321,10 @@ pub fn formation_law<T: Real>(
     }
     *out.lyapunov = v;
     f.inverse(zeta_d, out.ee_d);
-    f.inverse_jacobian_apply(out.zeta, &xi, out.xdot_ref);
+    // J_F⁻¹ at the measured ζ, with the forward map's sines and cosines.
+    f.inverse_jacobian_apply_dirs(out.zeta, &xi, out.xdot_ref, |k| {
+        dirs.get(k).copied().unwrap_or([T::ZERO; 4])
+    });
     let finite = |p: &Points<T>| all_finite(p.get(..m).unwrap_or(p));
     if !Real::is_finite(v) || !finite(out.xdot_ref) || !finite(out.ee_d) {
         return Err(Error::NonFinite);
@@ -373,6 +426,32 @@ mod tests {
             let xi = zdd[k] + 0.5 * f64::tanh(2.0 * want[k]);
             assert!((jx[k] - xi).abs() < 1e-12, "row {k}: {} vs {xi}", jx[k]);
         }
+    }
+
+    /// The forward map's directions are the sines and cosines of its angles.
+    #[test]
+    fn forward_directions_are_the_angles_sines_and_cosines() {
+        let f = Formation {
+            m: 4,
+            weighting: Weighting::Centroid,
+        };
+        let h = [
+            [1.0, 0.01, 0.5],
+            [-0.2, -0.02, 0.6],
+            [0.3, 0.9, -0.4],
+            [-2.0, 0.5, 0.45],
+        ];
+        let mut zeta = [0.0; MAX_ZETA];
+        let mut dirs = [[9.0; 4]; MAX_EE];
+        f.forward_dirs(&h, &mut zeta, &mut dirs).unwrap();
+        for (k, dir) in dirs.iter().enumerate().take(4).skip(1) {
+            let want = direction(get3(&zeta, k));
+            for (got, want) in dir.iter().zip(want) {
+                assert!((got - want).abs() < 4e-16, "pair {k}: {dir:?} vs {want:?}");
+            }
+        }
+        assert_eq!(dirs[0], [9.0; 4], "no pair 0");
+        assert!(dirs[4..].iter().all(|d| *d == [9.0; 4]), "past M untouched");
     }
 
     fn law(h: &[Vec3<f64>], zd: &Zeta<f64>, zdd: &Zeta<f64>) -> Result<Conditioning, Error> {
