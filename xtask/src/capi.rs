@@ -598,7 +598,7 @@ fn mcu_firmware(root: &Path, include: &Path, staticlib: &Path, out: &Path) -> Re
 }
 
 /// `n` with a comma between groups of three digits (12,968).
-fn thousands(n: u64) -> String {
+pub(crate) fn thousands(n: u64) -> String {
     let d = n.to_string();
     let mut s = String::new();
     for (i, c) in d.chars().enumerate() {

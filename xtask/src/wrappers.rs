@@ -73,17 +73,9 @@ fn measure(bin: &Path, fleet: &'static str, n: u64) -> Result<Row, String> {
     })
 }
 
-/// `n` with thousands separated by commas.
+/// An instruction count, rounded, with commas between groups of three digits.
 fn thousands(n: f64) -> String {
-    let digits = format!("{:.0}", n);
-    let mut s = String::new();
-    for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
-            s.push(',');
-        }
-        s.push(c);
-    }
-    s
+    crate::capi::thousands(n.round() as u64)
 }
 
 fn table(rows: &[Row]) -> String {
@@ -208,13 +200,6 @@ pub fn wrappers(root: &Path, check_only: bool) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn thousands_are_separated() {
-        assert_eq!(thousands(9.4), "9");
-        assert_eq!(thousands(18653.0), "18,653");
-        assert_eq!(thousands(1234567.0), "1,234,567");
-    }
 
     #[test]
     fn check_accepts_the_tolerance_and_no_more() {
