@@ -186,7 +186,8 @@ impl ControllerModel {
     }
 
     /// Runs the step of this communication point unless `step` already holds its
-    /// result; true if it succeeded.
+    /// result; true if it succeeded. Inlined: the command loop calls it per value.
+    #[inline(always)]
     fn step_once(&mut self, step: &mut Option<Result<(), ModelError>>, t: f64) -> bool {
         match step {
             Some(r) => r.is_ok(),
@@ -362,9 +363,7 @@ impl Model for ControllerModel {
             *o = match self.slots.get(vr) {
                 Some(&Slot::State { robot, k }) => self.state(robot, k),
                 Some(&Slot::Command { robot, k }) => {
-                    if step.is_none() {
-                        step = Some(self.compute(t));
-                    }
+                    self.step_once(&mut step, t);
                     self.command(robot, k)
                 }
                 _ => self.general_value(vr, &mut step, t),
