@@ -444,7 +444,7 @@ fn config_error(e: ConfigError) -> comanip_status {
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
         E::NoReach { .. } => S::COMANIP_BAD_LINKS,
         E::JointRange { .. } | E::InitialJoint { .. } => S::COMANIP_BAD_LIMITS,
-        E::Value { at, .. } => match (at.param, at.param.row().section) {
+        E::Value { at, .. } => match (at.param, at.param.rule().section) {
             (ParamId::MaxMeasurementAge, _) => S::COMANIP_BAD_WATCHDOG,
             (ParamId::Links, _) => S::COMANIP_BAD_LINKS,
             (ParamId::Wheelbase, _) => S::COMANIP_BAD_WHEELBASE,

@@ -10,7 +10,7 @@
 use crate::fields::{FieldMut, FieldRef};
 use crate::kinds::{ControlMode, Platform, ThetaMode, TrajectoryKind, Weighting};
 use crate::scalar::Real;
-use crate::schema::{schema, DefaultRule, Fmu, Range, Section, Shape, Unit, When};
+use crate::schema::{schema, DefaultRule, Extent, Fmu, Range, Section, Shape, Unit, When};
 use core::fmt;
 
 /// Maximum number of robots in one fleet.
@@ -444,7 +444,7 @@ impl ConfigError {
     pub fn is_non_finite(&self) -> bool {
         match self {
             ConfigError::Value { at, value } => {
-                value.is_nan() || (value.is_infinite() && !at.param.row().range_of(0).infinite)
+                value.is_nan() || (value.is_infinite() && !at.param.rule().range_of(0).infinite)
             }
             _ => false,
         }
@@ -489,8 +489,7 @@ impl fmt::Display for Problem<'_> {
             E::TooFewEndEffectors => write!(f, "the fleet needs at least 2 end-effectors (arms)"),
             E::TooManyEndEffectors => write!(f, "more than {MAX_EE} end-effectors"),
             E::Value { at, value } => {
-                let p = at.param.row();
-                let range = p.range_of(at.index.unwrap_or(0));
+                let range = at.param.rule().range_of(at.index.unwrap_or(0));
                 if self.0.is_non_finite() {
                     write!(f, "must be finite, got {value}")
                 } else {
@@ -657,14 +656,14 @@ impl<T: Real> FleetConfig<T> {
 
     /// Number of active components of parameter `id` in this fleet (3M for k1, …).
     pub fn len(&self, id: ParamId) -> usize {
-        id.row().shape.len(self.n_ee())
+        id.rule().extent.len(self.n_ee())
     }
 
     /// The slot of a parameter at a place (robot and arm are needed for robot and
     /// arm parameters; the component index is ignored).
     pub fn field(&self, at: At) -> Option<FieldRef<'_, T>> {
         let id = at.param;
-        match id.row().section {
+        match id.rule().section {
             Section::Trajectory => self.trajectory.field(id),
             Section::Formation => self.formation.field(id),
             Section::Gains => self.gains.field(id),
@@ -678,7 +677,7 @@ impl<T: Real> FleetConfig<T> {
     /// Mutable slot of a parameter at a place (see [`FleetConfig::field`]).
     pub fn field_mut(&mut self, at: At) -> Option<FieldMut<'_, T>> {
         let id = at.param;
-        match id.row().section {
+        match id.rule().section {
             Section::Trajectory => self.trajectory.field_mut(id),
             Section::Formation => self.formation.field_mut(id),
             Section::Gains => self.gains.field_mut(id),
@@ -719,7 +718,7 @@ impl<T: Real> FleetConfig<T> {
             .robot
             .and_then(|i| self.robots().get(i))
             .map(|r| r.platform);
-        at.param.row().when.holds(platform, self.trajectory.kind)
+        at.param.rule().when.holds(platform, self.trajectory.kind)
     }
 
     /// Converts every value to another scalar type (e.g. an `f64` file to `f32`).
@@ -730,7 +729,7 @@ impl<T: Real> FleetConfig<T> {
             o.n_arms = r.n_arms;
         }
         for &id in ParamId::ALL {
-            let row = id.row();
+            let row = id.rule();
             let robots = if matches!(row.section, Section::Robot | Section::Arm) {
                 MAX_ROBOTS
             } else {
@@ -757,7 +756,7 @@ impl<T: Real> FleetConfig<T> {
     /// trajectory kind stay.
     pub fn copy_tunable(&mut self, other: &FleetConfig<T>) {
         let arms = self.robots.map(|r| r.n_arms);
-        for &id in ParamId::ALL.iter().filter(|id| id.row().tunable) {
+        for &id in ParamId::ALL.iter().filter(|id| id.rule().tunable) {
             let _ = places(self.n_robots, &arms, id, |at| {
                 if let (Some(src), Some(dst)) = (other.field(at), self.field_mut(at)) {
                     copy_field(src, dst, |x: T| x);
@@ -798,7 +797,7 @@ impl<T: Real> FleetConfig<T> {
             return Err(ConfigError::ArmCount { robot });
         }
         for &id in ParamId::ALL {
-            let section = id.row().section;
+            let section = id.rule().section;
             match section {
                 Section::Robot => self.check_values(At::of(id, robot, 0))?,
                 Section::Arm => {
@@ -840,7 +839,7 @@ impl<T: Real> FleetConfig<T> {
     }
 
     fn check_values(&self, at: At) -> Result<(), ConfigError> {
-        let row = at.param.row();
+        let row = at.param.rule();
         if !self.uses(at) {
             return Ok(());
         }
@@ -850,7 +849,7 @@ impl<T: Real> FleetConfig<T> {
         for (c, x) in values.iter().enumerate() {
             let value = x.to_f64();
             if !row.range_of(c).contains(value) {
-                let index = (row.shape != Shape::Scalar).then_some(c);
+                let index = (row.extent != Extent::One).then_some(c);
                 return Err(ConfigError::Value {
                     at: At { index, ..at },
                     value,
@@ -892,7 +891,7 @@ fn places<E>(
     id: ParamId,
     mut visit: impl FnMut(At) -> Result<(), E>,
 ) -> Result<(), E> {
-    match id.row().section {
+    match id.rule().section {
         Section::Robot => (0..n_robots).try_for_each(|i| visit(At::of(id, i, 0))),
         Section::Arm => arms
             .iter()
@@ -921,6 +920,18 @@ fn copy_field<T: Copy, U>(src: FieldRef<'_, T>, dst: FieldMut<'_, U>, conv: impl
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_rule_is_its_rows() {
+        assert_eq!(RULES.len(), ParamId::ALL.len());
+        for &id in ParamId::ALL {
+            let (rule, row) = (id.rule(), id.row());
+            assert_eq!(*rule, row.rule(), "{id:?}");
+            for m in [2, 5, MAX_EE] {
+                assert_eq!(rule.extent.len(m), row.shape.len(m), "{id:?}");
+            }
+        }
+    }
 
     #[test]
     fn every_row_has_a_slot_of_its_shape() {

@@ -68,7 +68,7 @@ mod numpy_golden;
 pub use config::{
     ArmConfig, At, ConfigError, ControlConfig, FleetConfig, FormationConfig, Gains, ParamId,
     RobotConfig, SimulationConfig, Trajectory, JOINTS, MAX_ARMS, MAX_EE, MAX_ROBOTS, MAX_SHAPES,
-    MAX_ZETA, PARAMS,
+    MAX_ZETA, PARAMS, RULES,
 };
 pub use control::{Controller, History};
 pub use coordinator::Coordinator;

@@ -73,16 +73,48 @@ pub enum Shape {
     Choice(&'static Choices),
 }
 
-impl Shape {
+/// How many components a parameter has: its [`Shape`] without a choice's names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extent {
+    /// One component (a number or a choice).
+    One,
+    /// Exactly `n`.
+    Array(usize),
+    /// 3M (one per ζ component).
+    PerZeta,
+    /// 3 (x, y, z).
+    PerAxis,
+    /// 3 (M − 1) (the formation's shape triples).
+    Shapes,
+}
+
+impl Extent {
     /// Number of active components in a fleet with `m` end-effectors.
     pub const fn len(self, m: usize) -> usize {
         match self {
-            Shape::Scalar | Shape::Choice(_) => 1,
-            Shape::Array(n) => n,
-            Shape::PerZeta => 3 * m,
-            Shape::PerAxis => 3,
-            Shape::Shapes => 3 * m.saturating_sub(1),
+            Extent::One => 1,
+            Extent::Array(n) => n,
+            Extent::PerZeta => 3 * m,
+            Extent::PerAxis => 3,
+            Extent::Shapes => 3 * m.saturating_sub(1),
         }
+    }
+}
+
+impl Shape {
+    /// How many components the shape has.
+    pub const fn extent(self) -> Extent {
+        match self {
+            Shape::Scalar | Shape::Choice(_) => Extent::One,
+            Shape::Array(n) => Extent::Array(n),
+            Shape::PerZeta => Extent::PerZeta,
+            Shape::PerAxis => Extent::PerAxis,
+            Shape::Shapes => Extent::Shapes,
+        }
+    }
+    /// Number of active components in a fleet with `m` end-effectors.
+    pub const fn len(self, m: usize) -> usize {
+        self.extent().len(m)
     }
     /// True for the shapes a fleet file may also give as one number for every component.
     pub const fn broadcasts(self) -> bool {
@@ -316,6 +348,53 @@ pub struct Param {
     pub fmu_key: Option<&'static str>,
 }
 
+/// What checking and addressing a value need of its row: the part of a [`Param`]
+/// that validation, field access and the tunable copy read. It is a table of its
+/// own ([`ParamId::rule`]) so that a firmware which validates its configuration does
+/// not link the rows' keys and descriptions (DESIGN §6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rule {
+    /// Section (configuration struct).
+    pub section: Section,
+    /// Number of components.
+    pub extent: Extent,
+    /// Valid values per component (component `c` uses `range[c % len]`).
+    pub range: &'static [Range],
+    /// Tunable while the controller runs.
+    pub tunable: bool,
+    /// When the parameter is used.
+    pub when: When,
+}
+
+impl Rule {
+    /// The rule of [`Param::BASE`] (what the rows omit).
+    pub const BASE: Rule = Param::BASE.rule();
+
+    /// The range of component `c`.
+    pub fn range_of(&self, c: usize) -> &'static Range {
+        self.range
+            .get(c % self.range.len().max(1))
+            .unwrap_or(&Range::FINITE)
+    }
+}
+
+/// The rules of `rows`, in order (`N` = `rows.len()`; entries past the rows are
+/// [`Rule::BASE`]). Evaluated when the crate is compiled ([`ParamId::rule`]'s table).
+///
+/// [`ParamId::rule`]: crate::ParamId::rule
+// Both indices are below the loop's bounds (`i < N`, `i < rows.len()`), and a const
+// context has no `get_mut`.
+#[allow(clippy::indexing_slicing)]
+pub(crate) const fn rules<const N: usize>(rows: &[Param]) -> [Rule; N] {
+    let mut out = [Rule::BASE; N];
+    let mut i = 0;
+    while i < N && i < rows.len() {
+        out[i] = rows[i].rule();
+        i += 1;
+    }
+    out
+}
+
 impl Param {
     /// What the schema rows omit.
     pub const BASE: Param = Param {
@@ -333,11 +412,15 @@ impl Param {
         fmu_key: None,
     };
 
-    /// The range of component `c`.
-    pub fn range_of(&self, c: usize) -> &'static Range {
-        self.range
-            .get(c % self.range.len().max(1))
-            .unwrap_or(&Range::FINITE)
+    /// This row's [`Rule`].
+    pub const fn rule(&self) -> Rule {
+        Rule {
+            section: self.section,
+            extent: self.shape.extent(),
+            range: self.range,
+            tunable: self.tunable,
+            when: self.when,
+        }
     }
 
     /// Names of a choice's values (empty for numbers).
@@ -377,7 +460,18 @@ macro_rules! schema {
                     None => &$crate::schema::Param::BASE,
                 }
             }
+            /// The rule of this parameter (its row's section, shape, ranges,
+            /// tunability and use, without its texts).
+            pub fn rule(self) -> &'static $crate::schema::Rule {
+                match RULES.get(self as usize) {
+                    Some(r) => r,
+                    None => &$crate::schema::Rule::BASE,
+                }
+            }
         }
+
+        /// The rows' rules, indexed by [`ParamId`]: what validation reads.
+        pub static RULES: [$crate::schema::Rule; PARAMS.len()] = $crate::schema::rules(PARAMS);
 
         /// The parameter rows, indexed by [`ParamId`].
         pub const PARAMS: &[$crate::schema::Param] = &[

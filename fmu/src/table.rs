@@ -231,7 +231,7 @@ fn exposed_params(kind: Kind, fleet: &Fleet, table: &mut Table) -> Vec<usize> {
                     Some(row.unit.of(index.unwrap_or(0))),
                     param_desc(at),
                 );
-                (v.min, v.max) = bounds(row.range_of(index.unwrap_or(0)));
+                (v.min, v.max) = bounds(row.rule().range_of(index.unwrap_or(0)));
                 vrs.push(table.push(v, Bind::Param(at)));
             }
             Ok(())

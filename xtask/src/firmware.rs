@@ -311,6 +311,28 @@ fn check_no_panics(elf: &Path) -> Result<(), String> {
     }
 }
 
+/// Fails if the ELF holds any schema row's description: validating the
+/// configuration on the board reads the rows' rules only (`ParamId::rule`), so the
+/// texts, which only the host's tools use, must not be linked.
+fn check_no_schema_texts(elf: &Path) -> Result<(), String> {
+    let bytes = fs::read(elf).map_err(|e| format!("{}: {e}", elf.display()))?;
+    let linked: Vec<&str> = comanip_core::PARAMS
+        .iter()
+        .map(|p| p.desc)
+        .filter(|d| bytes.windows(d.len()).any(|w| w == d.as_bytes()))
+        .collect();
+    if linked.is_empty() {
+        eprintln!("xtask: no schema description in {}", elf.display());
+        Ok(())
+    } else {
+        Err(format!(
+            "the firmware links {} schema descriptions, e.g. {:?}",
+            linked.len(),
+            linked.first().unwrap_or(&"")
+        ))
+    }
+}
+
 /// Section sizes (`llvm-size -A`).
 fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
     let size = llvm_tool("llvm-size")?;
@@ -382,6 +404,7 @@ pub fn test(root: &Path) -> Result<(), String> {
         };
         let elf = b.build(root)?;
         check_no_panics(&elf)?;
+        check_no_schema_texts(&elf)?;
         let rep = b.run(root, &elf, tag)?;
         let (hash, ee) = host_f32(&fleet.config, fleet.step(), steps)?;
         let fw_hash = rep.hash()?;
