@@ -112,25 +112,35 @@ pub trait Real:
         }
     }
     /// The angle wrapped to (−π, π].
+    #[inline(always)]
     fn wrap_angle(self) -> Self {
-        let two_pi = Self::TWO * Self::PI;
         if self > -Self::PI && self <= Self::PI {
             return self;
         }
-        if !Real::is_finite(self) {
-            return self;
-        }
-        // x − 2π·round(x / 2π), then fix the boundary.
-        let k = Real::floor((self + Self::PI) / two_pi);
-        let mut w = self - two_pi * k;
-        if w <= -Self::PI {
-            w += two_pi;
-        }
-        if w > Self::PI {
-            w -= two_pi;
-        }
-        w
+        wrap_angle_outside(self)
     }
+}
+
+/// [`Real::wrap_angle`] of an angle outside (−π, π] (or NaN): out of line, so that
+/// each of the many inlined wraps is one compare pair in the code (the reduction is
+/// rare: most wrapped angles are differences of angles already in range).
+#[cold]
+#[inline(never)]
+fn wrap_angle_outside<T: Real>(x: T) -> T {
+    if !Real::is_finite(x) {
+        return x;
+    }
+    let two_pi = T::TWO * T::PI;
+    // x − 2π·round(x / 2π), then fix the boundary.
+    let k = Real::floor((x + T::PI) / two_pi);
+    let mut w = x - two_pi * k;
+    if w <= -T::PI {
+        w += two_pi;
+    }
+    if w > T::PI {
+        w -= two_pi;
+    }
+    w
 }
 
 impl Real for f64 {
