@@ -102,19 +102,28 @@ pub fn cholesky_solve<T: Real, const N: usize>(
     y
 }
 
-/// `a bᵀ`, summing each entry in column order from the first product, as
-/// nalgebra's `a * b.transpose()` does (same bits, no temporaries, no gemm).
-pub fn mul_abt<T: Real, const R: usize, const C: usize>(
+/// `a bᵀ` for a product that is symmetric in exact arithmetic (`a = J W`, `b = J`
+/// with W diagonal): the lower triangle and the diagonal summed in column order from
+/// the first product, as nalgebra's `a * b.transpose()` does (same bits there), and
+/// the upper triangle their mirror, so the result is exactly symmetric and costs
+/// R (R + 1) / 2 dot products instead of R².
+pub fn mul_abt_symmetric<T: Real, const R: usize, const C: usize>(
     a: &SMatrix<T, R, C>,
     b: &SMatrix<T, R, C>,
 ) -> SMatrix<T, R, R> {
-    SMatrix::<T, R, R>::from_fn(|i, j| {
-        let mut s = at(a, i, 0) * at(b, j, 0);
-        for k in 1..C {
-            s = at(a, i, k) * at(b, j, k) + s;
+    // Every entry is written below (the zeros are dead stores the optimiser drops).
+    let mut m = SMatrix::<T, R, R>::repeat(T::ZERO);
+    for j in 0..R {
+        for i in j..R {
+            let mut s = at(a, i, 0) * at(b, j, 0);
+            for k in 1..C {
+                s = at(a, i, k) * at(b, j, k) + s;
+            }
+            put(&mut m, i, j, s);
+            put(&mut m, j, i, s);
         }
-        s
-    })
+    }
+    m
 }
 
 /// `aᵀ y`, summed in row order from the first product, as nalgebra's
@@ -297,7 +306,13 @@ mod tests {
         let b = SMatrix::<f64, 3, 5>::from_fn(|i, j| f64::cos(0.3 * i as f64 - j as f64));
         let y = SVector::<f64, 3>::new(0.7, -1.3, 2.1);
         let x = SVector::<f64, 5>::new(0.1, 0.2, -0.3, 0.4, -0.5);
-        assert_eq!(mul_abt(&a, &b), a * b.transpose());
+        let (sym, full) = (mul_abt_symmetric(&a, &b), a * b.transpose());
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = if i >= j { full[(i, j)] } else { full[(j, i)] };
+                assert_eq!(sym[(i, j)].to_bits(), want.to_bits(), "({i}, {j})");
+            }
+        }
         assert_eq!(mul_atv(&a, &y), a.transpose() * y);
         assert_eq!(mul_av(&a, &x), a * x);
     }

@@ -2,7 +2,9 @@
 //! `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`.
 
 use super::damping;
-use crate::linalg::{add_at, at, cholesky, cholesky_solve, mul_abt, mul_atv, mul_av, put};
+use crate::linalg::{
+    add_at, at, cholesky, cholesky_solve, mul_abt_symmetric, mul_atv, mul_av, put,
+};
 use crate::scalar::Real;
 use nalgebra::{SMatrix, SVector};
 
@@ -89,7 +91,7 @@ pub fn weighted_solve<T: Real, const R: usize, const C: usize>(
     damping: Option<(T, T)>,
 ) -> Option<(SVector<T, C>, bool)> {
     let jw = SMatrix::<T, R, C>::from_fn(|r, c| at(j, r, c) * at(w_inv, c, 0));
-    let mut a: SMatrix<T, R, R> = mul_abt(&jw, j);
+    let mut a: SMatrix<T, R, R> = mul_abt_symmetric(&jw, j);
     let mut damped = false;
     if let Some(lam2) = damping.and_then(|(eps, lmax)| damping::lambda2(&a, eps, lmax)) {
         damped = true;
