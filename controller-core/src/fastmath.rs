@@ -40,9 +40,24 @@ const P1: f32 = 1.570_312_5;
 const P2: f32 = 4.837_513e-4;
 const P3: f32 = 7.549_79e-8;
 
+/// Below this magnitude the reduction's `k` is 0 (`|x · 2/π| + 0.5 < 1` with room for
+/// rounding), so `r = x` exactly: the common case of a joint angle or an angle
+/// difference takes no reduction arithmetic.
+const NO_REDUCTION: f32 = 0.78;
+const _: () = assert!(NO_REDUCTION < FRAC_PI_4);
+
 /// Reduces `x` to `r ∈ [−π/4, π/4]` and the quadrant `k mod 4`.
 #[inline(always)]
 fn reduce(x: f32) -> (f32, i32) {
+    if abs(x) < NO_REDUCTION {
+        return (x, 0); // k = 0: ((x − 0·P1) − 0·P2) − 0·P3 is x, bit for bit
+    }
+    cody_waite(x)
+}
+
+/// The Cody–Waite reduction proper of [`reduce`].
+#[inline(always)]
+fn cody_waite(x: f32) -> (f32, i32) {
     let h = if x < 0.0 { -0.5 } else { 0.5 };
     let k = (x * core::f32::consts::FRAC_2_PI + h) as i32;
     let kf = k as f32;
@@ -292,5 +307,26 @@ pub fn floor(x: f32) -> f32 {
         i - 1.0
     } else {
         i
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The short cut of [`reduce`] is the reduction's own result: f32s of magnitude
+    /// below [`NO_REDUCTION`] (one bit pattern in 251, from the subnormals up, and the
+    /// 4096 just below it, both signs) reduce to themselves in quadrant 0.
+    #[test]
+    fn no_reduction_below_the_threshold_is_exact() {
+        let top = NO_REDUCTION.to_bits();
+        for bits in (0..top).step_by(251).chain(top - 4096..top) {
+            for x in [f32::from_bits(bits), -f32::from_bits(bits)] {
+                let (r, k) = cody_waite(x);
+                assert_eq!((r.to_bits(), k), (x.to_bits(), 0), "{x:e}");
+            }
+        }
+        // Just above π/4 the quadrant is 1: the short cut stops short of it.
+        assert_eq!(cody_waite(FRAC_PI_4 + 1e-6).1, 1);
     }
 }
