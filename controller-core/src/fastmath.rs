@@ -271,6 +271,19 @@ pub fn sqrt(x: f32) -> f32 {
 
 /// `sqrt(x² + y²)` without undue overflow or underflow.
 pub fn hypot(x: f32, y: f32) -> f32 {
+    // The common case first: with x² + y² in (1e-35, 1e35) the larger magnitude is
+    // in (2.2e-18, 3.2e17), inside the range that `hypot_general` also computes as
+    // `sqrt(a² + b²)` (and `x·x` is `|x|·|x|`, bit for bit).
+    let s = x * x + y * y;
+    if s > 1.0e-35 && s < 1.0e35 {
+        return sqrt(s);
+    }
+    hypot_general(x, y)
+}
+
+/// [`hypot`] for any `x`, `y`: infinities, NaN, zero, and a scaled sum beyond
+/// [1e-18, 1e18].
+fn hypot_general(x: f32, y: f32) -> f32 {
     let a = abs(x);
     let b = abs(y);
     if a == f32::INFINITY || b == f32::INFINITY {
@@ -328,5 +341,40 @@ mod tests {
         }
         // Just above π/4 the quadrant is 1: the short cut stops short of it.
         assert_eq!(cody_waite(FRAC_PI_4 + 1e-6).1, 1);
+    }
+
+    /// [`hypot`]'s short cut gives [`hypot_general`]'s bits: pairs of every ratio at
+    /// magnitudes across the short cut's whole range and around both of its ends.
+    #[test]
+    fn hypot_short_cut_is_the_general_path() {
+        let mut n = 0;
+        for e in -70..=62 {
+            for m in 0..64 {
+                let hi = (1.0f32 + m as f32 / 64.0) * 2.0f32.powi(e);
+                for r in [0.0f32, 1e-9, 1e-4, 0.1, 0.37, 0.5, 0.9, 0.999_999, 1.0] {
+                    for (x, y) in [(hi, hi * r), (-hi * r, hi), (-hi, -hi * r)] {
+                        let s = x * x + y * y;
+                        if s > 1.0e-35 && s < 1.0e35 {
+                            n += 1;
+                        }
+                        assert_eq!(
+                            hypot(x, y).to_bits(),
+                            hypot_general(x, y).to_bits(),
+                            "{x:e} {y:e}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(n > 10_000, "{n} pairs took the short cut");
+    }
+
+    #[test]
+    fn hypot_edges() {
+        assert_eq!(hypot(f32::INFINITY, f32::NAN), f32::INFINITY);
+        assert!(hypot(f32::NAN, 1.0).is_nan());
+        assert_eq!(hypot(0.0, -0.0).to_bits(), 0);
+        assert_eq!(hypot(3e30, 4e30), 5e30);
+        assert_eq!(hypot(3e-30, 4e-30), 5e-30);
     }
 }
