@@ -178,6 +178,24 @@ pub fn atan(x: f32) -> f32 {
 /// Four-quadrant arc tangent of `y / x`, rad in [−π, π] (IEEE signed-zero and
 /// infinity conventions as C's `atan2f`).
 pub fn atan2(y: f32, x: f32) -> f32 {
+    // The common case first: both finite and non-zero (an integer compare each),
+    // where `atan2_general` takes the same two branches.
+    let (ax, ay) = (abs(x), abs(y));
+    let finite_nonzero = |a: f32| a.to_bits().wrapping_sub(1) < f32::MAX.to_bits();
+    if finite_nonzero(ax) && finite_nonzero(ay) {
+        let t = if ay <= ax {
+            atan(ay / ax)
+        } else {
+            FRAC_PI_2 - atan(ax / ay)
+        };
+        let t = if x.is_sign_negative() { PI - t } else { t };
+        return if y.is_sign_negative() { -t } else { t };
+    }
+    atan2_general(y, x)
+}
+
+/// [`atan2`] for any `y`, `x`: NaN, zeros and infinities included.
+fn atan2_general(y: f32, x: f32) -> f32 {
     if x.is_nan() || y.is_nan() {
         return x + y;
     }
@@ -367,6 +385,40 @@ mod tests {
             }
         }
         assert!(n > 10_000, "{n} pairs took the short cut");
+    }
+
+    /// [`atan2`]'s short cut gives [`atan2_general`]'s bits, in every quadrant, at
+    /// magnitudes from the subnormals to the largest finite f32 and their ratios.
+    #[test]
+    fn atan2_short_cut_is_the_general_path() {
+        let mags = (-149..=127)
+            .flat_map(|e| [1.0f32, 1.37, 1.999_9].map(|m| m * 2.0f32.powi(e)))
+            .chain([f32::MAX, f32::MIN_POSITIVE, 1e-45]);
+        let mags: std::vec::Vec<f32> = mags.filter(|m| m.is_finite() && *m > 0.0).collect();
+        for &a in &mags {
+            for &b in mags.iter().step_by(5) {
+                for (y, x) in [(a, b), (-a, b), (a, -b), (-a, -b)] {
+                    assert_eq!(
+                        atan2(y, x).to_bits(),
+                        atan2_general(y, x).to_bits(),
+                        "{y:e} {x:e}"
+                    );
+                }
+            }
+        }
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (f32::INFINITY, 2.0),
+            (1.0, f32::NAN),
+        ] {
+            assert_eq!(
+                atan2(y, x).to_bits(),
+                atan2_general(y, x).to_bits(),
+                "{y:e} {x:e}"
+            );
+        }
     }
 
     #[test]
