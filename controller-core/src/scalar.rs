@@ -114,14 +114,15 @@ pub trait Real:
     /// The angle wrapped to (−π, π].
     #[inline(always)]
     fn wrap_angle(self) -> Self {
-        if self > -Self::PI && self <= Self::PI {
+        // One compare: ±π themselves go the long way, which gives π for both.
+        if Real::abs(self) < Self::PI {
             return self;
         }
         wrap_angle_outside(self)
     }
 }
 
-/// [`Real::wrap_angle`] of an angle outside (−π, π] (or NaN): out of line, so that
+/// [`Real::wrap_angle`] of an angle outside (−π, π) (or NaN): out of line, so that
 /// each of the many inlined wraps is one compare pair in the code (the reduction is
 /// rare: most wrapped angles are differences of angles already in range).
 #[cold]
@@ -358,6 +359,30 @@ mod tests {
             }
         }
         assert!(super::all_finite::<f64, 3>(&[]));
+    }
+
+    /// ±π take the long way (the short cut is `|x| < π`) and both come back as +π,
+    /// as (−π, π] requires, in both flavours; the values next to them are unchanged.
+    #[test]
+    fn wrap_angle_at_plus_and_minus_pi() {
+        let pi = core::f64::consts::PI;
+        for x in [pi, -pi] {
+            assert_eq!(Real::wrap_angle(x).to_bits(), pi.to_bits());
+            assert_eq!(
+                Real::wrap_angle(x as f32).to_bits(),
+                core::f32::consts::PI.to_bits()
+            );
+        }
+        for x in [pi.next_down(), -pi.next_down()] {
+            assert_eq!(Real::wrap_angle(x), x);
+        }
+        let pf = core::f32::consts::PI;
+        for x in [pf.next_down(), -pf.next_down()] {
+            assert_eq!(Real::wrap_angle(x), x);
+        }
+        assert!(
+            Real::wrap_angle(f64::NAN).is_nan() && Real::wrap_angle(f32::INFINITY).is_infinite()
+        );
     }
 
     #[test]
