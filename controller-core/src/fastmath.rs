@@ -153,8 +153,17 @@ pub fn atan(x: f32) -> f32 {
     if x.is_nan() {
         return x;
     }
-    let neg = x < 0.0;
-    let a = abs(x);
+    let y = atan_of_magnitude(abs(x));
+    if x < 0.0 {
+        -y
+    } else {
+        y
+    }
+}
+
+/// [`atan`] of `a ≥ 0` (not NaN).
+#[inline(always)]
+fn atan_of_magnitude(a: f32) -> f32 {
     let (base, t) = if a > 2.414_213_5 {
         (FRAC_PI_2, -1.0 / a)
     } else if a > 0.414_213_57 {
@@ -163,16 +172,10 @@ pub fn atan(x: f32) -> f32 {
         (0.0, a)
     };
     let z = t * t;
-    let y = base
-        + ((((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1)
-            * z
-            * t
-            + t);
-    if neg {
-        -y
-    } else {
-        y
-    }
+    base + ((((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1)
+        * z
+        * t
+        + t)
 }
 
 /// Four-quadrant arc tangent of `y / x`, rad in [−π, π] (IEEE signed-zero and
@@ -183,10 +186,12 @@ pub fn atan2(y: f32, x: f32) -> f32 {
     let (ax, ay) = (abs(x), abs(y));
     let finite_nonzero = |a: f32| a.to_bits().wrapping_sub(1) < f32::MAX.to_bits();
     if finite_nonzero(ax) && finite_nonzero(ay) {
+        // The quotients are positive (or +0 after underflow), so `atan`'s NaN test
+        // and sign are not needed.
         let t = if ay <= ax {
-            atan(ay / ax)
+            atan_of_magnitude(ay / ax)
         } else {
-            FRAC_PI_2 - atan(ax / ay)
+            FRAC_PI_2 - atan_of_magnitude(ax / ay)
         };
         let t = if x.is_sign_negative() { PI - t } else { t };
         return if y.is_sign_negative() { -t } else { t };
