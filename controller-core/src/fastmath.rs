@@ -46,13 +46,17 @@ const P3: f32 = 7.549_79e-8;
 const NO_REDUCTION: f32 = 0.78;
 const _: () = assert!(NO_REDUCTION < FRAC_PI_4);
 
-/// Reduces `x` to `r ∈ [−π/4, π/4]` and the quadrant `k mod 4`.
+/// Reduces `x` to `r ∈ [−π/4, π/4]` and the quadrant `k mod 4`; `None` for ±∞ and
+/// NaN (tested only past the short cut).
 #[inline(always)]
-fn reduce(x: f32) -> (f32, i32) {
+fn reduce(x: f32) -> Option<(f32, i32)> {
     if abs(x) < NO_REDUCTION {
-        return (x, 0); // k = 0: ((x − 0·P1) − 0·P2) − 0·P3 is x, bit for bit
+        return Some((x, 0)); // k = 0: ((x − 0·P1) − 0·P2) − 0·P3 is x, bit for bit
     }
-    cody_waite(x)
+    if !x.is_finite() {
+        return None;
+    }
+    Some(cody_waite(x))
 }
 
 /// The Cody–Waite reduction proper of [`reduce`].
@@ -81,10 +85,9 @@ fn cos_poly(r: f32) -> f32 {
 
 /// Sine and cosine of `x` (rad) from one range reduction.
 pub fn sin_cos(x: f32) -> (f32, f32) {
-    if !x.is_finite() {
+    let Some((r, q)) = reduce(x) else {
         return (f32::NAN, f32::NAN);
-    }
-    let (r, q) = reduce(x);
+    };
     let s = sin_poly(r);
     let c = cos_poly(r);
     match q {
@@ -97,10 +100,9 @@ pub fn sin_cos(x: f32) -> (f32, f32) {
 
 /// Sine of `x` (rad).
 pub fn sin(x: f32) -> f32 {
-    if !x.is_finite() {
+    let Some((r, q)) = reduce(x) else {
         return f32::NAN;
-    }
-    let (r, q) = reduce(x);
+    };
     match q {
         0 => sin_poly(r),
         1 => cos_poly(r),
@@ -111,10 +113,9 @@ pub fn sin(x: f32) -> f32 {
 
 /// Cosine of `x` (rad).
 pub fn cos(x: f32) -> f32 {
-    if !x.is_finite() {
+    let Some((r, q)) = reduce(x) else {
         return f32::NAN;
-    }
-    let (r, q) = reduce(x);
+    };
     match q {
         0 => cos_poly(r),
         1 => -sin_poly(r),
@@ -125,10 +126,9 @@ pub fn cos(x: f32) -> f32 {
 
 /// Tangent of `x` (rad).
 pub fn tan(x: f32) -> f32 {
-    if !x.is_finite() {
+    let Some((r, q)) = reduce(x) else {
         return f32::NAN;
-    }
-    let (r, q) = reduce(x);
+    };
     let z = r * r;
     let t = if z > 1.0e-8 {
         (((((9.385_402e-3 * z + 3.119_922_3e-3) * z + 2.443_013_5e-2) * z + 5.341_128e-2) * z
