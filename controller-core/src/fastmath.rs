@@ -261,21 +261,21 @@ fn exp_small(x: f32) -> f32 {
 
 /// Hyperbolic tangent.
 pub fn tanh(x: f32) -> f32 {
-    if x.is_nan() {
-        return x;
-    }
     let a = abs(x);
-    let y = if a >= 9.0 {
-        1.0
-    } else if a >= 0.625 {
-        1.0 - 2.0 / (exp_small(2.0 * a) + 1.0)
-    } else {
+    // Small arguments (the usual case) first; NaN fails every test and is returned.
+    let y = if a < 0.625 {
         let z = a * a;
         ((((-5.704_988_7e-3 * z + 2.063_908_9e-2) * z - 5.373_971_6e-2) * z + 1.333_144_2e-1) * z
             - 3.333_328_2e-1)
             * z
             * a
             + a
+    } else if a < 9.0 {
+        1.0 - 2.0 / (exp_small(2.0 * a) + 1.0)
+    } else if a >= 9.0 {
+        1.0
+    } else {
+        return x;
     };
     if x < 0.0 {
         -y
@@ -423,6 +423,24 @@ mod tests {
                 atan2_general(y, x).to_bits(),
                 "{y:e} {x:e}"
             );
+        }
+    }
+
+    /// The branches of [`tanh`] in their new order still meet at the same places, and
+    /// the special values come out as before: NaN, and ±1 for ±∞ and large arguments.
+    #[test]
+    fn tanh_special_values_and_branch_edges() {
+        assert!(tanh(f32::NAN).is_nan());
+        assert_eq!(tanh(f32::INFINITY), 1.0);
+        assert_eq!(tanh(f32::NEG_INFINITY), -1.0);
+        assert_eq!(tanh(9.0), 1.0);
+        assert_eq!(tanh(-1e30), -1.0);
+        for a in [0.625f32, 9.0] {
+            for x in [a.next_down(), a, a.next_up()] {
+                let want = libm::tanh(f64::from(x));
+                assert!((f64::from(tanh(x)) - want).abs() < 2e-7, "{x}");
+                assert_eq!(tanh(-x), -tanh(x));
+            }
         }
     }
 
