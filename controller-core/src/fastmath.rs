@@ -164,12 +164,13 @@ pub fn atan(x: f32) -> f32 {
 /// [`atan`] of `a ≥ 0` (not NaN).
 #[inline(always)]
 fn atan_of_magnitude(a: f32) -> f32 {
-    let (base, t) = if a > 2.414_213_5 {
-        (FRAC_PI_2, -1.0 / a)
-    } else if a > 0.414_213_57 {
+    // Small arguments first (atan2's quotients are at most 1).
+    let (base, t) = if a <= 0.414_213_57 {
+        (0.0, a)
+    } else if a <= 2.414_213_5 {
         (FRAC_PI_4, (a - 1.0) / (a + 1.0))
     } else {
-        (0.0, a)
+        (FRAC_PI_2, -1.0 / a)
     };
     let z = t * t;
     base + ((((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1)
@@ -440,6 +441,18 @@ mod tests {
                 let want = libm::tanh(f64::from(x));
                 assert!((f64::from(tanh(x)) - want).abs() < 2e-7, "{x}");
                 assert_eq!(tanh(-x), -tanh(x));
+            }
+        }
+    }
+
+    /// [`atan`]'s branch edges, tested small-first: each side agrees with libm.
+    #[test]
+    fn atan_branch_edges() {
+        for a in [0.414_213_57f32, 2.414_213_5] {
+            for x in [a.next_down(), a, a.next_up()] {
+                let want = libm::atan(f64::from(x));
+                assert!((f64::from(atan(x)) - want).abs() < 2.5e-7, "{x}");
+                assert_eq!(atan(-x), -atan(x));
             }
         }
     }
