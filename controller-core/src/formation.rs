@@ -188,22 +188,29 @@ impl Formation {
         zeta_dot: &[T],
         xdot: &mut [Vec3<T>],
     ) {
-        self.inverse_jacobian_apply_dirs(zeta, zeta_dot, xdot, |k| direction(get3(zeta, k)));
+        self.inverse_jacobian_apply_dirs(
+            zeta,
+            |k| get3(zeta_dot, k),
+            xdot,
+            |k| direction(get3(zeta, k)),
+        );
     }
 
     /// [`Self::inverse_jacobian_apply`] with pair k's direction `dir(k)` given (as the
-    /// forward map found it) instead of evaluated from ζ's angles.
+    /// forward map found it) instead of evaluated from ζ's angles, and ζ̇'s triple k
+    /// (P for k = 0, S_k after) given by `zeta_dot(k)`, called once per k: 0 first,
+    /// then M − 1 down to 1.
     fn inverse_jacobian_apply_dirs<T: Real>(
         &self,
         zeta: &[T],
-        zeta_dot: &[T],
+        mut zeta_dot: impl FnMut(usize) -> Vec3<T>,
         xdot: &mut [Vec3<T>],
         dir: impl Fn(usize) -> Direction<T>,
     ) {
-        let mut cdot = get3(zeta_dot, 0);
+        let mut cdot = zeta_dot(0);
         for k in (1..self.m).rev() {
             let dcols = shape_columns(get3(zeta, k)[0], dir(k));
-            let sd = get3(zeta_dot, k);
+            let sd = zeta_dot(k);
             let ddelta = add(
                 add(scale(sd[0], dcols[0]), scale(sd[1], dcols[1])),
                 scale(sd[2], dcols[2]),
@@ -307,22 +314,22 @@ pub fn formation_law<T: Real>(
     }
     wrap_error(m, out.error);
     let mut v = T::ZERO;
-    let mut xi = [T::ZERO; MAX_ZETA];
-    for ((((x, e), zdd), k1), k2) in xi
-        .iter_mut()
-        .zip(out.error.iter())
-        .zip(zeta_d_dot)
-        .zip(gains.k1.iter())
-        .zip(gains.k2.iter())
-        .take(n)
-    {
+    for e in out.error.iter().take(n) {
         v += T::HALF * *e * *e;
-        *x = *zdd + *k1 * Real::tanh(*k2 * *e);
     }
     *out.lyapunov = v;
     f.inverse(zeta_d, out.ee_d);
-    // J_F⁻¹ at the measured ζ, with the forward map's sines and cosines.
-    f.inverse_jacobian_apply_dirs(out.zeta, &xi, out.xdot_ref, |k| {
+    // J_F⁻¹ at the measured ζ, with the forward map's sines and cosines, applied to
+    // ξ = ζ̇_d + K1 tanh(K2 ζ̃), each triple evaluated where the chain reads it.
+    let error = &*out.error;
+    let xi = |k: usize| -> Vec3<T> {
+        core::array::from_fn(|i| {
+            let c = 3 * k + i;
+            let g = |v: &Zeta<T>| v.get(c).copied().unwrap_or(T::ZERO);
+            g(zeta_d_dot) + g(&gains.k1) * Real::tanh(g(&gains.k2) * g(error))
+        })
+    };
+    f.inverse_jacobian_apply_dirs(out.zeta, xi, out.xdot_ref, |k| {
         dirs.get(k).copied().unwrap_or([T::ZERO; 4])
     });
     let finite = |p: &Points<T>| all_finite(p.get(..m).unwrap_or(p));
