@@ -137,12 +137,12 @@ impl Formation {
     }
 
     /// [`Self::forward`], also writing pair k's direction into `dirs[k]` (where
-    /// `dirs` has room).
+    /// `dirs` has room; an array of options needs only its tags cleared).
     fn forward_dirs<T: Real>(
         &self,
         h: &[Vec3<T>],
         zeta: &mut [T],
-        dirs: &mut [Direction<T>],
+        dirs: &mut [Option<Direction<T>>],
     ) -> Result<Conditioning, Error> {
         let mut c = h.first().copied().unwrap_or([T::ZERO; 3]);
         let mut cond = Conditioning::default();
@@ -157,7 +157,7 @@ impl Formation {
             }
             set3(zeta, k, s);
             if let Some(x) = dirs.get_mut(k) {
-                *x = dir;
+                *x = Some(dir);
             }
             c = p;
         }
@@ -300,7 +300,7 @@ pub fn formation_law<T: Real>(
     out: LawOutput<'_, T>,
 ) -> Result<Conditioning, Error> {
     let m = f.m;
-    let mut dirs = [[T::ZERO; 4]; MAX_EE];
+    let mut dirs = [None; MAX_EE];
     let cond = f.forward_dirs(h, out.zeta, &mut dirs)?;
     let n = 3 * m;
     for ((e, zd), z) in out
@@ -330,7 +330,7 @@ pub fn formation_law<T: Real>(
         })
     };
     f.inverse_jacobian_apply_dirs(out.zeta, xi, out.xdot_ref, |k| {
-        dirs.get(k).copied().unwrap_or([T::ZERO; 4])
+        dirs.get(k).copied().flatten().unwrap_or([T::ZERO; 4])
     });
     let finite = |p: &Points<T>| all_finite(p.get(..m).unwrap_or(p));
     if !Real::is_finite(v) || !finite(out.xdot_ref) || !finite(out.ee_d) {
@@ -449,16 +449,17 @@ mod tests {
             [-2.0, 0.5, 0.45],
         ];
         let mut zeta = [0.0; MAX_ZETA];
-        let mut dirs = [[9.0; 4]; MAX_EE];
+        let mut dirs = [None; MAX_EE];
         f.forward_dirs(&h, &mut zeta, &mut dirs).unwrap();
         for (k, dir) in dirs.iter().enumerate().take(4).skip(1) {
+            let dir = dir.expect("pair k's direction");
             let want = direction(get3(&zeta, k));
             for (got, want) in dir.iter().zip(want) {
                 assert!((got - want).abs() < 4e-16, "pair {k}: {dir:?} vs {want:?}");
             }
         }
-        assert_eq!(dirs[0], [9.0; 4], "no pair 0");
-        assert!(dirs[4..].iter().all(|d| *d == [9.0; 4]), "past M untouched");
+        assert_eq!(dirs[0], None, "no pair 0");
+        assert!(dirs[4..].iter().all(Option::is_none), "past M untouched");
     }
 
     fn law(h: &[Vec3<f64>], zd: &Zeta<f64>, zdd: &Zeta<f64>) -> Result<Conditioning, Error> {
