@@ -961,6 +961,62 @@ mod tests {
         assert_eq!(c.simulation.step, 0.01);
     }
 
+    /// A non-finite value is reported as such only where its row refuses ±∞: −∞ for a
+    /// watchdog age whose +∞ means "off" is out of range, not non-finite.
+    #[test]
+    fn non_finite_errors_follow_the_rows_infinity_rule() {
+        let err = |param, value| ConfigError::Value {
+            at: At::fleet(param),
+            value,
+        };
+        assert!(!err(ParamId::MaxMeasurementAge, f64::NEG_INFINITY).is_non_finite());
+        assert!(err(ParamId::MaxMeasurementAge, f64::NAN).is_non_finite());
+        assert!(err(ParamId::Step, f64::INFINITY).is_non_finite());
+        assert!(!err(ParamId::Step, -1.0).is_non_finite());
+    }
+
+    /// A robot's own controller checks that robot's rows and arms and the shared
+    /// sections, not the other robots' nor the formation's (DESIGN §12).
+    #[test]
+    fn validate_robot_checks_that_robot_only() {
+        use crate::kinds::Platform;
+        let arm = ArmConfig::new([0.2, 0.0], [0.1, 0.35, 0.3, 0.1], [0.0, 0.6, -0.9, 0.3]);
+        let mut cfg = FleetConfig::<f64>::empty();
+        let mut car = RobotConfig::new(Platform::CarLike, 0.3, [0.0; 3], arm);
+        (car.wheelbase, car.max_steer) = (0.5, 0.6);
+        cfg.push_robot(RobotConfig::new(Platform::Unicycle, 0.3, [0.0; 3], arm))
+            .unwrap();
+        cfg.push_robot(car).unwrap();
+        // no formation shape given: the fleet is invalid, each robot is not
+        assert!(cfg.validate().is_err());
+        assert_eq!(cfg.validate_robot(0), Ok(()));
+        assert_eq!(cfg.validate_robot(1), Ok(()));
+        assert_eq!(
+            cfg.validate_robot(2),
+            Err(ConfigError::NoSuchRobot { robot: 2 })
+        );
+        cfg.robots[1].wheelbase = 1e-4;
+        assert!(
+            matches!(cfg.validate_robot(1), Err(ConfigError::Value { at, .. }) if at.param == ParamId::Wheelbase)
+        );
+        assert_eq!(cfg.validate_robot(0), Ok(()));
+        cfg.robots[1].wheelbase = 0.5;
+        cfg.robots[1].arms[0].q_min[2] = 1.0;
+        cfg.robots[1].arms[0].q_max[2] = -1.0;
+        assert!(matches!(
+            cfg.validate_robot(1),
+            Err(ConfigError::JointRange {
+                robot: 1,
+                arm: 0,
+                ..
+            })
+        ));
+        cfg.control.max_speed = -1.0;
+        assert!(
+            matches!(cfg.validate_robot(0), Err(ConfigError::Value { at, .. }) if at.param == ParamId::MaxSpeed)
+        );
+    }
+
     #[test]
     fn keys_are_fleet_file_paths() {
         use std::string::ToString;
