@@ -23,6 +23,31 @@ pub(crate) fn difference(a: f64, b: f64) -> f64 {
     a - b
 }
 
+/// Whether the target subtracts doubles in hardware (x86, AArch64, RISC-V with D):
+/// there [`later_minus_earlier`] is the plain subtraction, cheaper than its integer
+/// path; elsewhere (the Cortex-M4F's single-precision FPU) a double subtraction is a
+/// soft-float call.
+const HARD_DOUBLE: bool = cfg!(any(
+    target_arch = "x86_64",
+    target_arch = "x86",
+    target_arch = "aarch64",
+    all(
+        any(target_arch = "riscv32", target_arch = "riscv64"),
+        target_feature = "d"
+    ),
+));
+
+/// `a − b` for `a > b`, bit for bit the double subtraction: the subtraction itself on
+/// a target with hardware doubles, else [`later_minus_earlier_bits`].
+#[inline(always)]
+pub(crate) fn later_minus_earlier(a: f64, b: f64) -> f64 {
+    if HARD_DOUBLE {
+        a - b
+    } else {
+        later_minus_earlier_bits(a, b)
+    }
+}
+
 /// `a − b` for `a > b`, bit for bit the double subtraction, without double arithmetic
 /// when both are positive normal doubles of the same binade (a step's time and the
 /// previous one's, but for a crossing of a power of two): their difference is then
@@ -30,7 +55,7 @@ pub(crate) fn difference(a: f64, b: f64) -> f64 {
 /// unit in the last place, which integer operations normalise. Anything else takes
 /// [`difference`].
 #[inline(always)]
-pub(crate) fn later_minus_earlier(a: f64, b: f64) -> f64 {
+fn later_minus_earlier_bits(a: f64, b: f64) -> f64 {
     const FRACTION: u64 = (1 << 52) - 1;
     let (ab, bb) = (a.to_bits(), b.to_bits());
     let e = ab >> 52; // the sign bit included: 0 only for positive a
@@ -312,8 +337,9 @@ mod tests {
         for &a in &s {
             for &b in &s {
                 if a > b {
-                    let (got, want) = (later_minus_earlier(a, b), a - b);
+                    let (got, want) = (later_minus_earlier_bits(a, b), a - b);
                     assert_eq!(got.to_bits(), want.to_bits(), "{a:e} - {b:e}");
+                    assert_eq!(later_minus_earlier(a, b).to_bits(), want.to_bits());
                     n += 1;
                 }
             }
