@@ -436,6 +436,13 @@ mod tests {
         assert_eq!(tanh(f32::NEG_INFINITY), -1.0);
         assert_eq!(tanh(9.0), 1.0);
         assert_eq!(tanh(-1e30), -1.0);
+        // 0.625 itself belongs to the exponential branch, as before the reordering
+        let at = 1.0 - 2.0 / (exp_small(1.25) + 1.0);
+        assert_eq!(tanh(0.625).to_bits(), at.to_bits());
+        assert_eq!(
+            tanh(9.0f32.next_down()),
+            1.0 - 2.0 / (exp_small(2.0 * 9.0f32.next_down()) + 1.0)
+        );
         for a in [0.625f32, 9.0] {
             for x in [a.next_down(), a, a.next_up()] {
                 let want = libm::tanh(f64::from(x));
