@@ -385,6 +385,23 @@ mod tests {
         );
     }
 
+    /// An angle far outside is reduced in one step, `x − 2π·⌊(x + π)/2π⌋` (one
+    /// product, one subtraction), not by repeated subtractions of 2π, whose
+    /// roundings accumulate.
+    #[test]
+    fn wrap_angle_far_is_one_reduction() {
+        let two_pi = 2.0 * core::f64::consts::PI;
+        for i in 0..2000 {
+            let x = 10.0 + f64::from(i) * 517.3;
+            for x in [x, -x] {
+                let w = x - two_pi * ((x + core::f64::consts::PI) / two_pi).floor();
+                if w > -core::f64::consts::PI && w <= core::f64::consts::PI {
+                    assert_eq!(Real::wrap_angle(x).to_bits(), w.to_bits(), "{x}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn wrap_angle_range() {
         let pi = core::f64::consts::PI;
