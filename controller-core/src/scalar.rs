@@ -400,6 +400,32 @@ mod tests {
                 }
             }
         }
+        // Odd multiples of π, where the rounded reduction lands on either side of ±π
+        // and the boundary fix-ups must bring it back into (−π, π], by a whole turn.
+        let pi = core::f64::consts::PI;
+        for k in 1..3000 {
+            let mut x = f64::from(2 * k + 1) * pi;
+            for _ in 0..8 {
+                x = x.next_down();
+            }
+            for _ in 0..16 {
+                for y in [x, -x] {
+                    let w = Real::wrap_angle(y);
+                    assert!(w > -pi && w <= pi, "{y}: {w}");
+                    let turns = (y - w) / (2.0 * pi);
+                    assert!(
+                        (turns - turns.round()).abs() < 1e-9,
+                        "{y}: {w} not y mod 2π"
+                    );
+                    let wf = Real::wrap_angle(y as f32);
+                    assert!(
+                        wf > -core::f32::consts::PI && wf <= core::f32::consts::PI,
+                        "{y}: {wf}"
+                    );
+                }
+                x = x.next_up();
+            }
+        }
     }
 
     #[test]
