@@ -426,6 +426,21 @@ mod tests {
                 x = x.next_up();
             }
         }
+        // f32 angles whose reduction rounds to just above π (found by scanning every
+        // f32 in [3, 3000]): only the second fix-up brings them back.
+        for bits in [0x447f_4121u32, 0x44ff_a5a9, 0xc504_edbc, 0xc51a_86f0] {
+            let y = f32::from_bits(bits);
+            let w = Real::wrap_angle(y);
+            assert!(
+                w > -core::f32::consts::PI && w <= core::f32::consts::PI,
+                "{y}: {w}"
+            );
+            let turns = (f64::from(y) - f64::from(w)) / (2.0 * pi);
+            assert!(
+                (turns - turns.round()).abs() < 1e-4,
+                "{y}: {w} not y mod 2π"
+            );
+        }
     }
 
     #[test]
