@@ -566,3 +566,24 @@ pub fn apply_default<T: Real>(p: &Param, slot: FieldMut<'_, T>) {
         _ => {}
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Component counts for M end-effectors, written out: 3M per ζ, 3 (M − 1) shape
+    /// numbers, 3 per axis, n for an array, 1 for a number or a choice.
+    #[test]
+    fn extents_count_the_components() {
+        for (m, zeta, shapes) in [(2, 6, 3), (4, 12, 9), (16, 48, 45)] {
+            assert_eq!(Extent::PerZeta.len(m), zeta);
+            assert_eq!(Extent::Shapes.len(m), shapes);
+            assert_eq!(Extent::PerAxis.len(m), 3);
+            assert_eq!(Extent::Array(4).len(m), 4);
+            assert_eq!(Extent::One.len(m), 1);
+        }
+        assert_eq!(Extent::Shapes.len(0), 0);
+        assert_eq!(Shape::Shapes.extent(), Extent::Shapes);
+        assert_eq!(Shape::Scalar.extent(), Extent::One);
+    }
+}
