@@ -182,8 +182,7 @@ fn atan_of_magnitude(a: f32) -> f32 {
 /// Four-quadrant arc tangent of `y / x`, rad in [−π, π] (IEEE signed-zero and
 /// infinity conventions as C's `atan2f`).
 pub fn atan2(y: f32, x: f32) -> f32 {
-    // The common case first: both finite and non-zero (an integer compare each),
-    // where `atan2_general` takes the same two branches.
+    // The common case first: both finite and non-zero (an integer compare each).
     let (ax, ay) = (abs(x), abs(y));
     let finite_nonzero = |a: f32| a.to_bits().wrapping_sub(1) < f32::MAX.to_bits();
     if finite_nonzero(ax) && finite_nonzero(ay) {
@@ -197,11 +196,12 @@ pub fn atan2(y: f32, x: f32) -> f32 {
         let t = if x.is_sign_negative() { PI - t } else { t };
         return if y.is_sign_negative() { -t } else { t };
     }
-    atan2_general(y, x)
+    atan2_special(y, x)
 }
 
-/// [`atan2`] for any `y`, `x`: NaN, zeros and infinities included.
-fn atan2_general(y: f32, x: f32) -> f32 {
+/// [`atan2`] where its short cut does not apply: a NaN, a zero or an infinite
+/// argument (for two finite non-zero arguments the short cut is the whole answer).
+fn atan2_special(y: f32, x: f32) -> f32 {
     if x.is_nan() || y.is_nan() {
         return x + y;
     }
@@ -215,18 +215,11 @@ fn atan2_general(y: f32, x: f32) -> f32 {
     if ax == 0.0 {
         return sy * FRAC_PI_2;
     }
-    let t = if ax == f32::INFINITY {
-        if ay == f32::INFINITY {
-            FRAC_PI_4
-        } else {
-            0.0
-        }
-    } else if ay == f32::INFINITY {
-        FRAC_PI_2
-    } else if ay <= ax {
-        atan(ay / ax)
-    } else {
-        FRAC_PI_2 - atan(ax / ay)
+    // Both non-zero and not NaN, so at least one is infinite.
+    let t = match (ax == f32::INFINITY, ay == f32::INFINITY) {
+        (true, true) => FRAC_PI_4,
+        (true, false) => 0.0,
+        _ => FRAC_PI_2,
     };
     let t = if xneg {
         if ax == f32::INFINITY && ay == f32::INFINITY {
@@ -293,13 +286,16 @@ pub fn sqrt(x: f32) -> f32 {
     comanip_vsqrt::sqrt(x)
 }
 
+/// The open interval of `x² + y²` in which [`hypot`] returns `sqrt(x² + y²)` at once:
+/// the larger magnitude is then in (2.2e-18, 3.2e17), inside the range that
+/// `hypot_general` also computes as `sqrt(a² + b²)` (and `x·x` is `|x|·|x|`, bit for
+/// bit).
+const HYPOT_DIRECT: (f32, f32) = (1.0e-35, 1.0e35);
+
 /// `sqrt(x² + y²)` without undue overflow or underflow.
 pub fn hypot(x: f32, y: f32) -> f32 {
-    // The common case first: with x² + y² in (1e-35, 1e35) the larger magnitude is
-    // in (2.2e-18, 3.2e17), inside the range that `hypot_general` also computes as
-    // `sqrt(a² + b²)` (and `x·x` is `|x|·|x|`, bit for bit).
     let s = x * x + y * y;
-    if s > 1.0e-35 && s < 1.0e35 {
+    if s > HYPOT_DIRECT.0 && s < HYPOT_DIRECT.1 {
         return sqrt(s);
     }
     hypot_general(x, y)
@@ -378,7 +374,7 @@ mod tests {
                 for r in [0.0f32, 1e-9, 1e-4, 0.1, 0.37, 0.5, 0.9, 0.999_999, 1.0] {
                     for (x, y) in [(hi, hi * r), (-hi * r, hi), (-hi, -hi * r)] {
                         let s = x * x + y * y;
-                        if s > 1.0e-35 && s < 1.0e35 {
+                        if s > HYPOT_DIRECT.0 && s < HYPOT_DIRECT.1 {
                             n += 1;
                         }
                         assert_eq!(
@@ -393,8 +389,49 @@ mod tests {
         assert!(n > 10_000, "{n} pairs took the short cut");
     }
 
-    /// [`atan2`]'s short cut gives [`atan2_general`]'s bits, in every quadrant, at
-    /// magnitudes from the subnormals to the largest finite f32 and their ratios.
+    /// `atan2` as it was before its short cut: the tests' oracle for the short cut's bits.
+    fn atan2_before_short_cut(y: f32, x: f32) -> f32 {
+        if x.is_nan() || y.is_nan() {
+            return x + y;
+        }
+        let sy = if y.is_sign_negative() { -1.0 } else { 1.0 };
+        let ax = abs(x);
+        let ay = abs(y);
+        let xneg = x.is_sign_negative();
+        if ay == 0.0 {
+            return if xneg { sy * PI } else { y };
+        }
+        if ax == 0.0 {
+            return sy * FRAC_PI_2;
+        }
+        let t = if ax == f32::INFINITY {
+            if ay == f32::INFINITY {
+                FRAC_PI_4
+            } else {
+                0.0
+            }
+        } else if ay == f32::INFINITY {
+            FRAC_PI_2
+        } else if ay <= ax {
+            atan(ay / ax)
+        } else {
+            FRAC_PI_2 - atan(ax / ay)
+        };
+        let t = if xneg {
+            if ax == f32::INFINITY && ay == f32::INFINITY {
+                3.0 * FRAC_PI_4
+            } else {
+                PI - t
+            }
+        } else {
+            t
+        };
+        sy * t
+    }
+
+    /// [`atan2`] (its short cut and [`atan2_special`]) gives the bits it gave before
+    /// the short cut, in every quadrant, at magnitudes from the subnormals to the
+    /// largest finite f32 and their ratios, and at the special values.
     #[test]
     fn atan2_short_cut_is_the_general_path() {
         let mags = (-149..=127)
@@ -406,7 +443,7 @@ mod tests {
                 for (y, x) in [(a, b), (-a, b), (a, -b), (-a, -b)] {
                     assert_eq!(
                         atan2(y, x).to_bits(),
-                        atan2_general(y, x).to_bits(),
+                        atan2_before_short_cut(y, x).to_bits(),
                         "{y:e} {x:e}"
                     );
                 }
@@ -417,11 +454,22 @@ mod tests {
             (-0.0, -1.0),
             (1.0, 0.0),
             (f32::INFINITY, 2.0),
+            (-f32::INFINITY, -2.0),
+            (3.0, f32::INFINITY),
+            (-3.0, -f32::INFINITY),
+            (f32::INFINITY, f32::INFINITY),
+            (f32::INFINITY, -f32::INFINITY),
+            (-f32::INFINITY, -f32::INFINITY),
+            (0.0, -0.0),
+            (-0.0, 0.0),
+            (0.0, f32::INFINITY),
+            (-0.0, -f32::INFINITY),
+            (f32::INFINITY, 0.0),
             (1.0, f32::NAN),
         ] {
             assert_eq!(
                 atan2(y, x).to_bits(),
-                atan2_general(y, x).to_bits(),
+                atan2_before_short_cut(y, x).to_bits(),
                 "{y:e} {x:e}"
             );
         }
@@ -443,11 +491,17 @@ mod tests {
             tanh(9.0f32.next_down()),
             1.0 - 2.0 / (exp_small(2.0 * 9.0f32.next_down()) + 1.0)
         );
-        for a in [0.625f32, 9.0] {
+        edges_match(tanh, libm::tanh, &[0.625, 9.0], 2e-7);
+    }
+
+    /// `f` at each edge and its two neighbours, both signs: within `tol` of the f64
+    /// `reference` and odd.
+    fn edges_match(f: fn(f32) -> f32, reference: fn(f64) -> f64, edges: &[f32], tol: f64) {
+        for &a in edges {
             for x in [a.next_down(), a, a.next_up()] {
-                let want = libm::tanh(f64::from(x));
-                assert!((f64::from(tanh(x)) - want).abs() < 2e-7, "{x}");
-                assert_eq!(tanh(-x), -tanh(x));
+                let want = reference(f64::from(x));
+                assert!((f64::from(f(x)) - want).abs() < tol, "{x}");
+                assert_eq!(f(-x), -f(x), "{x}");
             }
         }
     }
@@ -455,13 +509,7 @@ mod tests {
     /// [`atan`]'s branch edges, tested small-first: each side agrees with libm.
     #[test]
     fn atan_branch_edges() {
-        for a in [0.414_213_57f32, 2.414_213_5] {
-            for x in [a.next_down(), a, a.next_up()] {
-                let want = libm::atan(f64::from(x));
-                assert!((f64::from(atan(x)) - want).abs() < 2.5e-7, "{x}");
-                assert_eq!(atan(-x), -atan(x));
-            }
-        }
+        edges_match(atan, libm::atan, &[0.414_213_57, 2.414_213_5], 2.5e-7);
     }
 
     #[test]
