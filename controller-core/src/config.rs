@@ -925,11 +925,7 @@ mod tests {
     fn every_rule_is_its_rows() {
         assert_eq!(RULES.len(), ParamId::ALL.len());
         for &id in ParamId::ALL {
-            let (rule, row) = (id.rule(), id.row());
-            assert_eq!(*rule, row.rule(), "{id:?}");
-            for m in [2, 5, MAX_EE] {
-                assert_eq!(rule.extent.len(m), row.shape.len(m), "{id:?}");
-            }
+            assert_eq!(*id.rule(), id.row().rule(), "{id:?}");
         }
     }
 

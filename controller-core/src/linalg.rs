@@ -111,7 +111,7 @@ pub fn mul_abt_symmetric<T: Real, const R: usize, const C: usize>(
     a: &SMatrix<T, R, C>,
     b: &SMatrix<T, R, C>,
 ) -> SMatrix<T, R, R> {
-    // Every entry is written below (the zeros are dead stores the optimiser drops).
+    // Every entry is written below; the zeros only give the storage a value.
     let mut m = SMatrix::<T, R, R>::repeat(T::ZERO);
     for j in 0..R {
         for i in j..R {

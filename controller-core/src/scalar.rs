@@ -123,8 +123,8 @@ pub trait Real:
 }
 
 /// [`Real::wrap_angle`] of an angle outside (−π, π) (or NaN): out of line, so that
-/// each of the many inlined wraps is one compare pair in the code (the reduction is
-/// rare: most wrapped angles are differences of angles already in range).
+/// each of the many inlined wraps is one compare in the code (the reduction is rare:
+/// most wrapped angles are differences of angles already in range).
 #[cold]
 #[inline(never)]
 fn wrap_angle_outside<T: Real>(x: T) -> T {
