@@ -16,10 +16,20 @@ use comanip_fleet::Fleet;
 /// The controller FMU's model.
 pub struct ControllerModel {
     table: Table,
-    /// Per value reference, where its number lives (from `table.binds`).
-    slots: Vec<Slot>,
+    /// Per value reference, the index in `values` of its number, or [`NO_SLOT`]
+    /// (resolved once from `table.binds`): the per-value loops of `fmi2GetReal` and
+    /// `fmi2SetReal` index with it instead of matching every value's signal.
+    slots: Vec<u32>,
     initial_cfg: FleetConfig<f64>,
     ctl: Controller<f64>,
+    /// The first `measured` numbers: the measured states, robot by robot,
+    /// [`STATE_VALUES`] each (order of [`state_index`]), what `fmi2SetReal` writes;
+    /// then the last step's commands, robot by robot, [`COMMAND_VALUES`] each (order
+    /// of [`command_values`]), what `fmi2GetReal` reads.
+    values: Vec<f64>,
+    /// How many of `values` are measured states.
+    measured: usize,
+    /// The measured states as the controller reads them, rebuilt before every step.
     states: Vec<RobotState<f64>>,
     reference: Reference<f64>,
     initial_reference: Reference<f64>,
@@ -41,6 +51,7 @@ impl ControllerModel {
         let cfg = fleet.config;
         let ctl = Controller::new(cfg).map_err(ModelError::InvalidFleet)?;
         let table = table::build(Kind::Controller, fleet);
+        let measured = cfg.robots().len() * STATE_VALUES;
         let mut initial_reference = Reference::zero();
         for (v, b) in table.vars.iter().zip(&table.binds) {
             if let Bind::Signal(s) = b {
@@ -52,10 +63,12 @@ impl ControllerModel {
             }
         }
         Ok(ControllerModel {
-            slots: table.binds.iter().map(Slot::of).collect(),
+            slots: table.binds.iter().map(|b| slot(b, measured)).collect(),
             table,
             initial_cfg: cfg,
             ctl,
+            values: initial_values(&cfg),
+            measured,
             states: cfg.robots().iter().map(RobotState::initial).collect(),
             reference: initial_reference,
             initial_reference,
@@ -80,11 +93,29 @@ impl ControllerModel {
             self.ctl.set_history(self.committed);
         }
         self.memory_committed = false;
+        let n = self.measured.min(self.values.len());
+        let (measured, commands) = self.values.split_at_mut(n);
+        for (s, m) in self
+            .states
+            .iter_mut()
+            .zip(measured.chunks_exact(STATE_VALUES))
+        {
+            if let Ok(m) = m.try_into() {
+                set_state(s, m);
+            }
+        }
         let r = self
             .ctl
             .step(t, &self.states, reference, &mut self.out)
             .map(|_| ())
             .map_err(|error| ModelError::Controller { t, error });
+        // A failed step set the commands to 0: they are outputs all the same.
+        let commands = commands.chunks_exact_mut(COMMAND_VALUES);
+        for (flat, c) in commands.zip(&self.out.commands) {
+            if let Ok(flat) = flat.try_into() {
+                put_command(flat, c);
+            }
+        }
         self.cache = Some((t, r));
         r
     }
@@ -118,26 +149,25 @@ impl ControllerModel {
 
     /// Component `k` of robot `robot`'s measured state (order of [`state_index`]).
     fn state(&self, robot: usize, k: usize) -> Option<f64> {
-        let s = self.states.get(robot)?;
-        match k.checked_sub(3) {
-            None => s.pose.get(k).copied(),
-            Some(j) => s.q.get(j / JOINTS)?.get(j % JOINTS).copied(),
-        }
+        self.measured().get(flat(robot, k, STATE_VALUES)?).copied()
     }
 
     /// [`Self::state`], writable.
     fn state_mut(&mut self, robot: usize, k: usize) -> Option<&mut f64> {
-        let s = self.states.get_mut(robot)?;
-        match k.checked_sub(3) {
-            None => s.pose.get_mut(k),
-            Some(j) => s.q.get_mut(j / JOINTS)?.get_mut(j % JOINTS),
-        }
+        let i = flat(robot, k, STATE_VALUES)?;
+        self.values.get_mut(..self.measured)?.get_mut(i)
+    }
+
+    /// The measured states (the first `measured` of `values`).
+    fn measured(&self) -> &[f64] {
+        self.values.get(..self.measured).unwrap_or(&[])
     }
 
     /// Component `k` of robot `robot`'s command in the last step's output (order of
     /// [`command_values`]).
     fn command(&self, robot: usize, k: usize) -> Option<f64> {
-        command_component(self.out.commands.get(robot)?, k)
+        let i = self.measured + flat(robot, k, COMMAND_VALUES)?;
+        self.values.get(i).copied()
     }
 
     fn store(&mut self, b: Bind, v: f64) -> Result<(), ModelError> {
@@ -199,7 +229,31 @@ impl ControllerModel {
         }
     }
 
-    /// The value of a variable that has no [`Slot`]: a stored input or parameter,
+    /// Reads the leading values of `vrs` that have a slot, into `out`: states, and
+    /// commands too if `stepped` (the step of this point ran); one load each, with
+    /// the arrays in registers. Returns how many it read.
+    fn get_slots(&self, vrs: &[u32], out: &mut [f64], stepped: bool) -> usize {
+        let slots = self.slots.as_slice();
+        let readable = if stepped {
+            self.values.as_slice()
+        } else {
+            self.measured()
+        };
+        let mut read = 0;
+        for (&vr, o) in vrs.iter().zip(out) {
+            let Some(&v) = slots
+                .get(vr as usize)
+                .and_then(|&i| readable.get(i as usize))
+            else {
+                break;
+            };
+            *o = v;
+            read += 1;
+        }
+        read
+    }
+
+    /// The value of a variable that has no slot: a stored input or parameter,
     /// or an output of the step (run through `step` at most once per call).
     fn general_value(
         &mut self,
@@ -234,42 +288,60 @@ pub(crate) const COMMAND_VALUES: usize = 4 + MAX_ARMS * JOINTS;
 /// Numbers in a saved [`History`]: every robot's command, then the time (NaN: none).
 const HISTORY_VALUES: usize = MAX_ROBOTS * COMMAND_VALUES + 1;
 
-/// Component `k` of a command: u, u_lat, ω, δ, then the joint rates arm by arm
-/// (`None` past [`COMMAND_VALUES`]).
-fn command_component(c: &RobotCommand<f64>, k: usize) -> Option<f64> {
-    match k {
-        0 => Some(c.u),
-        1 => Some(c.u_lat),
-        2 => Some(c.omega),
-        3 => Some(c.delta),
-        _ => c.dq.get((k - 4) / JOINTS)?.get((k - 4) % JOINTS).copied(),
+/// Numbers in a measured state: x, y, ψ and the joints arm by arm.
+const STATE_VALUES: usize = 3 + MAX_ARMS * JOINTS;
+
+/// Index of component `k` of robot `robot` in a robot-by-robot array of `width`
+/// numbers per robot (`None` if `k` is not one of them).
+fn flat(robot: usize, k: usize, width: usize) -> Option<usize> {
+    (k < width).then(|| robot * width + k)
+}
+
+/// The model's `values` at the start: the fleet's initial states
+/// ([`RobotState::initial`]), [`STATE_VALUES`] numbers per robot, then zero
+/// commands.
+fn initial_values(cfg: &FleetConfig<f64>) -> Vec<f64> {
+    let n = cfg.robots().len();
+    let mut m = Vec::with_capacity(n * (STATE_VALUES + COMMAND_VALUES));
+    for s in cfg.robots().iter().map(RobotState::initial) {
+        m.extend_from_slice(&s.pose);
+        m.extend_from_slice(s.q.as_flattened());
     }
+    m.resize(n * (STATE_VALUES + COMMAND_VALUES), 0.0);
+    m
 }
 
-/// [`command_component`], writable.
-fn command_component_mut(c: &mut RobotCommand<f64>, k: usize) -> Option<&mut f64> {
-    match k {
-        0 => Some(&mut c.u),
-        1 => Some(&mut c.u_lat),
-        2 => Some(&mut c.omega),
-        3 => Some(&mut c.delta),
-        _ => c.dq.get_mut((k - 4) / JOINTS)?.get_mut((k - 4) % JOINTS),
-    }
+/// Writes a state's numbers `m` (x, y, ψ, then the joints) into `s`.
+fn set_state(s: &mut RobotState<f64>, m: &[f64; STATE_VALUES]) {
+    let (pose, q) = m.split_at(3);
+    s.pose.copy_from_slice(pose);
+    s.q.as_flattened_mut().copy_from_slice(q);
 }
 
-/// A command as [`COMMAND_VALUES`] numbers.
-pub(crate) fn command_values(c: &RobotCommand<f64>) -> impl Iterator<Item = f64> + '_ {
-    (0..COMMAND_VALUES).map(|k| command_component(c, k).unwrap_or(0.0))
+/// Writes a command as numbers into `flat`: u, u_lat, ω, δ, then the joint rates
+/// arm by arm.
+fn put_command(flat: &mut [f64; COMMAND_VALUES], c: &RobotCommand<f64>) {
+    let (head, dq) = flat.split_at_mut(4);
+    head.copy_from_slice(&[c.u, c.u_lat, c.omega, c.delta]);
+    dq.copy_from_slice(c.dq.as_flattened());
 }
 
-/// Inverse of [`command_values`] (missing numbers are 0).
+/// A command as [`COMMAND_VALUES`] numbers (order of [`put_command`]).
+pub(crate) fn command_values(c: &RobotCommand<f64>) -> [f64; COMMAND_VALUES] {
+    let mut v = [0.0; COMMAND_VALUES];
+    put_command(&mut v, c);
+    v
+}
+
+/// Inverse of [`command_values`], reading [`COMMAND_VALUES`] numbers from `it`
+/// (missing numbers are 0).
 pub(crate) fn command_of(it: &mut impl Iterator<Item = f64>) -> RobotCommand<f64> {
+    let mut v = [0.0; COMMAND_VALUES];
+    v.iter_mut().zip(it).for_each(|(x, n)| *x = n);
     let mut c = RobotCommand::zero();
-    for k in 0..COMMAND_VALUES {
-        if let Some(x) = command_component_mut(&mut c, k) {
-            *x = it.next().unwrap_or(0.0);
-        }
-    }
+    let (head, dq) = v.split_at(4);
+    [c.u, c.u_lat, c.omega, c.delta] = [head[0], head[1], head[2], head[3]];
+    c.dq.as_flattened_mut().copy_from_slice(dq);
     c
 }
 
@@ -286,7 +358,7 @@ fn state_index(s: &SignalAt) -> Option<(usize, usize)> {
     Some((s.robot, k))
 }
 
-/// The robot and component ([`command_component`]) of a command signal.
+/// The robot and component ([`command_values`]) of a command signal.
 fn command_index(s: &SignalAt) -> Option<(usize, usize)> {
     let k = match s.signal.id {
         S::U => 0,
@@ -299,32 +371,20 @@ fn command_index(s: &SignalAt) -> Option<(usize, usize)> {
     Some((s.robot, k))
 }
 
-/// Where a variable's number lives, resolved once from its binding: the
-/// per-value loops of `fmi2GetReal` and `fmi2SetReal` index with it instead of
-/// matching every value's signal.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Slot {
-    /// Component `k` of robot `robot`'s measured state ([`state_index`]).
-    State { robot: usize, k: usize },
-    /// Component `k` of robot `robot`'s command ([`command_index`]).
-    Command { robot: usize, k: usize },
-    /// Anything else: the binding's general path.
-    Other,
-}
+/// The slot of a variable without a number in `values`: its binding's general path.
+const NO_SLOT: u32 = u32::MAX;
 
-impl Slot {
-    fn of(b: &Bind) -> Slot {
-        let Bind::Signal(s) = b else {
-            return Slot::Other;
-        };
-        if let Some((robot, k)) = state_index(s) {
-            Slot::State { robot, k }
-        } else if let Some((robot, k)) = command_index(s) {
-            Slot::Command { robot, k }
-        } else {
-            Slot::Other
-        }
-    }
+/// Where a variable's number lives in `values` ([`ControllerModel::values`], whose
+/// first `measured` numbers are the states): a state's component, a command's
+/// component past them, else [`NO_SLOT`].
+fn slot(b: &Bind, measured: usize) -> u32 {
+    let Bind::Signal(s) = b else {
+        return NO_SLOT;
+    };
+    let state = state_index(s).and_then(|(r, k)| flat(r, k, STATE_VALUES));
+    let command = command_index(s).and_then(|(r, k)| flat(r, k, COMMAND_VALUES));
+    let i = state.or(command.map(|i| measured + i));
+    i.and_then(|i| u32::try_from(i).ok()).unwrap_or(NO_SLOT)
 }
 
 fn history_values(h: &History<f64>) -> Vec<f64> {
@@ -358,32 +418,48 @@ impl Model for ControllerModel {
         // Inputs and parameters are stored values; outputs come from the step at
         // this communication point, computed (or taken from the cache) once per call.
         let mut step: Option<Result<(), ModelError>> = None;
-        for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
+        let mut done = 0;
+        let n = vrs.len().min(out.len());
+        while done < n {
+            done += self.get_slots(&vrs[done..n], &mut out[done..n], step.is_some());
+            let (Some(&vr), Some(o)) = (vrs.get(done), out.get_mut(done)) else {
+                break;
+            };
+            // A command before the step ran, or a value without a slot.
             let vr = vr as usize;
-            *o = match self.slots.get(vr) {
-                Some(&Slot::State { robot, k }) => self.state(robot, k),
-                Some(&Slot::Command { robot, k }) => {
+            *o = match self.slots.get(vr).map(|&i| i as usize) {
+                Some(i) if i < self.values.len() => {
                     self.step_once(&mut step, t);
-                    self.command(robot, k)
+                    self.values.get(i).copied()
                 }
                 _ => self.general_value(vr, &mut step, t),
             }
             .unwrap_or(0.0);
+            done += 1;
         }
         step.unwrap_or(Ok(()))
     }
 
     fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Result<(), (usize, ModelError)> {
         self.cache = None;
-        for (i, (&vr, &v)) in vrs.iter().zip(vals).enumerate() {
-            let vr = vr as usize;
-            let slot = match self.slots.get(vr) {
-                Some(&Slot::State { robot, k }) => self.state_mut(robot, k),
-                _ => None,
-            };
-            match slot {
-                Some(x) => *x = v,
-                None => self.set_real(vr, v).map_err(|e| (i, e))?,
+        // Measured states, as long as they come: one store each, in registers.
+        let n = self.measured.min(self.values.len());
+        let measured = &mut self.values[..n];
+        let slots = self.slots.as_slice();
+        let state = |vr: u32| slots.get(vr as usize).map(|&i| i as usize);
+        let states = vrs.iter().zip(vals).take_while(|&(&vr, &v)| {
+            let x = state(vr).and_then(|i| measured.get_mut(i));
+            x.map(|x| *x = v).is_some()
+        });
+        let first_other = states.count();
+        for (i, (&vr, &v)) in vrs.iter().zip(vals).enumerate().skip(first_other) {
+            match self.slots.get(vr as usize).map(|&i| i as usize) {
+                Some(j) if j < self.measured => {
+                    if let Some(x) = self.values.get_mut(j) {
+                        *x = v;
+                    }
+                }
+                _ => self.set_real(vr as usize, v).map_err(|e| (i, e))?,
             }
         }
         Ok(())
@@ -439,12 +515,7 @@ impl Model for ControllerModel {
         if let Ok(c) = Controller::new(self.initial_cfg) {
             self.ctl = c;
         }
-        self.states = self
-            .initial_cfg
-            .robots()
-            .iter()
-            .map(RobotState::initial)
-            .collect();
+        self.values = initial_values(&self.initial_cfg);
         self.reference = self.initial_reference;
         self.cache = None;
         self.committed = History::rest();
@@ -463,10 +534,10 @@ impl Model for ControllerModel {
     fn restore(&mut self, bytes: &[u8]) -> Result<(), ModelError> {
         let vrs: Vec<usize> = self.stored_vrs().collect();
         let vals = unpack(bytes, vrs.len() + HISTORY_VALUES).ok_or(ModelError::StateSize)?;
-        let backup = (self.ctl, self.states.clone(), self.reference);
+        let backup = (self.ctl, self.values.clone(), self.reference);
         for (vr, v) in vrs.iter().zip(&vals) {
             if let Err(e) = self.store(self.table.binds[*vr], *v) {
-                (self.ctl, self.states, self.reference) = backup;
+                (self.ctl, self.values, self.reference) = backup;
                 return Err(e);
             }
         }
@@ -474,5 +545,123 @@ impl Model for ControllerModel {
         self.memory_committed = false;
         self.cache = None;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The number the controller's own step gives for an output signal, or the
+    /// state it was given for an input one (read field by field, not through the
+    /// model's slots).
+    fn expected(s: &SignalAt, states: &[RobotState<f64>], out: &Output<f64>) -> Option<f64> {
+        let c = out.commands.get(s.robot)?;
+        let st = states.get(s.robot)?;
+        Some(match s.signal.id {
+            S::X => st.pose[0],
+            S::Y => st.pose[1],
+            S::Psi => st.pose[2],
+            S::Q => st.q[s.arm][s.index],
+            S::U => c.u,
+            S::ULat => c.u_lat,
+            S::Omega => c.omega,
+            S::Delta => c.delta,
+            S::Dq => c.dq[s.arm][s.index],
+            _ => return None,
+        })
+    }
+
+    /// One `set_reals` of every state in reverse order with a parameter among them,
+    /// then one `get_reals` of every Real variable in the order `order` gives
+    /// (commands, states, parameters and formation outputs interleaved): the states
+    /// read back as set, the commands are those of the controller's own step on
+    /// them, and every other value is what a call for it alone returns.
+    fn check_batched(order: fn(&ControllerModel, Vec<u32>) -> Vec<u32>) {
+        let text = include_str!("../../examples/fleets/dual-arm.toml");
+        let fleet = comanip_fleet::parse(text).unwrap();
+        let mut m = ControllerModel::new(&fleet).unwrap();
+        let states: Vec<RobotState<f64>> = fleet
+            .config
+            .robots()
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let mut s = RobotState::initial(r);
+                s.pose[0] += 0.01 * (i as f64 + 1.0);
+                s.q.as_flattened_mut()
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(k, q)| *q += 0.001 * k as f64);
+                s
+            })
+            .collect();
+        let inputs: Vec<(u32, f64)> = (0..m.table.binds.len() as u32)
+            .rev()
+            .filter_map(|vr| match m.table.binds[vr as usize] {
+                Bind::Signal(s) if state_index(&s).is_some() => {
+                    Some((vr, expected(&s, &states, &Output::zero()).unwrap()))
+                }
+                _ => None,
+            })
+            .collect();
+        let param = m
+            .table
+            .binds
+            .iter()
+            .position(|b| matches!(b, Bind::Param(_)))
+            .unwrap();
+        let param_value = m.get_real(param, 0.0).unwrap();
+        let (mut vrs, mut vals): (Vec<u32>, Vec<f64>) = inputs.into_iter().unzip();
+        vrs.insert(vrs.len() / 2, param as u32);
+        vals.insert(vals.len() / 2, param_value);
+        m.set_reals(&vrs, &vals).unwrap();
+
+        let t = 0.25;
+        let mut ctl = Controller::new(fleet.config).unwrap();
+        let mut out = Output::zero();
+        ctl.step(t, &states, None, &mut out).unwrap();
+        let reals: Vec<u32> = (0..m.table.vars.len() as u32)
+            .filter(|&vr| m.table.vars[vr as usize].ty == crate::model::Ty::Real)
+            .collect();
+        let all = order(&m, reals);
+        let mut got = vec![f64::NAN; all.len()];
+        m.get_reals(&all, &mut got, t).unwrap();
+        for (&vr, &g) in all.iter().zip(&got) {
+            let want = match m.table.binds[vr as usize] {
+                Bind::Signal(s) => expected(&s, &states, &out),
+                _ => None,
+            };
+            let alone = m.get_real(vr as usize, t).unwrap();
+            let name = &m.table.vars[vr as usize].name;
+            match want {
+                Some(w) => assert_eq!(g.to_bits(), w.to_bits(), "{name}"),
+                None => assert_eq!(g.to_bits(), alone.to_bits(), "{name}"),
+            }
+        }
+        assert!(out.commands.iter().any(|c| c.u != 0.0 && c.dq[0][0] != 0.0));
+    }
+
+    /// [`check_batched`] with the variables in reverse order: formation outputs
+    /// first, so the step runs before the first command.
+    #[test]
+    fn batched_values_in_reverse_order_are_the_controllers() {
+        check_batched(|_, mut vrs| {
+            vrs.reverse();
+            vrs
+        });
+    }
+
+    /// [`check_batched`] with a state, then the commands, then everything else: the
+    /// first command comes before the step has run.
+    #[test]
+    fn batched_values_commands_first_are_the_controllers() {
+        check_batched(|m, vrs| {
+            let is = |vr: &u32, f: fn(&SignalAt) -> Option<(usize, usize)>| matches!(m.table.binds[*vr as usize], Bind::Signal(s) if f(&s).is_some());
+            let state = vrs.iter().copied().filter(|vr| is(vr, state_index)).take(1);
+            let commands = vrs.iter().copied().filter(|vr| is(vr, command_index));
+            let rest = vrs.iter().copied().filter(|vr| !is(vr, command_index));
+            state.chain(commands).chain(rest).collect()
+        });
     }
 }
