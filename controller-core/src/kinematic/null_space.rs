@@ -91,6 +91,9 @@ impl<T: Real> Nominal<T> {
 ///   platform frame. A dual-arm robot adds `k_d β` to `ν_ω` (`k_d` = `dual_arm_gain`), β the bearing of
 ///   h2 − h1 relative to that of its mounts, so that it keeps its end-effector
 ///   pair parallel to its mount pair.
+///
+/// `kins` is the forward map ([`crate::robot::arm_kinematics`]) of `st`'s arms: its
+/// sin ψ, cos ψ serve the platform frame.
 pub fn objective<T: Real, const C: usize>(
     rp: &ControlConfig<T>,
     rc: &RobotConfig<T>,
@@ -102,7 +105,6 @@ pub fn objective<T: Real, const C: usize>(
     let omega_idx = p - 1;
     let mut nu = SVector::<T, C>::zeros();
     let inv_n = T::ONE / T::of_usize(rc.n_arms);
-    let (sp, cp) = Real::sin_cos(st.pose[2]);
     // Means over the arms: end-effector and mount (world).
     let (mut hx, mut hy, mut px, mut py) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
     for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
@@ -135,7 +137,12 @@ pub fn objective<T: Real, const C: usize>(
     let a = Real::wrap_angle(Real::atan2(dy, dx) - st.pose[2] - bn);
     add_at(&mut nu, omega_idx, 0, rp.base_heading_gain * a);
     if rc.platform == Platform::Omnidirectional {
-        // Offset of h̄ from its nominal place, in the platform frame.
+        // Offset of h̄ from its nominal place, in the platform frame; sin ψ, cos ψ
+        // as the forward map computed them.
+        let (sp, cp) = match kins.first() {
+            Some(Some(k)) => (k.s_psi[0], k.s_psi[1]),
+            _ => Real::sin_cos(st.pose[2]),
+        };
         let ex = hx - (st.pose[0] + cp * nx - sp * ny);
         let ey = hy - (st.pose[1] + sp * nx + cp * ny);
         add_at(&mut nu, 0, 0, rp.base_reach_gain * (cp * ex + sp * ey));
