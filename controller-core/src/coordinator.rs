@@ -69,9 +69,10 @@ impl<T: Real> Coordinator<T> {
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<(), Error> {
-        let n = self.cfg.n_zeta();
         match (self.cfg.trajectory.kind, reference) {
             (TrajectoryKind::External, Some(r)) => {
+                // 3M, M cached at construction (a retune keeps the arms).
+                let n = 3 * self.formation.m;
                 let zd = r.zeta_d.get(..n).ok_or(Error::Reference)?;
                 let zdd = r.zeta_d_dot.get(..n).ok_or(Error::Reference)?;
                 if !zd.iter().chain(zdd).all(|x| Real::is_finite(*x)) {
