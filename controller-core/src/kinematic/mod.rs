@@ -294,11 +294,15 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
         ControlMode::Paper => problem.solve()?.0,
         ControlMode::Robust => robust_solve(task, &mut problem, status)?,
     };
+    // The robot's C inputs only (the rest of `out` is zero).
+    if !all_finite(&v.data.0) {
+        return None;
+    }
     let mut out = [T::ZERO; MAX_INPUTS];
     for (o, x) in out.iter_mut().zip(v.iter()) {
         *o = *x;
     }
-    all_finite(core::slice::from_ref(&out)).then_some(out)
+    Some(out)
 }
 
 /// The robust mode's solve (DESIGN §4.5) of a `problem` with its weights, damping and
