@@ -218,4 +218,44 @@ mod tests {
         assert_eq!((r.h_d[0], r.hdot_ref[0]), (out.ee_d[1], xr[1]));
         assert_eq!(c.formation().m, 2);
     }
+
+    /// An external reference is required, and checked up to its last component 3M − 1
+    /// (M = 2 here) before it is used; the entries past 3M are not the fleet's and may
+    /// be anything.
+    #[test]
+    fn an_external_reference_is_checked_to_its_last_component() {
+        let mut cfg = *coordinator().config();
+        cfg.trajectory.kind = TrajectoryKind::External;
+        let c = Coordinator::new(cfg).unwrap();
+        let (mut out, mut xr) = (Output::zero(), [[0.0; 3]; MAX_EE]);
+        let h = [[0.0, 0.0, 0.5], [0.1, 1.2, 0.5]];
+        assert_eq!(
+            c.step(0.0, &h, None, &mut out, &mut xr),
+            Err(Error::Reference)
+        );
+        let mut r = Reference::zero();
+        r.zeta_d[..6].copy_from_slice(&[0.05, 0.6, 0.5, 1.2, 1.5, 0.0]);
+        r.zeta_d[6] = f64::NAN;
+        r.zeta_d_dot[6] = f64::INFINITY;
+        assert!(c.step(0.0, &h, Some(&r), &mut out, &mut xr).is_ok());
+        assert_eq!(out.zeta_d[5], 0.0);
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut d = r;
+            d.zeta_d[5] = bad;
+            let mut dd = r;
+            dd.zeta_d_dot[5] = bad;
+            for x in [d, dd] {
+                let before = (out.zeta_d, out.zeta_d_dot);
+                assert_eq!(
+                    c.step(0.0, &h, Some(&x), &mut out, &mut xr),
+                    Err(Error::NonFinite)
+                );
+                // Refused before use: the last good reference stays in the output
+                // (bit for bit: it holds the NaN past 3M).
+                let same =
+                    |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+                assert!(same(&out.zeta_d, &before.0) && same(&out.zeta_d_dot, &before.1));
+            }
+        }
+    }
 }
