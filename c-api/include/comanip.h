@@ -725,7 +725,7 @@ typedef struct {
      */
     double q_max[4];
     /**
-     * Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+     * Robust mode: rate limit |dq| of each joint, rad/s (inf: the control section's max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
      */
     double dq_max[4];
     /**
@@ -767,11 +767,11 @@ typedef struct {
      */
     double max_steer;
     /**
-     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: the control section's max_speed applies). Fleet key `robot.max_speed`; default inf.
      */
     double max_speed;
     /**
-     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: the control section's max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
      */
     double max_yaw_rate;
     /**
@@ -1088,7 +1088,7 @@ typedef struct {
      */
     float q_max[4];
     /**
-     * Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+     * Robust mode: rate limit |dq| of each joint, rad/s (inf: the control section's max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
      */
     float dq_max[4];
     /**
@@ -1130,11 +1130,11 @@ typedef struct {
      */
     float max_steer;
     /**
-     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+     * Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: the control section's max_speed applies). Fleet key `robot.max_speed`; default inf.
      */
     float max_speed;
     /**
-     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+     * Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: the control section's max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
      */
     float max_yaw_rate;
     /**

@@ -175,9 +175,9 @@ pub struct comanip_robot<T> {
     pub wheelbase: T,
     /// Car-like steering limit delta_max, rad, in (0, pi/2). Fleet key `robot.max_steer`; default required.
     pub max_steer: T,
-    /// Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies). Fleet key `robot.max_speed`; default inf.
+    /// Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: the control section's max_speed applies). Fleet key `robot.max_speed`; default inf.
     pub max_speed: T,
-    /// Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
+    /// Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: the control section's max_yaw_rate applies). Fleet key `robot.max_yaw_rate`; default inf.
     pub max_yaw_rate: T,
     /// Robust mode: acceleration limit |du/dt|, |du_lat/dt| of the platform, m/s^2 (inf: none). Fleet key `robot.max_accel`; default inf.
     pub max_accel: T,
@@ -205,7 +205,7 @@ pub struct comanip_arm<T> {
     pub q_min: [T; 4],
     /// Robust mode: upper bound of each joint q1..q4, rad (inf: none). Fleet key `robot.arm.q_max`; default inf.
     pub q_max: [T; 4],
-    /// Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
+    /// Robust mode: rate limit |dq| of each joint, rad/s (inf: the control section's max_joint_rate applies). Fleet key `robot.arm.dq_max`; default inf.
     pub dq_max: [T; 4],
     /// Robust mode: acceleration limit |d dq/dt| of each joint, rad/s^2 (inf: none). Fleet key `robot.arm.ddq_max`; default inf.
     pub ddq_max: [T; 4],

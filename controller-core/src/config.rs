@@ -218,11 +218,11 @@ schema! {
             unit: Unit::One("rad"), range: &[Range::STEER], when: CAR, fmu: Fmu::Plant,
         },
         max_speed: T => RobotMaxSpeed {
-            key: "max_speed", desc: "Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: [control] max_speed applies)",
+            key: "max_speed", desc: "Robust mode: speed limit |u|, |u_lat| of this robot, m/s (inf: the control section's max_speed applies)",
             unit: Unit::One("m/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },
         max_yaw_rate: T => RobotMaxYawRate {
-            key: "max_yaw_rate", desc: "Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: [control] max_yaw_rate applies)",
+            key: "max_yaw_rate", desc: "Robust mode: yaw-rate limit |omega| of this robot, rad/s (inf: the control section's max_yaw_rate applies)",
             unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY), range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },
         max_accel: T => MaxAccel {
@@ -275,7 +275,7 @@ schema! {
             range: &[Range::BOUND], tunable: true, fmu: Fmu::Controller,
         },
         dq_max: [T; 4] => DqMax {
-            key: "dq_max", desc: "Robust mode: rate limit |dq| of each joint, rad/s (inf: [control] max_joint_rate applies)",
+            key: "dq_max", desc: "Robust mode: rate limit |dq| of each joint, rad/s (inf: the control section's max_joint_rate applies)",
             shape: Shape::Array(4), unit: Unit::One("rad/s"), default: DefaultRule::Num(f64::INFINITY),
             range: LIMIT, tunable: true, fmu: Fmu::Controller,
         },

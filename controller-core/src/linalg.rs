@@ -196,7 +196,7 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
 const JACOBI_SWEEPS: usize = 8;
 
 /// Smallest eigenvalue of a symmetric matrix by cyclic Jacobi rotations
-/// (at most [`JACOBI_SWEEPS`] sweeps, stopping once the off-diagonal part is
+/// (at most `JACOBI_SWEEPS` sweeps, stopping once the off-diagonal part is
 /// negligible against the diagonal).
 pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
     let mut m = *a;

@@ -268,7 +268,7 @@ const HARD_FLOAT: bool = cfg!(any(
     target_feature = "f"
 ));
 
-/// True when every entry of `rows` is finite. With a hardware FPU ([`HARD_FLOAT`])
+/// True when every entry of `rows` is finite. With a hardware FPU (`HARD_FLOAT`)
 /// one sum first: a sum of finite values is finite unless it overflows, and a NaN or
 /// an infinity makes it NaN or infinite; only a non-finite sum has the entries
 /// checked one by one (an addition is one instruction, a finiteness test several).

@@ -350,7 +350,7 @@ pub struct Param {
 
 /// What checking and addressing a value need of its row: the part of a [`Param`]
 /// that validation, field access and the tunable copy read. It is a table of its
-/// own ([`ParamId::rule`]) so that a firmware which validates its configuration does
+/// own ([`crate::config::ParamId::rule`]) so that a firmware which validates its configuration does
 /// not link the rows' keys and descriptions (DESIGN §6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rule {
