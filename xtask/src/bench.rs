@@ -18,7 +18,7 @@ pub fn bench(root: &Path) -> Result<(), String> {
     bench_with(root, &[])
 }
 
-/// As [`bench`], with criterion arguments (a filter, `--quick`, …).
+/// As [`bench()`], with criterion arguments (a filter, `--quick`, …).
 pub fn bench_with(root: &Path, criterion_args: &[String]) -> Result<(), String> {
     let mut c = crate::cargo();
     c.args(["bench", "-p", "comanip-bench", "--bench", "layers", "--"]);

@@ -18,8 +18,8 @@
 //!
 //! Fixture (little-endian): `"CMFF"`, `u32` robots, `u32` steps, `u32` 32; per step
 //! `u32` segment, `u32` expected status, `f64` t, per robot `f64 × 12` measurement
-//! (timestamp, pose, q[2][4]), per robot `u32` flags + `u32` 0, per robot `f64 × 12`
-//! command (u, u_lat, omega, delta, dq[2][4]); `f32` values widened exactly.
+//! (timestamp, pose, `q[2][4]`), per robot `u32` flags + `u32` 0, per robot `f64 × 12`
+//! command (u, u_lat, omega, delta, `dq[2][4]`); `f32` values widened exactly.
 
 use comanip_core::wire::encode_reference;
 use comanip_core::{Controller, Coordinator, FleetConfig, Output, RobotState, Status, MAX_EE};

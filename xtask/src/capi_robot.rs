@@ -11,9 +11,9 @@
 //! reference timeout: the robots stop within their limits, then resume).
 //!
 //! Fixture (little-endian): `"CMRF"`, `u32` robot, `u32` steps, `u32` bits (64 or
-//! 32), then per step `f64` t, `f64 × 12` measurement (timestamp, pose, q[2][4]),
+//! 32), then per step `f64` t, `f64 × 12` measurement (timestamp, pose, `q[2][4]`),
 //! `u32` message length (0 or 120), `u32` flags, 120 message bytes, `f64 × 12`
-//! command (u, u_lat, omega, delta, dq[2][4]); `f32` values are widened exactly.
+//! command (u, u_lat, omega, delta, `dq[2][4]`); `f32` values are widened exactly.
 
 use comanip_core::formation::Points;
 use comanip_core::robot::fleet_kinematics;

@@ -7,7 +7,7 @@
 //! `out/<fleet>/trajectory.csv`, `stroboscopic.png`, `position_errors.png`,
 //! `shape_errors.png`, `commands.png` and `summary.md`; one fleet (paper-3 when it is
 //! run) also gets `animation.gif`. One fleet (paper-4 when it is run) is also run
-//! decentralized — coordinator.fmu at 20 Hz, robot-<i>.fmu at 100 Hz, network.fmu with
+//! decentralized — coordinator.fmu at 20 Hz, `robot-<i>.fmu` at 100 Hz, network.fmu with
 //! 50 ms delay and 10 % loss (DESIGN §12) — into `out/<fleet>/decentralized/` (CSV,
 //! figures, summary), with `out/<fleet>/decentralized.png` comparing its formation
 //! errors with the centralized run's. Finally `out/summary.md` holds the headline table

@@ -1,7 +1,7 @@
 //! The controller on a microcontroller: the `examples/firmware` crate
 //! under QEMU, compared bit for bit with the host's f32 run, and its footprint.
 //!
-//! - [`test`]: builds the core for the embedded targets, builds the Cortex-M4F
+//! - [`test()`]: builds the core for the embedded targets, builds the Cortex-M4F
 //!   firmware, runs it under QEMU (`mps2-an386`, timeout, output to a file),
 //!   checks its hash and final end-effector bits against the host f32 closed loop
 //!   (and a shorter Cortex-M0 run's, on the `microbit` board)

@@ -8,7 +8,7 @@
 //!   `resources/fleet.toml`, `documentation/index.html` and `model.png`
 //!   ([`crate::fmu_doc`]). Deflated, every entry stamped with the build time of
 //!   [`crate::stamp`]: the same inputs give byte-identical files.
-//! - [`test`]: packages the reference fleets into `target/fmu-test/<fleet>/`,
+//! - [`test()`]: packages the reference fleets into `target/fmu-test/<fleet>/`,
 //!   writes the native closed loop of each (`native.csv`), generates the C
 //!   declarations of the exports with cbindgen (`abi/comanip_fmu.h`), creates
 //!   `.venv` (tests/requirements.txt, python/comanip_sweep/requirements.txt) when

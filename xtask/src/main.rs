@@ -131,6 +131,10 @@ fn test(only: &[String]) -> Result<(), String> {
             "-D",
             "warnings",
         ]))?;
+        // Every doc comment's links resolve (the items' docs are the API reference).
+        run(cargo()
+            .args(["doc", "--workspace", "--no-deps"])
+            .env("RUSTDOCFLAGS", "-D warnings"))?;
     }
     if wanted("rust") {
         run(cargo().args(["test", "--workspace", "--release"]))?;
