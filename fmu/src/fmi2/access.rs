@@ -61,14 +61,6 @@ impl Instance {
     #[inline]
     fn check_settable(&mut self, vr: Fmi2ValueReference, ty: Ty) -> Result<usize, Fmi2Status> {
         let idx = vr as usize;
-        let always = Access {
-            ty,
-            settable: Settable::Always,
-        };
-        // Inputs and tunable parameters, the common case: one two-byte compare.
-        if self.access.get(idx) == Some(&always) {
-            return Ok(idx);
-        }
         let Some(a) = self.access.get(idx).filter(|a| a.ty == ty) else {
             return Err(self.invalid_vr(vr, ty));
         };
