@@ -433,7 +433,7 @@ mod tests {
     /// the short cut, in every quadrant, at magnitudes from the subnormals to the
     /// largest finite f32 and their ratios, and at the special values.
     #[test]
-    fn atan2_short_cut_is_the_general_path() {
+    fn atan2_gives_the_bits_it_gave_before_the_short_cut() {
         let mags = (-149..=127)
             .flat_map(|e| [1.0f32, 1.37, 1.999_9].map(|m| m * 2.0f32.powi(e)))
             .chain([f32::MAX, f32::MIN_POSITIVE, 1e-45]);
