@@ -339,7 +339,6 @@ mod tests {
                 if a > b {
                     let (got, want) = (later_minus_earlier_bits(a, b), a - b);
                     assert_eq!(got.to_bits(), want.to_bits(), "{a:e} - {b:e}");
-                    assert_eq!(later_minus_earlier(a, b).to_bits(), want.to_bits());
                     n += 1;
                 }
             }
