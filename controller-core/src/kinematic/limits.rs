@@ -312,13 +312,30 @@ pub fn joint_ranges<T: Real, const R: usize, const C: usize>(
     Some(v)
 }
 
-/// Velocity limits: scales `v` by the largest factor ≤ 1 that keeps every input
-/// within its velocity limit (`window.speed`); sets [`Status::LIMITED`] when it scaled.
-pub fn scale_to_limits<T: Real, const C: usize>(
+/// The rate passes on a solve's `v` after [`joint_ranges`]: [`scale_to_limits`],
+/// [`limit_change`], then [`clamp_to_window`] — which is skipped when the window has
+/// velocity limits only and `v` was not scaled: every input is then within them
+/// exactly, and the clamp would keep every bit (a NaN too).
+pub fn limit_rates<T: Real, const C: usize>(
     window: &Window<T>,
     v: &mut SVector<T, C>,
     status: &mut Status,
 ) {
+    let scaled = scale_to_limits(window, v, status);
+    limit_change(window, v, status);
+    if scaled || window.ranged || window.changing {
+        clamp_to_window(window, v, status);
+    }
+}
+
+/// Velocity limits: scales `v` by the largest factor ≤ 1 that keeps every input
+/// within its velocity limit (`window.speed`); sets [`Status::LIMITED`] and returns
+/// true when it scaled.
+pub fn scale_to_limits<T: Real, const C: usize>(
+    window: &Window<T>,
+    v: &mut SVector<T, C>,
+    status: &mut Status,
+) -> bool {
     let mut s = T::ONE;
     for c in 0..C {
         let lim = Window::get(&window.speed, c);
@@ -330,7 +347,9 @@ pub fn scale_to_limits<T: Real, const C: usize>(
     if s < T::ONE {
         status.set(Status::LIMITED);
         *v *= s;
+        return true;
     }
+    false
 }
 
 /// Acceleration limits: `v ← prev + s (v − prev)` with the largest `s ≤ 1` that keeps
@@ -438,13 +457,13 @@ mod tests {
         let mut st = Status::default();
         let mut v = SVector::<f64, 6>::from_column_slice(&[3.0, 1.0, 0.5, 6.0, 0.0, -1.0]);
         let before = v;
-        scale_to_limits(&w, &mut v, &mut st);
+        assert!(scale_to_limits(&w, &mut v, &mut st));
         assert!(st.has(Status::LIMITED));
         // u = 3 needs 0.5, dq1 = 6 needs 0.5: the common factor is 0.5.
         assert!((v - before * 0.5).norm() < 1e-15);
         let mut st = Status::default();
         let mut at_limits = SVector::<f64, 6>::from_column_slice(&[1.5, 3.0, 0.0, 3.0, 0.0, 0.0]);
-        scale_to_limits(&w, &mut at_limits, &mut st);
+        assert!(!scale_to_limits(&w, &mut at_limits, &mut st));
         assert!(
             !st.has(Status::LIMITED),
             "at the limits exactly: no scaling"
@@ -700,9 +719,7 @@ mod tests {
             let (mut a, mut b) = (v0, v0);
             let (mut sa, mut sb) = (Status::default(), Status::default());
             for (w, v, st) in [(&fast, &mut a, &mut sa), (&full, &mut b, &mut sb)] {
-                scale_to_limits(w, v, st);
-                limit_change(w, v, st);
-                clamp_to_window(w, v, st);
+                limit_rates(w, v, st);
             }
             assert_eq!((a, sa), (b, sb), "x = {x}");
         }
@@ -734,6 +751,39 @@ mod tests {
             (v[0], v[1], st),
             (0.01, 0.475, Status(Status::ACCEL_LIMITED))
         );
+    }
+
+    /// A scaling or a change limit can round a value one ulp past its bound: the rate
+    /// passes clamp it back, also for a window with velocity limits only. Unscaled,
+    /// such a window keeps `v` as it is, a NaN included.
+    #[test]
+    fn the_rate_passes_end_within_the_bounds_to_the_last_bit() {
+        let c = ControlConfig::<f64>::default(); // u 1.5 m/s
+        let rc = robot();
+        let w = at_rest(&c, &rc);
+        assert!(!w.ranged && !w.changing);
+        // 1.5 / x · x rounds to 1.5 + 2⁻⁵², which the clamp puts back on 1.5
+        let x = 9.936619003496553;
+        assert!(x * (1.5 / x) > 1.5);
+        let mut v = SVector::<f64, 6>::from_column_slice(&[x, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut st = Status::default();
+        limit_rates(&w, &mut v, &mut st);
+        assert_eq!((v[0], st), (1.5, Status(Status::LIMITED)));
+        // prev + s (v − prev) with s = dc / (v − prev) rounds above prev + dc
+        let (pv, dc, x) = (0.011, 0.05, 1.398); // within the speed limit
+        assert!(pv + dc / (x - pv) * (x - pv) > pv + dc);
+        let mut w = at_rest(&c, &rc);
+        (w.changing, w.prev[0], w.change[0]) = (true, pv, dc);
+        let mut v = SVector::<f64, 6>::from_column_slice(&[x, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut st = Status::default();
+        limit_rates(&w, &mut v, &mut st);
+        assert_eq!((v[0], st), (pv + dc, Status(Status::ACCEL_LIMITED)));
+        // a NaN within a speed-only window stays (the solve's finiteness test fails it)
+        let w = at_rest(&c, &rc);
+        let mut v = SVector::<f64, 6>::from_column_slice(&[f64::NAN, 0.5, 0.0, 0.0, 0.0, -0.0]);
+        let mut st = Status::default();
+        limit_rates(&w, &mut v, &mut st);
+        assert!(v[0].is_nan() && v[1] == 0.5 && v[5].is_sign_negative() && st == Status::default());
     }
 
     #[test]

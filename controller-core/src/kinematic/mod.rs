@@ -325,9 +325,7 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     let mut window = limits::Window::of_speeds(&task.prepared.rates, rc, task.prev);
     window.limit(&task.prepared.rates, rc, task.state, task.dt);
     v = limits::joint_ranges(&window, p, problem, v, status)?;
-    limits::scale_to_limits(&window, &mut v, status);
-    limits::limit_change(&window, &mut v, status);
-    limits::clamp_to_window(&window, &mut v, status);
+    limits::limit_rates(&window, &mut v, status);
     Some(v)
 }
 
