@@ -27,19 +27,31 @@ use nalgebra::SVector;
 pub struct Window<T> {
     /// Velocity limit: `|v_c| ≤ speed[c]`.
     pub speed: [T; MAX_INPUTS],
-    /// Joint-range bounds: `range_lo[c] ≤ v_c ≤ range_hi[c]` (±∞ for platform inputs).
-    pub range_lo: [T; MAX_INPUTS],
-    /// See `range_lo`.
-    pub range_hi: [T; MAX_INPUTS],
+    /// Joint-range bounds (`None`: the robot has no joint range, and the range passes
+    /// are skipped).
+    pub range: Option<Ranges<T>>,
+    /// Acceleration limits (`None`: the robot has none, and the change pass is
+    /// skipped).
+    pub change: Option<Changes<T>>,
+}
+
+/// A robot's joint-range bounds for one period: `lo[c] ≤ v_c ≤ hi[c]` (m/s, rad/s;
+/// ∓∞ for platform inputs and unbounded joints).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ranges<T> {
+    /// Lower bounds.
+    pub lo: [T; MAX_INPUTS],
+    /// Upper bounds.
+    pub hi: [T; MAX_INPUTS],
+}
+
+/// A robot's acceleration limits for one period: `|v_c − prev[c]| ≤ max[c]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Changes<T> {
     /// The previous command, as a velocity vector.
     pub prev: [T; MAX_INPUTS],
-    /// Largest change from `prev` in one period: acceleration limit × period (∞: none).
-    pub change: [T; MAX_INPUTS],
-    /// False when every `range_lo`/`range_hi` entry is ∓∞ (no joint range): the range
-    /// passes are skipped, which gives the same result without their cost.
-    pub ranged: bool,
-    /// False when every `change` entry is ∞ (no acceleration limit): as `ranged`.
-    pub changing: bool,
+    /// Largest change from `prev`: acceleration limit × period (∞: none).
+    pub max: [T; MAX_INPUTS],
 }
 
 /// The velocity vector `[u, (u_lat,) ω, q̇…]` of a robot's command, zero past the
@@ -175,73 +187,40 @@ impl<T: Real> Window<T> {
         prev: &RobotCommand<T>,
         dt: T,
     ) -> Self {
-        let mut w = Self::of_speeds(rates, rc, prev);
-        w.limit(rates, rc, st, dt);
+        let mut w = Self::of_speeds(rates);
+        w.limit(rates, rc, st, prev, dt);
         w
     }
 
-    /// The speed limits of `rates` only (every range and change entry ∓∞) after
-    /// command `prev`. With [`Window::limit`] on the caller's own variable, the window
-    /// is built where it is used, not copied there (220 B per robot and step on an
-    /// MCU).
-    pub fn of_speeds(rates: &Rates<T>, rc: &RobotConfig<T>, prev: &RobotCommand<T>) -> Self {
-        let inf = T::of(f64::INFINITY);
+    /// The speed limits of `rates` only. With [`Window::limit`] on the caller's own
+    /// variable, the window is built where it is used, not copied there (≈ 230 B per
+    /// robot and step on an MCU).
+    pub fn of_speeds(rates: &Rates<T>) -> Self {
         Window {
             speed: rates.speed,
-            range_lo: [-inf; MAX_INPUTS],
-            range_hi: [inf; MAX_INPUTS],
-            prev: vector_of(rc, prev),
-            change: [inf; MAX_INPUTS],
-            ranged: false,
-            changing: false,
+            range: None,
+            change: None,
         }
     }
 
-    /// Sets the range and change bounds of robot `rc` at state `st` for a period `dt`
-    /// (s) on a [`Window::of_speeds`] window of the same [`Rates`]. A robot without
-    /// joint ranges or acceleration limits keeps ∓∞ there without evaluating their
-    /// formulas (which give ∓∞ too).
-    pub fn limit(&mut self, rates: &Rates<T>, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
-        self.ranged = rates.ranged;
-        if self.ranged {
-            self.joint_range_bounds(rc, st, dt);
+    /// Sets the joint ranges and acceleration limits of robot `rc` at state `st` for a
+    /// period `dt` (s) after command `prev`, for a robot that has them ([`Rates`]), on a
+    /// [`Window::of_speeds`] window of the same `rates`. Each is built where it is kept.
+    pub fn limit(
+        &mut self,
+        rates: &Rates<T>,
+        rc: &RobotConfig<T>,
+        st: &RobotState<T>,
+        prev: &RobotCommand<T>,
+        dt: T,
+    ) {
+        if rates.ranged {
+            self.range.insert(Ranges::open()).bound_joints(rc, st, dt);
         }
-        self.changing = rates.changing;
-        if self.changing {
-            self.change_limits(rc, dt);
-        }
-    }
-
-    /// `range_lo`/`range_hi` of every joint at state `st`.
-    fn joint_range_bounds(&mut self, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
-        let p = rc.platform.inputs();
-        for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
-            for k in 0..JOINTS {
-                let c = p + JOINTS * a + k;
-                let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
-                let (lo, hi) =
-                    joint_rate_bounds(g(q), g(&arm.q_min), g(&arm.q_max), g(&arm.ddq_max), dt);
-                put_at(&mut self.range_lo, c, lo);
-                put_at(&mut self.range_hi, c, hi);
-            }
-        }
-    }
-
-    /// `change`: every input's acceleration limit times the period `dt`.
-    fn change_limits(&mut self, rc: &RobotConfig<T>, dt: T) {
-        let p = rc.platform.inputs();
-        for c in 0..p {
-            let accel = if c == p - 1 {
-                rc.max_yaw_accel
-            } else {
-                rc.max_accel
-            };
-            put_at(&mut self.change, c, accel * dt);
-        }
-        for (a, arm) in rc.arms().iter().enumerate() {
-            for (k, ddq) in arm.ddq_max.iter().enumerate() {
-                put_at(&mut self.change, p + JOINTS * a + k, *ddq * dt);
-            }
+        if rates.changing {
+            self.change
+                .insert(Changes::unlimited(vector_of(rc, prev)))
+                .limit(rc, dt);
         }
     }
 
@@ -254,17 +233,73 @@ impl<T: Real> Window<T> {
     /// over the change limit: a joint never moves past its range.
     pub fn bounds(&self, c: usize) -> (T, T) {
         let s = Self::get(&self.speed, c);
-        if !self.ranged && !self.changing {
-            return (-s, s);
+        let (mut lo, mut hi) = (-s, s);
+        if let Some(r) = &self.range {
+            lo = lo.max_of(Self::get(&r.lo, c));
+            hi = hi.min_of(Self::get(&r.hi, c));
         }
-        let (rl, rh) = (Self::get(&self.range_lo, c), Self::get(&self.range_hi, c));
-        let (pv, dc) = (Self::get(&self.prev, c), Self::get(&self.change, c));
-        let lo = (-s).max_of(rl).max_of(pv - dc);
-        let hi = s.min_of(rh).min_of(pv + dc);
-        if lo <= hi {
-            (lo, hi)
-        } else {
-            ((-s).max_of(rl), s.min_of(rh))
+        if let Some(ch) = &self.change {
+            let (pv, dc) = (Self::get(&ch.prev, c), Self::get(&ch.max, c));
+            let (clo, chi) = (lo.max_of(pv - dc), hi.min_of(pv + dc));
+            if clo <= chi {
+                return (clo, chi);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+impl<T: Real> Ranges<T> {
+    /// Bounds that bound nothing (∓∞).
+    pub fn open() -> Self {
+        let inf = T::of(f64::INFINITY);
+        Ranges {
+            lo: [-inf; MAX_INPUTS],
+            hi: [inf; MAX_INPUTS],
+        }
+    }
+
+    /// Sets the bounds of every joint of robot `rc` at state `st` for a period `dt` (s).
+    fn bound_joints(&mut self, rc: &RobotConfig<T>, st: &RobotState<T>, dt: T) {
+        let p = rc.platform.inputs();
+        for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
+            for k in 0..JOINTS {
+                let c = p + JOINTS * a + k;
+                let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
+                let (lo, hi) =
+                    joint_rate_bounds(g(q), g(&arm.q_min), g(&arm.q_max), g(&arm.ddq_max), dt);
+                put_at(&mut self.lo, c, lo);
+                put_at(&mut self.hi, c, hi);
+            }
+        }
+    }
+}
+
+impl<T: Real> Changes<T> {
+    /// No limit (∞) on the change from the velocity vector `prev`.
+    pub fn unlimited(prev: [T; MAX_INPUTS]) -> Self {
+        Changes {
+            prev,
+            max: [T::of(f64::INFINITY); MAX_INPUTS],
+        }
+    }
+
+    /// Sets every input's limit: robot `rc`'s acceleration limit times the period `dt`
+    /// (s).
+    fn limit(&mut self, rc: &RobotConfig<T>, dt: T) {
+        let p = rc.platform.inputs();
+        for c in 0..p {
+            let accel = if c == p - 1 {
+                rc.max_yaw_accel
+            } else {
+                rc.max_accel
+            };
+            put_at(&mut self.max, c, accel * dt);
+        }
+        for (a, arm) in rc.arms().iter().enumerate() {
+            for (k, ddq) in arm.ddq_max.iter().enumerate() {
+                put_at(&mut self.max, p + JOINTS * a + k, *ddq * dt);
+            }
         }
     }
 }
@@ -286,17 +321,17 @@ pub fn joint_ranges<T: Real, const R: usize, const C: usize>(
     mut v: SVector<T, C>,
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
-    if !window.ranged {
+    let Some(range) = &window.range else {
         return Some(v);
-    }
+    };
     for _ in platform_inputs..C {
         let mut held = false;
         for c in platform_inputs..C {
             if problem.fixed.get(c).is_some_and(Option::is_some) {
                 continue;
             }
-            let lo = Window::get(&window.range_lo, c);
-            let hi = Window::get(&window.range_hi, c);
+            let lo = Window::get(&range.lo, c);
+            let hi = Window::get(&range.hi, c);
             let x = at(&v, c, 0);
             if x < lo || x > hi {
                 problem.fix(c, x.max_of(lo).min_of(hi));
@@ -323,7 +358,7 @@ pub fn limit_rates<T: Real, const C: usize>(
 ) {
     let scaled = scale_to_limits(window, v, status);
     limit_change(window, v, status);
-    if scaled || window.ranged || window.changing {
+    if scaled || window.range.is_some() || window.change.is_some() {
         clamp_to_window(window, v, status);
     }
 }
@@ -359,13 +394,13 @@ pub fn limit_change<T: Real, const C: usize>(
     v: &mut SVector<T, C>,
     status: &mut Status,
 ) {
-    if !window.changing {
+    let Some(change) = &window.change else {
         return;
-    }
+    };
     let mut s = T::ONE;
     for c in 0..C {
-        let lim = Window::get(&window.change, c);
-        let d = (at(v, c, 0) - Window::get(&window.prev, c)).abs();
+        let lim = Window::get(&change.max, c);
+        let d = (at(v, c, 0) - Window::get(&change.prev, c)).abs();
         if d * s > lim {
             s = lim / d;
         }
@@ -373,7 +408,7 @@ pub fn limit_change<T: Real, const C: usize>(
     if s < T::ONE {
         status.set(Status::ACCEL_LIMITED);
         for c in 0..C {
-            let pv = Window::get(&window.prev, c);
+            let pv = Window::get(&change.prev, c);
             put(v, c, 0, pv + s * (at(v, c, 0) - pv));
         }
     }
@@ -395,8 +430,10 @@ pub fn clamp_to_window<T: Real, const C: usize>(
         if y != x {
             let tol = T::of(64.0) * T::EPSILON * (T::ONE + x.abs());
             if (y - x).abs() > tol {
-                let on_range =
-                    y == Window::get(&window.range_lo, c) || y == Window::get(&window.range_hi, c);
+                let on_range = window
+                    .range
+                    .as_ref()
+                    .is_some_and(|r| y == Window::get(&r.lo, c) || y == Window::get(&r.hi, c));
                 status.set(if on_range {
                     Status::JOINT_LIMITED
                 } else if y.abs() == Window::get(&window.speed, c) {
@@ -544,7 +581,7 @@ mod tests {
         let mut rc = robot();
         rc.arms[0].q_max[0] = 0.01;
         let w = Window::new(&Rates::of(&c, &rc), &rc, &st, &RobotCommand::zero(), 0.01);
-        assert!(w.ranged && !w.changing);
+        assert!(w.range.is_some() && w.change.is_none());
         let (lo, hi) = w.bounds(2);
         assert_eq!(lo, -3.0);
         assert!((hi - 1.0).abs() < 1e-12, "{hi}");
@@ -552,7 +589,7 @@ mod tests {
         let mut rc = robot();
         rc.arms[0].ddq_max[0] = 2.0;
         let w = Window::new(&Rates::of(&c, &rc), &rc, &st, &RobotCommand::zero(), 0.01);
-        assert!(!w.ranged && w.changing);
+        assert!(w.range.is_none() && w.change.is_some());
         assert_eq!(w.bounds(2), (-0.02, 0.02));
     }
 
@@ -591,12 +628,13 @@ mod tests {
         prev.omega = 0.5;
         let w = after(&c, &rc, &prev);
         assert_eq!(&w.speed[..3], &[1.0, 1.0, 1.5]);
-        assert_eq!(&w.change[..7], &[0.04, 0.04, 0.08, 0.1, 0.2, 0.3, 0.4]);
-        assert_eq!(w.prev[2], 0.5);
-        assert_eq!(&w.range_lo[..3], &[f64::NEG_INFINITY; 3]);
+        let (change, range) = (w.change.unwrap(), w.range.unwrap());
+        assert_eq!(&change.max[..7], &[0.04, 0.04, 0.08, 0.1, 0.2, 0.3, 0.4]);
+        assert_eq!(change.prev[2], 0.5);
+        assert_eq!(&range.lo[..3], &[f64::NEG_INFINITY; 3]);
         // q2 = 0.6 of [-1, 1] with 20 rad/s²: braking speeds towards each bound
-        assert_eq!(w.range_hi[4], braking_speed(0.4, 20.0, 0.01));
-        assert_eq!(w.range_lo[4], -braking_speed(1.6, 20.0, 0.01));
+        assert_eq!(range.hi[4], braking_speed(0.4, 20.0, 0.01));
+        assert_eq!(range.lo[4], -braking_speed(1.6, 20.0, 0.01));
         assert_eq!(platform_speed_limits(&c, &rc), (1.0, 1.5));
     }
 
@@ -605,18 +643,25 @@ mod tests {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
         let mut w = at_rest(&c, &rc);
-        (w.ranged, w.changing) = (true, true); // the fields are set by hand below
         w.speed[2] = 2.0;
-        w.range_lo[2] = -0.5;
-        w.range_hi[2] = 1.0;
-        w.prev[2] = 0.2;
-        w.change[2] = 0.1;
+        let mut range = Ranges::open();
+        (range.lo[2], range.hi[2]) = (-0.5, 1.0);
+        w.range = Some(range);
+        let mut change = Changes::unlimited([0.0; MAX_INPUTS]);
+        (change.prev[2], change.max[2]) = (0.2, 0.1);
+        w.change = Some(change);
         assert_eq!(w.bounds(2), (0.1, 0.30000000000000004));
-        w.prev[2] = 3.0; // the change window [2.9, 3.1] misses the range
+        change.prev[2] = 3.0; // the change window [2.9, 3.1] misses the range
+        w.change = Some(change);
         assert_eq!(w.bounds(2), (-0.5, 1.0));
-        w.change[2] = 0.0;
-        w.prev[2] = 0.5; // an empty change window of one point is kept
+        (change.prev[2], change.max[2]) = (0.5, 0.0); // an empty change window of one point is kept
+        w.change = Some(change);
         assert_eq!(w.bounds(2), (0.5, 0.5));
+        // the change window alone, and neither
+        w.range = None;
+        assert_eq!(w.bounds(2), (0.5, 0.5));
+        w.change = None;
+        assert_eq!(w.bounds(2), (-2.0, 2.0));
     }
 
     #[test]
@@ -635,17 +680,19 @@ mod tests {
         );
         let (v, _) = p.solve().unwrap();
         let mut st = Status::default();
-        assert!(!w.ranged, "the robot has no joint range");
-        w.ranged = true; // range_lo/range_hi are set by hand below
+        assert!(w.range.is_none(), "the robot has no joint range");
+        let mut range = Ranges::open(); // set by hand below
+        w.range = Some(range);
         assert_eq!(joint_ranges(&w, 2, &mut p, v, &mut st).unwrap(), v);
         assert!(!st.has(Status::JOINT_LIMITED), "no bound: nothing held");
         // exactly at its bounds: not held either
-        let mut at_bound = w;
-        at_bound.range_hi[3] = v[3];
-        at_bound.range_lo[5] = v[5];
-        assert_eq!(joint_ranges(&at_bound, 2, &mut p, v, &mut st).unwrap(), v);
+        let mut at_bound = range;
+        (at_bound.hi[3], at_bound.lo[5]) = (v[3], v[5]);
+        w.range = Some(at_bound);
+        assert_eq!(joint_ranges(&w, 2, &mut p, v, &mut st).unwrap(), v);
         assert!(!st.has(Status::JOINT_LIMITED) && p.fixed == [None; 6]);
-        w.range_hi[3] = 0.5;
+        range.hi[3] = 0.5;
+        w.range = Some(range);
         let mut p2 = p;
         let v2 = joint_ranges(&w, 2, &mut p2, v, &mut st).unwrap();
         assert!(st.has(Status::JOINT_LIMITED));
@@ -657,13 +704,15 @@ mod tests {
             "{v2}"
         );
         // a platform input is never held by a joint range
-        w.range_hi[0] = 0.1;
+        range.hi[0] = 0.1;
+        w.range = Some(range);
         let mut p3 = p;
         let v3 = joint_ranges(&w, 2, &mut p3, v, &mut st).unwrap();
         assert!(v3[0] > 0.1 && p3.fixed[0].is_none());
         // below the lower bound too
-        w.range_hi = [f64::INFINITY; MAX_INPUTS];
-        w.range_lo[5] = 2.0;
+        range = Ranges::open();
+        range.lo[5] = 2.0;
+        w.range = Some(range);
         let mut p4 = p;
         let v4 = joint_ranges(&w, 2, &mut p4, v, &mut st).unwrap();
         assert_eq!(v4[5], 2.0);
@@ -674,8 +723,11 @@ mod tests {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
         let mut w0 = at_rest(&c, &rc);
-        (w0.ranged, w0.changing) = (true, true); // the fields are set by hand below
-                                                 // within: untouched, no flag
+        (w0.range, w0.change) = (
+            Some(Ranges::open()),
+            Some(Changes::unlimited([0.0; MAX_INPUTS])),
+        ); // set by hand below
+           // within: untouched, no flag
         let (y, st) = clamp_q1(&w0, 2.0);
         assert_eq!((y, st), (2.0, Status::default()));
         // beyond the speed limit 3: LIMITED
@@ -684,11 +736,15 @@ mod tests {
         assert_eq!(st, Status(Status::LIMITED));
         // beyond a range bound: JOINT_LIMITED
         let mut w = w0;
-        w.range_hi[3] = 1.0;
+        let mut range = Ranges::open();
+        range.hi[3] = 1.0;
+        w.range = Some(range);
         assert_eq!(clamp_q1(&w, 1.5), (1.0, Status(Status::JOINT_LIMITED)));
         // beyond the change window: ACCEL_LIMITED
         let mut w = w0;
-        w.change[3] = 0.5;
+        let mut change = Changes::unlimited([0.0; MAX_INPUTS]);
+        change.max[3] = 0.5;
+        w.change = Some(change);
         assert_eq!(clamp_q1(&w, -0.8), (-0.5, Status(Status::ACCEL_LIMITED)));
         // by rounding only: clamped, not reported
         let (y, st) = clamp_q1(&w0, 3.0 + 4.0 * f64::EPSILON);
@@ -702,17 +758,17 @@ mod tests {
         let st = RobotState::initial(&rc);
         let prev = RobotCommand::zero();
         let fast = Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01);
-        assert!(!fast.ranged && !fast.changing);
+        assert!(fast.range.is_none() && fast.change.is_none());
+        // the general formulas give ∓∞ bounds: the passes run and change nothing
         let mut full = fast;
-        (full.ranged, full.changing) = (true, true);
-        // the general formulas give ∓∞ too: the same window apart from the flags
-        full.joint_range_bounds(&rc, &st, 0.01);
-        full.change_limits(&rc, 0.01);
-        assert_eq!(
-            (full.range_lo, full.range_hi),
-            (fast.range_lo, fast.range_hi)
-        );
-        assert_eq!(full.change, fast.change);
+        full.range
+            .insert(Ranges::open())
+            .bound_joints(&rc, &st, 0.01);
+        full.change
+            .insert(Changes::unlimited([0.0; MAX_INPUTS]))
+            .limit(&rc, 0.01);
+        assert_eq!(full.range, Some(Ranges::open()));
+        assert_eq!(full.change, Some(Changes::unlimited([0.0; MAX_INPUTS])));
         // and the same clamped velocity, flags included
         for x in [-7.0, -3.0, -0.4, 0.0, 2.9, 3.0, 3.5, 9.0] {
             let v0 = SVector::<f64, 6>::from_column_slice(&[x, -x, 0.5 * x, x, 0.1, -x]);
@@ -725,12 +781,18 @@ mod tests {
         }
         // a finite bound of either kind turns its pass on
         rc.arms[0].q_max[2] = 0.0;
-        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).ranged);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01)
+            .range
+            .is_some());
         rc.max_yaw_accel = 2.0;
-        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).changing);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01)
+            .change
+            .is_some());
         rc.max_yaw_accel = f64::INFINITY;
         rc.arms[0].ddq_max[3] = 4.0;
-        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01).changing);
+        assert!(Window::new(&Rates::of(&c, &rc), &rc, &st, &prev, 0.01)
+            .change
+            .is_some());
     }
 
     #[test]
@@ -761,7 +823,7 @@ mod tests {
         let c = ControlConfig::<f64>::default(); // u 1.5 m/s
         let rc = robot();
         let w = at_rest(&c, &rc);
-        assert!(!w.ranged && !w.changing);
+        assert!(w.range.is_none() && w.change.is_none());
         // 1.5 / x · x rounds to 1.5 + 2⁻⁵², which the clamp puts back on 1.5
         let x = 9.936619003496553;
         assert!(x * (1.5 / x) > 1.5);
@@ -773,7 +835,9 @@ mod tests {
         let (pv, dc, x) = (0.011, 0.05, 1.398); // within the speed limit
         assert!(pv + dc / (x - pv) * (x - pv) > pv + dc);
         let mut w = at_rest(&c, &rc);
-        (w.changing, w.prev[0], w.change[0]) = (true, pv, dc);
+        let mut change = Changes::unlimited([0.0; MAX_INPUTS]);
+        (change.prev[0], change.max[0]) = (pv, dc);
+        w.change = Some(change);
         let mut v = SVector::<f64, 6>::from_column_slice(&[x, 0.0, 0.0, 0.0, 0.0, 0.0]);
         let mut st = Status::default();
         limit_rates(&w, &mut v, &mut st);
@@ -791,13 +855,14 @@ mod tests {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
         let mut w = at_rest(&c, &rc);
-        w.ranged = true;
         w.speed[3] = 1e4;
         // 64 ε (1 + |x|): at 0 a move of 1e-16 is rounding, at 1000 one of 1e-12
-        w.range_lo[3] = 1e-16;
+        let mut range = Ranges::open();
+        range.lo[3] = 1e-16;
+        w.range = Some(range);
         assert_eq!(clamp_q1(&w, 0.0), (1e-16, Status::default()));
-        w.range_lo[3] = f64::NEG_INFINITY;
-        w.range_hi[3] = 1000.0 - 1e-12;
+        (range.lo[3], range.hi[3]) = (f64::NEG_INFINITY, 1000.0 - 1e-12);
+        w.range = Some(range);
         assert_eq!(clamp_q1(&w, 1000.0), (1000.0 - 1e-12, Status::default()));
         // and a move beyond it is reported
         assert_eq!(
@@ -817,8 +882,9 @@ mod tests {
         let w = at_rest(&c, &rc);
         // inputs [u, ω, arm 1 q̇1..q̇4, arm 2 q̇1..q̇4]: only arm 2's q3 is bounded
         let d = rc.arms[1].q_max[2] - rc.arms[1].q0[2];
-        assert_eq!(w.range_hi[2 + 4 + 2], braking_speed(d, 20.0, 0.01));
-        assert_eq!(w.range_hi[2 + 2], f64::INFINITY);
-        assert_eq!(w.range_lo[2 + 4 + 2], f64::NEG_INFINITY);
+        let range = w.range.unwrap();
+        assert_eq!(range.hi[2 + 4 + 2], braking_speed(d, 20.0, 0.01));
+        assert_eq!(range.hi[2 + 2], f64::INFINITY);
+        assert_eq!(range.lo[2 + 4 + 2], f64::NEG_INFINITY);
     }
 }

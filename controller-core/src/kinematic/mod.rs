@@ -322,8 +322,9 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     if rc.platform == Platform::CarLike {
         v = steering::clamp_yaw(rc, problem, v, status)?;
     }
-    let mut window = limits::Window::of_speeds(&task.prepared.rates, rc, task.prev);
-    window.limit(&task.prepared.rates, rc, task.state, task.dt);
+    let rates = &task.prepared.rates;
+    let mut window = limits::Window::of_speeds(rates);
+    window.limit(rates, rc, task.state, task.prev, task.dt);
     v = limits::joint_ranges(&window, p, problem, v, status)?;
     limits::limit_rates(&window, &mut v, status);
     Some(v)
