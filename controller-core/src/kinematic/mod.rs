@@ -281,6 +281,7 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
                 task.state,
                 task.kins,
                 &task.prepared.nominal,
+                task.prepared.rates.ranged,
             ),
             Some((control.damping_threshold, control.damping_max)),
         ),

@@ -93,13 +93,16 @@ impl<T: Real> Nominal<T> {
 ///   pair parallel to its mount pair.
 ///
 /// `kins` is the forward map ([`crate::robot::arm_kinematics`]) of `st`'s arms: its
-/// sin ψ, cos ψ serve the platform frame.
+/// sin ψ, cos ψ serve the platform frame. `ranged` is
+/// [`RobotConfig::has_joint_ranges`]: without a joint range the joint-range term
+/// ([`bound_repulsion`]) is zero and not evaluated.
 pub fn objective<T: Real, const C: usize>(
     rp: &ControlConfig<T>,
     rc: &RobotConfig<T>,
     st: &RobotState<T>,
     kins: &[Option<ArmKinematics<T>>],
     nominal: &Nominal<T>,
+    ranged: bool,
 ) -> SVector<T, C> {
     let p = rc.platform.inputs();
     let omega_idx = p - 1;
@@ -107,6 +110,8 @@ pub fn objective<T: Real, const C: usize>(
     let inv_n = T::ONE / T::of_usize(rc.n_arms);
     // Means over the arms: end-effector and mount (world).
     let (mut hx, mut hy, mut px, mut py) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
+    // The joints whose range term is evaluated (every joint or none).
+    let bounded = if ranged { JOINTS } else { 0 };
     for (a, (arm, q)) in rc.arms().iter().zip(st.q.iter()).enumerate() {
         for k in 1..JOINTS {
             let qn = arm.q_nominal.get(k).copied().unwrap_or(T::ZERO);
@@ -118,7 +123,7 @@ pub fn objective<T: Real, const C: usize>(
                 rp.posture_gain * Real::wrap_angle(qn - qk),
             );
         }
-        for k in 0..JOINTS {
+        for k in 0..bounded {
             let g = |v: &[T; JOINTS]| v.get(k).copied().unwrap_or(T::ZERO);
             let push = bound_repulsion(rp, g(q), g(&arm.q_min), g(&arm.q_max));
             if push != T::ZERO {
@@ -219,12 +224,30 @@ mod tests {
             )),
             None,
         ];
-        let free = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc));
+        let free = objective::<f64, 6>(
+            &c,
+            &rc,
+            &st,
+            &kins,
+            &Nominal::of(&rc),
+            rc.has_joint_ranges(),
+        );
+        // without a joint range the term is skipped: evaluated, it adds nothing
+        assert!(!rc.has_joint_ranges());
+        let evaluated = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc), true);
+        assert_eq!(free.map(f64::to_bits), evaluated.map(f64::to_bits));
         // q2 at 0.7 of a range ending at 0.8: pushed back by 3 · (0.7 − 0.6)
         rc.arms[0].q_max[1] = 0.8;
         // q1 at 0.1 of a range starting at 0: pushed up by 3 · 0.1
         rc.arms[0].q_min[0] = 0.0;
-        let near = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc));
+        let near = objective::<f64, 6>(
+            &c,
+            &rc,
+            &st,
+            &kins,
+            &Nominal::of(&rc),
+            rc.has_joint_ranges(),
+        );
         let d = near - free;
         // inputs [u, ω, q̇1, q̇2, q̇3, q̇4]
         assert!(
@@ -254,10 +277,24 @@ mod tests {
         let st = RobotState::initial(&rc);
         let kin = |a: usize| crate::robot::arm_kinematics(0.3, &rc.arms[a], &st.pose, &st.q[a]);
         let kins = [Some(kin(0)), Some(kin(1))];
-        let free = objective::<f64, 10>(&c, &rc, &st, &kins, &Nominal::of(&rc));
+        let free = objective::<f64, 10>(
+            &c,
+            &rc,
+            &st,
+            &kins,
+            &Nominal::of(&rc),
+            rc.has_joint_ranges(),
+        );
         // arm 2's q3 at -0.9 with its range starting at -1.0: pushed up by 3 · 0.1
         rc.arms[1].q_min[2] = -1.0;
-        let near = objective::<f64, 10>(&c, &rc, &st, &kins, &Nominal::of(&rc));
+        let near = objective::<f64, 10>(
+            &c,
+            &rc,
+            &st,
+            &kins,
+            &Nominal::of(&rc),
+            rc.has_joint_ranges(),
+        );
         let d = near - free;
         assert!((d[2 + 4 + 2] - 0.3).abs() < 1e-14, "{d}");
         assert!(
@@ -279,7 +316,14 @@ mod tests {
         let mut st = RobotState::initial(&rc);
         st.q[0][0] = 0.8;
         let k = crate::robot::arm_kinematics(0.3, &rc.arms[0], &st.pose, &st.q[0]);
-        let nu = objective::<f64, 6>(&c, &rc, &st, &[Some(k), None], &Nominal::of(&rc));
+        let nu = objective::<f64, 6>(
+            &c,
+            &rc,
+            &st,
+            &[Some(k), None],
+            &Nominal::of(&rc),
+            rc.has_joint_ranges(),
+        );
         // the arm's bearing in the platform frame and its reach, from its kinematics
         let (dx, dy) = (k.h[0] - k.mount[0], k.h[1] - k.mount[1]);
         let bearing = dy.atan2(dx) - 0.3;

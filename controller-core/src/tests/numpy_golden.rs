@@ -330,7 +330,14 @@ fn solve_parts<const R: usize, const C: usize>(
         w_inv.as_slice(),
         &case.rows[&format!("w_inv {i}")],
     );
-    let nu = null_space::objective::<f64, C>(c, rc, task.state, task.kins, &task.prepared.nominal);
+    let nu = null_space::objective::<f64, C>(
+        c,
+        rc,
+        task.state,
+        task.kins,
+        &task.prepared.nominal,
+        rc.has_joint_ranges(),
+    );
     close(&w("nu"), nu.as_slice(), &case.rows[&format!("nu {i}")]);
     let mut j = SMatrix::<f64, R, C>::zeros();
     for a in 0..rc.n_arms {
