@@ -106,7 +106,9 @@ pub fn cholesky_solve<T: Real, const N: usize>(
 /// with W diagonal): the lower triangle and the diagonal summed in column order from
 /// the first product, as nalgebra's `a * b.transpose()` does (same bits there), and
 /// the upper triangle their mirror, so the result is exactly symmetric and costs
-/// R (R + 1) / 2 dot products instead of R².
+/// R (R + 1) / 2 dot products instead of R². Inlined: its callers' solves are
+/// measured cheaper with it in line (firmware, both modes).
+#[inline(always)]
 pub fn mul_abt_symmetric<T: Real, const R: usize, const C: usize>(
     a: &SMatrix<T, R, C>,
     b: &SMatrix<T, R, C>,

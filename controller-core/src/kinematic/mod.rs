@@ -208,7 +208,9 @@ fn command_of<T: Real>(
 /// `J` is all its arm's columns: it is built entry by entry, each column computed once
 /// for its three rows, with no zero fill first. A two-arm robot's has the other arm's
 /// joint columns zero: it is zero here, and [`two_arm_columns`] writes its arms'
-/// columns in place.
+/// columns in place. Inlined into both modes' solves: returned out of line, it is
+/// copied (84 B per robot and step on an MCU).
+#[inline(always)]
 fn task_jacobian<T: Real, const R: usize, const C: usize>(
     task: &RobotTask<'_, T>,
 ) -> SMatrix<T, R, C> {
@@ -262,38 +264,23 @@ fn task_rhs<T: Real, const R: usize>(task: &RobotTask<'_, T>) -> SVector<T, R> {
 
 /// Solves eq. 8 for one robot. Returns the robot's velocity vector (first `C`
 /// entries) or `None` when the undamped system is singular or the result not finite.
-/// Paper mode: W = I, ν = 0, no damping; robust mode: the weights
-/// ([`weights::w_inv`]), the null-space objective ([`null_space::objective`]) and
-/// variable damping, solved by [`robust_solve`].
+/// Paper mode: W = I, ν = 0, no damping ([`solve::least_squares`]); robust mode: the
+/// weights ([`weights::w_inv`]), the null-space objective ([`null_space::objective`])
+/// and variable damping, solved by [`robust_solve`].
 fn solve_robot<T: Real, const R: usize, const C: usize>(
     control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
     status: &mut Status,
 ) -> Option<[T; MAX_INPUTS]> {
-    // W⁻¹, ν and the damping of the mode, each built once in place.
-    let (w_inv, nu, damping) = match control.mode {
-        ControlMode::Paper => (SVector::repeat(T::ONE), SVector::zeros(), None),
-        ControlMode::Robust => (
-            weights::w_inv::<T, C>(task.config.platform.inputs(), control),
-            null_space::objective::<T, C>(
-                control,
-                task.config,
-                task.state,
-                task.kins,
-                &task.prepared.nominal,
-                task.prepared.rates.ranged,
-            ),
-            Some((control.damping_threshold, control.damping_max)),
-        ),
-    };
-    let mut problem =
-        solve::Problem::<T, R, C>::new(task_jacobian(task), task_rhs(task), w_inv, nu, damping);
-    if R != 3 {
-        two_arm_columns(task, &mut problem.j);
-    }
     let v: SVector<T, C> = match control.mode {
-        ControlMode::Paper => problem.solve()?.0,
-        ControlMode::Robust => robust_solve(task, &mut problem, status)?,
+        ControlMode::Paper => {
+            let mut j = task_jacobian::<T, R, C>(task);
+            if R != 3 {
+                two_arm_columns(task, &mut j);
+            }
+            solve::least_squares(&j, &task_rhs(task))?
+        }
+        ControlMode::Robust => robust_solve::<T, R, C>(control, task, status)?,
     };
     // The robot's C inputs only (the rest of `out` is zero).
     if !all_finite(&v.data.0) {
@@ -306,14 +293,33 @@ fn solve_robot<T: Real, const R: usize, const C: usize>(
     Some(out)
 }
 
-/// The robust mode's solve (DESIGN §4.5) of a `problem` with its weights, damping and
-/// null-space objective: the solve, the car-like yaw clamp with re-solve, the joint
+/// The robust mode's solve (DESIGN §4.5): the problem with its weights, damping and
+/// null-space objective, its solve, the car-like yaw clamp with re-solve, the joint
 /// ranges with re-solve, then the velocity and acceleration limits.
 fn robust_solve<T: Real, const R: usize, const C: usize>(
+    control: &ControlConfig<T>,
     task: &RobotTask<'_, T>,
-    problem: &mut solve::Problem<T, R, C>,
     status: &mut Status,
 ) -> Option<SVector<T, C>> {
+    // W⁻¹ and ν built once in place.
+    let mut problem = solve::Problem::<T, R, C>::new(
+        task_jacobian(task),
+        task_rhs(task),
+        weights::w_inv::<T, C>(task.config.platform.inputs(), control),
+        null_space::objective::<T, C>(
+            control,
+            task.config,
+            task.state,
+            task.kins,
+            &task.prepared.nominal,
+            task.prepared.rates.ranged,
+        ),
+        Some((control.damping_threshold, control.damping_max)),
+    );
+    if R != 3 {
+        two_arm_columns(task, &mut problem.j);
+    }
+    let problem = &mut problem;
     let rc = task.config;
     let p = rc.platform.inputs();
     let (mut v, damped) = problem.solve()?;

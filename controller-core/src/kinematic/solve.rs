@@ -78,6 +78,17 @@ impl<T: Real, const R: usize, const C: usize> Problem<T, R, C> {
     }
 }
 
+/// The undamped least-squares solve `v = Jᵀ(J Jᵀ)⁻¹ rhs` (eq. 8 in paper mode:
+/// W = I, ν = 0, no damping): [`weighted_solve`]'s result bit for bit, without its
+/// unit weights and zero objective. `None` if `J Jᵀ` is singular.
+pub fn least_squares<T: Real, const R: usize, const C: usize>(
+    j: &SMatrix<T, R, C>,
+    rhs: &SVector<T, R>,
+) -> Option<SVector<T, C>> {
+    let l = cholesky(&mul_abt_symmetric(j, j))?;
+    Some(mul_atv(j, &cholesky_solve(&l, rhs)))
+}
+
 /// `v = J^# rhs + (I − J^# J) ν` with `J^# = W⁻¹Jᵀ(J W⁻¹ Jᵀ + λ²I)⁻¹`, evaluated as
 /// `ν + J^# (rhs − J ν)` (one factorisation, one solve). `damping = Some((ε, λ_max))` enables variable damping ([`damping::lambda2`]).
 /// Returns the velocity and whether damping engaged; `None` if the system is
@@ -182,6 +193,26 @@ mod tests {
         );
     }
 
+    /// The paper mode's solve is the weighted solve with unit weights, ν = 0 and no
+    /// damping, bit for bit, and the minimum-norm solution of the task (independent:
+    /// nalgebra's pseudo-inverse).
+    #[test]
+    fn least_squares_is_the_unweighted_solve() {
+        let ones = Vector3::repeat(1.0);
+        for (a, b) in [(0.3, -0.1), (-2.0, 7.5), (1e-9, 3e8), (0.0, -0.0)] {
+            let rhs = Vector2::new(a, b);
+            let v = least_squares(&j(), &rhs).unwrap();
+            let (w, damped) = weighted_solve(&j(), &ones, &rhs, &Vector3::zeros(), None).unwrap();
+            assert_eq!(v.map(f64::to_bits), w.map(f64::to_bits), "{rhs}");
+            assert!(!damped);
+            let pinv = j().pseudo_inverse(1e-15).unwrap() * rhs;
+            assert!(
+                (v - pinv).norm() <= 1e-14 * (1.0 + pinv.norm()),
+                "{v} vs {pinv}"
+            );
+        }
+    }
+
     #[test]
     fn singular_without_damping_is_none() {
         let js = Matrix2x3::new(1.0, 0.0, 0.0, 2.0, 0.0, 0.0);
@@ -189,6 +220,7 @@ mod tests {
         assert!(
             weighted_solve(&js, &w, &Vector2::new(1.0, 1.0), &Vector3::zeros(), None).is_none()
         );
+        assert!(least_squares(&js, &Vector2::new(1.0, 1.0)).is_none());
         // λ_max = 0 at a singular J: λ² is raised just above the pivot tolerance, so
         // the result is the least-squares one, v₁ = (1·1 + 2·1)/5, flagged as damped (to
         // ~ε/λ² ≈ 1e-4: the part of the target outside J's range is divided by λ²)
