@@ -187,6 +187,16 @@ mod tests {
         }
     }
 
+    /// [`objective`] of robot `rc` with its own nominal arm and joint-range flag.
+    fn objective_of<const C: usize>(
+        c: &ControlConfig<f64>,
+        rc: &RobotConfig<f64>,
+        st: &RobotState<f64>,
+        kins: &[Option<ArmKinematics<f64>>],
+    ) -> SVector<f64, C> {
+        objective::<f64, C>(c, rc, st, kins, &Nominal::of(rc), rc.has_joint_ranges())
+    }
+
     #[test]
     fn bound_repulsion_inside_the_margin_only() {
         let c = control();
@@ -224,14 +234,7 @@ mod tests {
             )),
             None,
         ];
-        let free = objective::<f64, 6>(
-            &c,
-            &rc,
-            &st,
-            &kins,
-            &Nominal::of(&rc),
-            rc.has_joint_ranges(),
-        );
+        let free = objective_of::<6>(&c, &rc, &st, &kins);
         // without a joint range the term is skipped: evaluated, it adds nothing
         assert!(!rc.has_joint_ranges());
         let evaluated = objective::<f64, 6>(&c, &rc, &st, &kins, &Nominal::of(&rc), true);
@@ -240,14 +243,7 @@ mod tests {
         rc.arms[0].q_max[1] = 0.8;
         // q1 at 0.1 of a range starting at 0: pushed up by 3 · 0.1
         rc.arms[0].q_min[0] = 0.0;
-        let near = objective::<f64, 6>(
-            &c,
-            &rc,
-            &st,
-            &kins,
-            &Nominal::of(&rc),
-            rc.has_joint_ranges(),
-        );
+        let near = objective_of::<6>(&c, &rc, &st, &kins);
         let d = near - free;
         // inputs [u, ω, q̇1, q̇2, q̇3, q̇4]
         assert!(
@@ -277,24 +273,10 @@ mod tests {
         let st = RobotState::initial(&rc);
         let kin = |a: usize| crate::robot::arm_kinematics(0.3, &rc.arms[a], &st.pose, &st.q[a]);
         let kins = [Some(kin(0)), Some(kin(1))];
-        let free = objective::<f64, 10>(
-            &c,
-            &rc,
-            &st,
-            &kins,
-            &Nominal::of(&rc),
-            rc.has_joint_ranges(),
-        );
+        let free = objective_of::<10>(&c, &rc, &st, &kins);
         // arm 2's q3 at -0.9 with its range starting at -1.0: pushed up by 3 · 0.1
         rc.arms[1].q_min[2] = -1.0;
-        let near = objective::<f64, 10>(
-            &c,
-            &rc,
-            &st,
-            &kins,
-            &Nominal::of(&rc),
-            rc.has_joint_ranges(),
-        );
+        let near = objective_of::<10>(&c, &rc, &st, &kins);
         let d = near - free;
         assert!((d[2 + 4 + 2] - 0.3).abs() < 1e-14, "{d}");
         assert!(
@@ -316,14 +298,7 @@ mod tests {
         let mut st = RobotState::initial(&rc);
         st.q[0][0] = 0.8;
         let k = crate::robot::arm_kinematics(0.3, &rc.arms[0], &st.pose, &st.q[0]);
-        let nu = objective::<f64, 6>(
-            &c,
-            &rc,
-            &st,
-            &[Some(k), None],
-            &Nominal::of(&rc),
-            rc.has_joint_ranges(),
-        );
+        let nu = objective_of::<6>(&c, &rc, &st, &[Some(k), None]);
         // the arm's bearing in the platform frame and its reach, from its kinematics
         let (dx, dy) = (k.h[0] - k.mount[0], k.h[1] - k.mount[1]);
         let bearing = dy.atan2(dx) - 0.3;
