@@ -253,6 +253,25 @@ impl ControllerModel {
         read
     }
 
+    /// Stores `vals` into the measured states of `vrs` as long as they are measured
+    /// states (one store each, in registers); returns how many it stored.
+    fn set_slots(&mut self, vrs: &[u32], vals: &[f64]) -> usize {
+        let slots = self.slots.as_slice();
+        let measured = self.values.get_mut(..self.measured).unwrap_or(&mut []);
+        let mut stored = 0;
+        for (&vr, &v) in vrs.iter().zip(vals) {
+            let Some(x) = slots
+                .get(vr as usize)
+                .and_then(|&i| measured.get_mut(i as usize))
+            else {
+                break;
+            };
+            *x = v;
+            stored += 1;
+        }
+        stored
+    }
+
     /// The value of a variable that has no slot: a stored input or parameter,
     /// or an output of the step (run through `step` at most once per call).
     fn general_value(
@@ -441,26 +460,17 @@ impl Model for ControllerModel {
     }
 
     fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Result<(), (usize, ModelError)> {
+        // Measured states through their slots; anything else on the general path.
         self.cache = None;
-        // Measured states, as long as they come: one store each, in registers.
-        let n = self.measured.min(self.values.len());
-        let measured = &mut self.values[..n];
-        let slots = self.slots.as_slice();
-        let state = |vr: u32| slots.get(vr as usize).map(|&i| i as usize);
-        let states = vrs.iter().zip(vals).take_while(|&(&vr, &v)| {
-            let x = state(vr).and_then(|i| measured.get_mut(i));
-            x.map(|x| *x = v).is_some()
-        });
-        let first_other = states.count();
-        for (i, (&vr, &v)) in vrs.iter().zip(vals).enumerate().skip(first_other) {
-            match self.slots.get(vr as usize).map(|&i| i as usize) {
-                Some(j) if j < self.measured => {
-                    if let Some(x) = self.values.get_mut(j) {
-                        *x = v;
-                    }
-                }
-                _ => self.set_real(vr as usize, v).map_err(|e| (i, e))?,
-            }
+        let mut done = 0;
+        let n = vrs.len().min(vals.len());
+        while done < n {
+            done += self.set_slots(&vrs[done..n], &vals[done..n]);
+            let (Some(&vr), Some(&v)) = (vrs.get(done), vals.get(done)) else {
+                break;
+            };
+            self.set_real(vr as usize, v).map_err(|e| (done, e))?;
+            done += 1;
         }
         Ok(())
     }
