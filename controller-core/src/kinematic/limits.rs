@@ -723,11 +723,12 @@ mod tests {
         let c = ControlConfig::<f64>::default();
         let rc = robot();
         let mut w0 = at_rest(&c, &rc);
+        // both kinds present, their entries set by hand below
         (w0.range, w0.change) = (
             Some(Ranges::open()),
             Some(Changes::unlimited([0.0; MAX_INPUTS])),
-        ); // set by hand below
-           // within: untouched, no flag
+        );
+        // within: untouched, no flag
         let (y, st) = clamp_q1(&w0, 2.0);
         assert_eq!((y, st), (2.0, Status::default()));
         // beyond the speed limit 3: LIMITED

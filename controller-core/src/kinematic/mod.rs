@@ -319,7 +319,6 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
     if R != 3 {
         two_arm_columns(task, &mut problem.j);
     }
-    let problem = &mut problem;
     let rc = task.config;
     let p = rc.platform.inputs();
     let (mut v, damped) = problem.solve()?;
@@ -327,12 +326,12 @@ fn robust_solve<T: Real, const R: usize, const C: usize>(
         status.set(Status::DAMPED);
     }
     if rc.platform == Platform::CarLike {
-        v = steering::clamp_yaw(rc, problem, v, status)?;
+        v = steering::clamp_yaw(rc, &mut problem, v, status)?;
     }
     let rates = &task.prepared.rates;
     let mut window = limits::Window::of_speeds(rates);
     window.limit(rates, rc, task.state, task.prev, task.dt);
-    v = limits::joint_ranges(&window, p, problem, v, status)?;
+    v = limits::joint_ranges(&window, p, &mut problem, v, status)?;
     limits::limit_rates(&window, &mut v, status);
     Some(v)
 }
