@@ -198,8 +198,11 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
 const JACOBI_SWEEPS: usize = 8;
 
 /// Smallest eigenvalue of a symmetric matrix by cyclic Jacobi rotations
-/// (at most `JACOBI_SWEEPS` sweeps, stopping once the off-diagonal part is
-/// negligible against the diagonal).
+/// (at most `JACOBI_SWEEPS` sweeps, stopping once the off-diagonal sum is at most
+/// `ε_mach` times the diagonal's: by Weyl's inequality the diagonal is then within
+/// that of the eigenvalues, the rounding error of the matrix's own entries). Each
+/// rotation ([`rotate`]) zeroes its pair exactly and updates only the entries it
+/// changes (DESIGN §9.4).
 pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
     let mut m = *a;
     for _ in 0..JACOBI_SWEEPS {
@@ -211,36 +214,18 @@ pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
                 off += at(&m, p, q).abs();
             }
         }
-        if !(off > T::EPSILON * T::EPSILON * diag) {
+        if !(off > T::EPSILON * diag) {
             break;
         }
-        for p in 0..N {
-            for q in (p + 1)..N {
-                let apq = at(&m, p, q);
-                if apq == T::ZERO {
-                    continue;
-                }
-                let theta = (at(&m, q, q) - at(&m, p, p)) / (T::TWO * apq);
-                let big = T::of(1e15);
-                let t = if theta.abs() > big {
-                    T::HALF / theta
-                } else {
-                    let sgn = if theta < T::ZERO { -T::ONE } else { T::ONE };
-                    sgn / (theta.abs() + Real::sqrt(theta * theta + T::ONE))
-                };
-                let c = T::ONE / Real::sqrt(t * t + T::ONE);
-                let s = t * c;
-                for k in 0..N {
-                    let mkp = at(&m, k, p);
-                    let mkq = at(&m, k, q);
-                    put(&mut m, k, p, c * mkp - s * mkq);
-                    put(&mut m, k, q, s * mkp + c * mkq);
-                }
-                for k in 0..N {
-                    let mpk = at(&m, p, k);
-                    let mqk = at(&m, q, k);
-                    put(&mut m, p, k, c * mpk - s * mqk);
-                    put(&mut m, q, k, s * mpk + c * mqk);
+        if N == 3 {
+            // one arm's 3 × 3 system: the sweep with constant indices, unrolled
+            rotate(&mut m, 0, 1);
+            rotate(&mut m, 0, 2);
+            rotate(&mut m, 1, 2);
+        } else {
+            for p in 0..N {
+                for q in (p + 1)..N {
+                    rotate(&mut m, p, q);
                 }
             }
         }
@@ -250,6 +235,46 @@ pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
         lo = lo.min_of(at(&m, i, i));
     }
     lo
+}
+
+/// The Jacobi rotation of symmetric `m` that zeroes its entry `(p, q)`, `p < q`:
+/// `t = tan φ` the smaller root of `t² + 2θt − 1 = 0`, θ = (m_qq − m_pp) / 2m_pq;
+/// m_pp −= t m_pq, m_qq += t m_pq, and for every other row r
+/// `m_rp −= s (m_rq + τ m_rp)`, `m_rq += s (m_rp − τ m_rq)` with `τ = s / (1 + c)`
+/// (both triangles written).
+#[inline(always)]
+fn rotate<T: Real, const N: usize>(m: &mut SMatrix<T, N, N>, p: usize, q: usize) {
+    let apq = at(m, p, q);
+    if apq == T::ZERO {
+        return;
+    }
+    let theta = (at(m, q, q) - at(m, p, p)) / (T::TWO * apq);
+    let t = if theta.abs() > T::of(1e15) {
+        T::HALF / theta
+    } else {
+        let sgn = if theta < T::ZERO { -T::ONE } else { T::ONE };
+        sgn / (theta.abs() + Real::sqrt(theta * theta + T::ONE))
+    };
+    let c = T::ONE / Real::sqrt(t * t + T::ONE);
+    let s = t * c;
+    let tau = s / (T::ONE + c);
+    add_at(m, p, p, -(t * apq));
+    add_at(m, q, q, t * apq);
+    put(m, p, q, T::ZERO);
+    put(m, q, p, T::ZERO);
+    for r in 0..N {
+        if r == p || r == q {
+            continue;
+        }
+        let g = at(m, r, p);
+        let h = at(m, r, q);
+        let rp = g - s * (h + g * tau);
+        let rq = h + s * (g - h * tau);
+        put(m, r, p, rp);
+        put(m, p, r, rp);
+        put(m, r, q, rq);
+        put(m, q, r, rq);
+    }
 }
 
 #[cfg(test)]
@@ -403,6 +428,71 @@ mod tests {
         let b = Matrix3::new(2.0, 1.0, 0.5, 1.0, 2.0, 1.0, 0.5, 1.0, 2.0);
         let bmin = b.symmetric_eigenvalues().min();
         assert!(eigenvalues_above(&b, 0.99 * bmin) && !eigenvalues_above(&b, 1.001 * bmin));
+    }
+
+    /// One rotation is the orthogonal similarity Gᵀ M G that zeroes its pair
+    /// (independent: the rotation matrix built from the same angle and multiplied
+    /// out by nalgebra), and leaves the matrix exactly symmetric.
+    #[test]
+    fn a_rotation_is_the_similarity_that_zeroes_its_pair() {
+        let m0 = rotated(
+            [0.3, 2.0, 5.0, 1.5],
+            &[(0, 2, 0.4), (1, 3, -0.9), (0, 3, 1.3)],
+        );
+        for (p, q) in [(0, 1), (0, 3), (2, 3)] {
+            let mut m = m0;
+            rotate(&mut m, p, q);
+            assert_eq!(m[(p, q)], 0.0);
+            assert_eq!(m, m.transpose(), "exactly symmetric");
+            let theta = (m0[(q, q)] - m0[(p, p)]) / (2.0 * m0[(p, q)]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
+            let mut g = SMatrix::<f64, 4, 4>::identity();
+            g[(p, p)] = c;
+            g[(q, q)] = c;
+            g[(p, q)] = s;
+            g[(q, p)] = -s;
+            let want = g.transpose() * m0 * g;
+            assert!((m - want).abs().max() < 1e-15 * 8.0, "{m} vs {want}");
+        }
+        // a zero pair is left as it is
+        let mut d = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(1.0, 2.0, 3.0));
+        rotate(&mut d, 0, 2);
+        assert_eq!(
+            d,
+            SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(1.0, 2.0, 3.0))
+        );
+    }
+
+    /// In f32, the controller's scalar on an MCU: the smallest eigenvalue of
+    /// near-singular 3 × 3 and 6 × 6 systems `J Jᵀ` within a few ε_f32 of their trace
+    /// (independent: nalgebra's eigenvalues of the same f32 entries in f64).
+    #[test]
+    fn min_eigenvalue_in_f32_is_within_rounding_of_the_trace() {
+        fn check<const N: usize>(seed: f64, eig: fn(&SMatrix<f64, N, N>) -> f64) {
+            for k in 0..40 {
+                let x = seed + k as f64;
+                let mut j = SMatrix::<f64, N, 8>::from_fn(|r, c| {
+                    f64::sin(x + 0.7 * ((r + 1) * (c + 1)) as f64) * 0.4
+                });
+                // rows nearly dependent or scaled down: σ_min ≪ σ_max
+                for c in 0..8 {
+                    j[(0, c)] = j[(1, c)] * (1.0 + 0.03 * f64::cos(x))
+                        + 0.01 * f64::sin(1.3 * x + 0.7 * c as f64 + 0.5);
+                }
+                let a32: SMatrix<f32, N, N> = (j * j.transpose()).map(|v| v as f32);
+                let a64 = a32.map(f64::from);
+                let got = f64::from(min_eigenvalue(&a32));
+                let want = eig(&a64);
+                let tol = 4.0 * f64::from(f32::EPSILON) * a64.trace();
+                assert!(
+                    (got - want).abs() <= tol,
+                    "N = {N}, {got} vs {want} (tol {tol})"
+                );
+            }
+        }
+        check::<3>(0.0, |a| a.symmetric_eigenvalues().min());
+        check::<6>(100.0, |a| a.symmetric_eigenvalues().min());
     }
 
     #[test]
