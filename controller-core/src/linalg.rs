@@ -58,7 +58,8 @@ pub fn cholesky<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> Option<SMatrix
             let ljk = at(&l, j, k);
             d -= ljk * ljk;
         }
-        if !(d > tiny) || !Real::is_finite(d) {
+        // No finiteness test: d ≤ a(j, j), and an infinite diagonal makes `tiny` +∞.
+        if !(d > tiny) {
             return None;
         }
         let ljj = Real::sqrt(d);
@@ -173,15 +174,17 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
     // LDLᵀ: l(i, j) for i > j, d(j) on the diagonal, each written before it is read
     // (the copy of `a` only gives the storage a value without a memset call).
     let mut l = *a;
+    let mut largest = T::ZERO;
     for j in 0..N {
         let mut d = at(a, j, j) - shift;
         for k in 0..j {
             let ljk = at(&l, j, k);
             d -= ljk * ljk * at(&l, k, k);
         }
-        if !(d > T::ZERO) || !Real::is_finite(d) {
+        if !(d > T::ZERO) {
             return false;
         }
+        largest = largest.max_of(d);
         put(&mut l, j, j, d);
         for i in (j + 1)..N {
             let mut x = at(a, i, j);
@@ -191,7 +194,9 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
             put(&mut l, i, j, x / d);
         }
     }
-    true
+    // Every pivot positive, and none +∞ (one test for all, instead of one per pivot:
+    // together LLVM lowers them to integer class tests on an MCU).
+    Real::is_finite(largest)
 }
 
 /// Number of cyclic Jacobi sweeps (quadratic convergence: ample for N ≤ 6).
@@ -291,6 +296,18 @@ mod tests {
         assert!((a * x - b).norm() < 1e-12);
         let singular = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(cholesky(&singular).is_none());
+        // non-finite entries are refused (an infinite diagonal through the tolerance)
+        for (i, j, x) in [
+            (1, 1, f64::INFINITY),
+            (2, 0, f64::INFINITY),
+            (2, 2, f64::NAN),
+            (1, 0, f64::NAN),
+        ] {
+            let mut m = a;
+            m[(i, j)] = x;
+            m[(j, i)] = x;
+            assert!(cholesky(&m).is_none(), "{m}");
+        }
     }
 
     #[test]
@@ -422,6 +439,12 @@ mod tests {
         let indefinite = rotated([-0.1, 2.0, 5.0], &rot);
         assert!(!eigenvalues_above(&indefinite, 0.0));
         assert!(!eigenvalues_above(&Matrix3::from_element(f64::NAN), 0.0));
+        // a pivot of +∞ (here from s = −∞) is refused like a NaN one
+        assert!(!eigenvalues_above(
+            &Matrix3::<f64>::identity(),
+            f64::NEG_INFINITY
+        ));
+        assert!(eigenvalues_above(&Matrix3::<f64>::identity(), -1e300));
         // an off-diagonal entry decides (positive diagonal, negative eigenvalue)
         let a = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(!eigenvalues_above(&a, 0.0));
