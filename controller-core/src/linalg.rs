@@ -518,6 +518,21 @@ mod tests {
         check::<6>(100.0, |a| a.symmetric_eigenvalues().min());
     }
 
+    /// Scaling a matrix by a power of two scales every step of the iteration exactly,
+    /// its stopping test included (relative to the diagonal): the eigenvalue scales
+    /// bit for bit.
+    #[test]
+    fn min_eigenvalue_scales_exactly_with_the_matrix() {
+        let rot = [(0, 3, 0.7), (1, 4, -1.2), (2, 5, 0.1), (0, 5, 0.9)];
+        let a = rotated([0.25, 9.0, 4.0, 1.0, 16.0, 0.3], &rot);
+        let a3 = rotated([1e-3, 2.0, 5.0], &[(0, 1, 0.3), (1, 2, 1.1), (0, 2, -0.5)]);
+        for k in [-300, -60, 60, 300] {
+            let f = 2f64.powi(k);
+            assert_eq!(min_eigenvalue(&(a * f)), min_eigenvalue(&a) * f, "2^{k}");
+            assert_eq!(min_eigenvalue(&(a3 * f)), min_eigenvalue(&a3) * f, "2^{k}");
+        }
+    }
+
     #[test]
     fn min_eigenvalue_precision() {
         // small eigenvalues next to large ones, clusters, and a nearly diagonal matrix
