@@ -194,8 +194,9 @@ pub fn eigenvalues_above<T: Real, const N: usize>(a: &SMatrix<T, N, N>, s: T) ->
             put(&mut l, i, j, x / d);
         }
     }
-    // Every pivot positive, and none +∞ (one test for all, instead of one per pivot:
-    // together LLVM lowers them to integer class tests on an MCU).
+    // Every pivot positive, and none +∞: one finiteness test for all pivots. Tested
+    // with each pivot, LLVM fuses it with `d > 0` into an integer class test, which
+    // costs an FPU target ~19 instructions a pivot.
     Real::is_finite(largest)
 }
 
@@ -206,7 +207,7 @@ const JACOBI_SWEEPS: usize = 8;
 /// (at most `JACOBI_SWEEPS` sweeps, stopping once the off-diagonal sum is at most
 /// `ε_mach` times the diagonal's: by Weyl's inequality the diagonal is then within
 /// that of the eigenvalues, the rounding error of the matrix's own entries). Each
-/// rotation ([`rotate`]) zeroes its pair exactly and updates only the entries it
+/// rotation (`rotate`) zeroes its pair exactly and updates only the entries it
 /// changes (DESIGN §9.4).
 pub fn min_eigenvalue<T: Real, const N: usize>(a: &SMatrix<T, N, N>) -> T {
     let mut m = *a;
@@ -498,7 +499,7 @@ mod tests {
                 let mut j = SMatrix::<f64, N, 8>::from_fn(|r, c| {
                     f64::sin(x + 0.7 * ((r + 1) * (c + 1)) as f64) * 0.4
                 });
-                // rows nearly dependent or scaled down: σ_min ≪ σ_max
+                // the first row nearly the second: σ_min ≪ σ_max
                 for c in 0..8 {
                     j[(0, c)] = j[(1, c)] * (1.0 + 0.03 * f64::cos(x))
                         + 0.01 * f64::sin(1.3 * x + 0.7 * c as f64 + 0.5);
