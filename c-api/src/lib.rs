@@ -499,6 +499,7 @@ pub fn from_config<T: Real>(cfg: &FleetConfig<T>) -> comanip_fleet<T> {
 }
 
 /// Runs `f`; in std builds a panic becomes `COMANIP_PANIC` after `on_panic` ran.
+/// Inlined: a call spills the closure's captures (the step's arguments) to the stack.
 #[inline(always)]
 fn guarded<F: FnOnce() -> comanip_status>(f: F, on_panic: impl FnOnce()) -> comanip_status {
     #[cfg(feature = "std")]
