@@ -112,16 +112,18 @@ fn sizes_of_what_a_step_copies() {
     );
 }
 
-/// A copy of the core's Jacobi loop (`linalg::min_eigenvalue`) that counts sweeps,
-/// on the matrices the robust mode hands it (J W⁻¹ Jᵀ of every robot of every
-/// reference fleet along the closed loop): how many sweeps a call costs when it
-/// runs (since 381b6e4 only near a singularity), for the FLOP count of
-/// docs/BENCHMARKS.md.
+/// A copy of the core's Jacobi loop (`linalg::min_eigenvalue`: rotations in
+/// Rutishauser's form, stopping at an off-diagonal sum of ε times the diagonal's) that
+/// counts sweeps, on a matrix the robust mode hands it (J W⁻¹ Jᵀ of a robot along the
+/// closed loop): how many sweeps a call costs when it runs (only near a singularity),
+/// for the FLOP count of docs/BENCHMARKS.md. Its eigenvalue must be the core's, bit for
+/// bit, so the copy cannot drift from the core unnoticed.
 #[test]
 fn jacobi_sweeps_used_by_robust_mode() {
-    fn sweeps<const N: usize>(a: [[f64; N]; N]) -> usize {
+    fn sweeps<const N: usize>(a: [[f64; N]; N]) -> (usize, f64) {
         let mut m = a;
-        for sweep in 0..10 {
+        let mut used = 10;
+        for sweep in 0..8 {
             let (mut off, mut diag) = (0.0f64, 0.0f64);
             for p in 0..N {
                 diag += m[p][p].abs();
@@ -129,8 +131,9 @@ fn jacobi_sweeps_used_by_robust_mode() {
                     off += m[p][q].abs();
                 }
             }
-            if !(off > f64::EPSILON * f64::EPSILON * diag) {
-                return sweep;
+            if !(off > f64::EPSILON * diag) {
+                used = sweep;
+                break;
             }
             for p in 0..N {
                 for q in (p + 1)..N {
@@ -139,23 +142,28 @@ fn jacobi_sweeps_used_by_robust_mode() {
                         continue;
                     }
                     let theta = (m[q][q] - m[p][p]) / (2.0 * apq);
-                    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                    let t = if theta.abs() > 1e15 {
+                        0.5 / theta
+                    } else {
+                        let sgn = if theta < 0.0 { -1.0 } else { 1.0 };
+                        sgn / (theta.abs() + (theta * theta + 1.0).sqrt())
+                    };
                     let c = 1.0 / (t * t + 1.0).sqrt();
                     let s = t * c;
-                    for row in m.iter_mut() {
-                        let (kp, kq) = (row[p], row[q]);
-                        row[p] = c * kp - s * kq;
-                        row[q] = s * kp + c * kq;
-                    }
-                    for k in 0..N {
-                        let (pk, qk) = (m[p][k], m[q][k]);
-                        m[p][k] = c * pk - s * qk;
-                        m[q][k] = s * pk + c * qk;
+                    let tau = s / (1.0 + c);
+                    m[p][p] += -(t * apq);
+                    m[q][q] += t * apq;
+                    (m[p][q], m[q][p]) = (0.0, 0.0);
+                    for r in (0..N).filter(|&r| r != p && r != q) {
+                        let (g, h) = (m[r][p], m[r][q]);
+                        let (rp, rq) = (g - s * (h + g * tau), h + s * (g - h * tau));
+                        (m[r][p], m[p][r], m[r][q], m[q][r]) = (rp, rp, rq, rq);
                     }
                 }
             }
         }
-        10
+        let lo = (1..N).fold(m[0][0], |lo, i| if m[i][i] < lo { m[i][i] } else { lo });
+        (used, lo)
     }
     let (f, _) = reference_fleet("paper-3");
     let states = warm_states(&f.config, 200);
@@ -178,6 +186,14 @@ fn jacobi_sweeps_used_by_robust_mode() {
             *x = (0..6).map(|c| cols[c][i] * w[c] * cols[c][j]).sum();
         }
     }
-    let n = sweeps(a);
-    println!("Jacobi sweeps to the core's stopping test on a 3x3 J W^-1 J^T: {n} (cap 10 here)");
+    let (n, lo) = sweeps(a);
+    let core = comanip_core::linalg::min_eigenvalue(&nalgebra::Matrix3::from_fn(|i, j| a[i][j]));
+    assert_eq!(
+        lo.to_bits(),
+        core.to_bits(),
+        "the copy is the core's iteration"
+    );
+    println!(
+        "Jacobi sweeps to the core's stopping test on a 3x3 J W^-1 J^T: {n} (10: not stopped)"
+    );
 }
