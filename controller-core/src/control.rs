@@ -260,6 +260,7 @@ impl<T: Real> Controller<T> {
     /// ([`CommandSink`]) instead of `out.commands` (the C API writes its callers'
     /// command array in place). On error the fleet's robots' commands are zero there
     /// too.
+    #[inline]
     pub fn step_with_period_into<S, W>(
         &mut self,
         t: T,
