@@ -2,7 +2,7 @@
 //! is exact: the Cortex-M4F has a single-precision FPU only, so every `double`
 //! compare or subtraction is a soft-float call of 25–65 instructions. Comparisons
 //! go through [`order_key`]; the watchdog's `t − timestamp > max_age` is decided by
-//! a compare whenever that is provably equivalent (see [`StepClock::stale`]) and
+//! a compare whenever that is provably equivalent (see [`stale`]) and
 //! computed in `double` otherwise, so the verdicts are exactly those of the plain
 //! `double` expressions.
 
@@ -96,8 +96,6 @@ pub(crate) struct StepClock {
     fresh_from: i64,
     /// `t − last_t` when `t > last_t`.
     since_last: Option<f64>,
-    /// `t − max_age`, computed when first needed.
-    threshold: Option<f64>,
 }
 
 impl StepClock {
@@ -116,7 +114,6 @@ impl StepClock {
             max_age,
             fresh_from: i64::MAX,
             since_last: None,
-            threshold: None,
         };
         if let Some(last_t) = last_t {
             let last_key = order_key(last_t);
@@ -152,49 +149,56 @@ impl StepClock {
     /// `previous`, passes every check on its bit pattern alone: `fresh_from` is 0 or
     /// more, so a pattern at least that is a non-negative double's, whose key is the
     /// pattern, and at most `t`'s key it is finite and not ahead; at least
-    /// `fresh_from` it is fresh. Every other timestamp takes [`Self::check_in_full`].
+    /// `fresh_from` it is fresh. Every other timestamp takes [`check_in_full`].
     #[inline(always)]
-    pub(crate) fn check(&mut self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
+    pub(crate) fn check(&self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
         let bits = ts.to_bits() as i64;
         if bits >= self.fresh_from && bits <= self.key && bits >= previous {
             return Ok(bits);
         }
-        self.check_in_full(ts, previous)
+        // The fields as scalars, in registers: a call given `&self` would keep the
+        // whole clock in memory for every robot's fast path too.
+        check_in_full(self.t, self.max_age, self.fresh_from, ts, previous)
     }
+}
 
-    /// [`Self::check`]'s checks one by one, in their order.
-    #[inline(never)]
-    fn check_in_full(&mut self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
-        if !finite(ts) {
-            return Err(S::COMANIP_NON_FINITE);
-        }
-        let key = order_key(ts);
-        if key > self.key {
-            return Err(S::COMANIP_TIMESTAMP_AHEAD);
-        }
-        if self.stale(ts, key) {
-            return Err(S::COMANIP_STALE_MEASUREMENT);
-        }
-        if key < previous {
-            return Err(S::COMANIP_OLDER_MEASUREMENT);
-        }
-        Ok(key)
+/// [`StepClock::check`]'s checks one by one, in their order, for the clock of step
+/// time `t` with its `max_age` and `fresh_from`.
+#[inline(never)]
+fn check_in_full(
+    t: f64,
+    max_age: f64,
+    fresh_from: i64,
+    ts: f64,
+    previous: i64,
+) -> Result<i64, comanip_status> {
+    if !finite(ts) {
+        return Err(S::COMANIP_NON_FINITE);
     }
+    let key = order_key(ts);
+    if key > order_key(t) {
+        return Err(S::COMANIP_TIMESTAMP_AHEAD);
+    }
+    if stale(t, max_age, fresh_from, ts, key) {
+        return Err(S::COMANIP_STALE_MEASUREMENT);
+    }
+    if key < previous {
+        return Err(S::COMANIP_OLDER_MEASUREMENT);
+    }
+    Ok(key)
+}
 
-    /// `t − ts > max_age` in double for `ts ≤ t` (key `key`). Rounding is monotone,
-    /// so a timestamp no earlier than the previous step whose own age
-    /// `t − last_t` is within `max_age` is fresh; and `t − max_age` rounds to a
-    /// double below the next double above the exact `t − max_age`, so `ts` above
-    /// that rounded threshold is fresh too. Only timestamps at or below the
-    /// threshold pay for the subtraction.
-    fn stale(&mut self, ts: f64, key: i64) -> bool {
-        if key >= self.fresh_from {
-            return false;
-        }
-        let (t, max_age) = (self.t, self.max_age);
-        let threshold = *self.threshold.get_or_insert_with(|| difference(t, max_age));
-        key <= order_key(threshold) && difference(t, ts) > max_age
+/// `t − ts > max_age` in double for `ts ≤ t` (key `key`). Rounding is monotone, so a
+/// timestamp whose key is at least `fresh_from` (no earlier than the previous step,
+/// whose own age `t − last_t` is within `max_age`) is fresh; and `t − max_age` rounds
+/// to a double below the next double above the exact `t − max_age`, so `ts` above
+/// that rounded threshold is fresh too. Only timestamps at or below the threshold
+/// pay for the subtraction.
+fn stale(t: f64, max_age: f64, fresh_from: i64, ts: f64, key: i64) -> bool {
+    if key >= fresh_from {
+        return false;
     }
+    key <= order_key(difference(t, max_age)) && difference(t, ts) > max_age
 }
 
 #[cfg(test)]
@@ -277,7 +281,7 @@ mod tests {
 
     fn clock(t: f64, last: Option<f64>, ts: f64, prev: Option<f64>, age: f64) -> comanip_status {
         let prev = prev.map_or(NO_PREVIOUS, order_key);
-        match StepClock::new(t, last, age).and_then(|mut c| c.check(ts, prev)) {
+        match StepClock::new(t, last, age).and_then(|c| c.check(ts, prev)) {
             Ok(key) => {
                 assert_eq!(key, order_key(ts));
                 S::COMANIP_OK

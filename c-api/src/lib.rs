@@ -807,14 +807,14 @@ unsafe fn step_checked<T: Flavour>(
         return S::COMANIP_BAD_LENGTH;
     }
     let last_t = st.have_t.then_some(st.last_t);
-    let mut clock = match StepClock::new(t, last_t, st.max_age) {
+    let clock = match StepClock::new(t, last_t, st.max_age) {
         Ok(c) => c,
         Err(e) => return e,
     };
     // SAFETY: meas is non-NULL, aligned and valid for n = n_meas reads (contract),
     // and the caller does not write it during the call.
     let meas = unsafe { slice::from_raw_parts(meas, n) };
-    if let Err(e) = check_measurements(st, &mut clock, meas) {
+    if let Err(e) = check_measurements(st, &clock, meas) {
         return e;
     }
     let rf_store;
@@ -870,7 +870,7 @@ unsafe fn step_checked<T: Flavour>(
 #[inline(always)]
 fn check_measurements<T: Flavour>(
     st: &mut State<T>,
-    clock: &mut StepClock,
+    clock: &StepClock,
     meas: &[comanip_measurement<T>],
 ) -> Result<(), comanip_status> {
     let keys = st.last_ts_key.iter_mut();
