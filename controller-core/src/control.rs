@@ -233,8 +233,28 @@ impl<T: Real> Controller<T> {
         reference: Option<&Reference<T>>,
         out: &mut Output<T>,
     ) -> Result<Status, Error> {
+        self.step_into(t, states, reference, out, &mut IntoOutput)
+    }
+
+    /// As [`Controller::step`], with the commands written to `commands`
+    /// ([`CommandSink`]) instead of `out.commands` (the controller FMU writes them
+    /// straight into its flat array of output values). On error the fleet's robots'
+    /// commands are zero there too.
+    #[inline]
+    pub fn step_into<S, W>(
+        &mut self,
+        t: T,
+        states: &[S],
+        reference: Option<&Reference<T>>,
+        out: &mut Output<T>,
+        commands: &mut W,
+    ) -> Result<Status, Error>
+    where
+        S: AsRef<RobotState<T>>,
+        W: CommandSink<T> + ?Sized,
+    {
         let dt = self.period(t);
-        self.step_with_period(t, dt, states, reference, out)
+        self.step_with_period_into(t, dt, states, reference, out, commands)
     }
 
     /// As [`Controller::step`], with the period `dt` (s) the commands hold for given
