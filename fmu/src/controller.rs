@@ -6,12 +6,14 @@ use crate::error::ModelError;
 use crate::model::{pack, unpack, Causality as C, Model, Var};
 use crate::table::{self, param_value, Bind, Table};
 use crate::Kind;
+use comanip_core::output::CommandSink;
 use comanip_core::signals::{SignalAt, SignalId as S};
 use comanip_core::{
-    Controller, FleetConfig, History, Output, Reference, RobotCommand, RobotState, TrajectoryKind,
-    JOINTS, MAX_ARMS, MAX_ROBOTS,
+    Controller, Error, FleetConfig, History, Output, Reference, RobotCommand, RobotState,
+    TrajectoryKind, JOINTS, MAX_ARMS, MAX_ROBOTS,
 };
 use comanip_fleet::Fleet;
+use std::{mem, slice};
 
 /// The controller FMU's model.
 pub struct ControllerModel {
@@ -29,13 +31,16 @@ pub struct ControllerModel {
     values: Vec<f64>,
     /// How many of `values` are measured states.
     measured: usize,
-    /// The measured states as the controller reads them, rebuilt before every step.
-    states: Vec<RobotState<f64>>,
+    /// The states a [`Model::set_reals_in_place`] overwrote, in the order of its
+    /// references (`measured` of them: a longer call takes the checked path), put
+    /// back when it refuses a value: `fmi2SetReal` stores all or nothing.
+    undo: Vec<f64>,
     reference: Reference<f64>,
     initial_reference: Reference<f64>,
     out: Output<f64>,
-    /// `Some((t, result))` while `out` is valid for the current inputs at time `t`.
-    cache: Option<(f64, Result<(), ModelError>)>,
+    /// `Some((t, result))` while `out` is valid for the current inputs at time `t`
+    /// (the core's error: a step's [`ModelError::Controller`] is made from it).
+    cache: Option<(f64, Result<(), Error>)>,
     /// The controller's memory at the start of the current communication step (the
     /// last step's commands): every evaluation at this point starts from it, `doStep`
     /// commits the evaluation it ends with.
@@ -69,7 +74,7 @@ impl ControllerModel {
             ctl,
             values: initial_values(&cfg),
             measured,
-            states: cfg.robots().iter().map(RobotState::initial).collect(),
+            undo: vec![0.0; measured],
             reference: initial_reference,
             initial_reference,
             out: Output::zero(),
@@ -79,12 +84,20 @@ impl ControllerModel {
         })
     }
 
+    /// The result of the step at communication time `t` (s) on the current inputs:
+    /// the cached one, else [`Self::step_at`]'s. Inlined: the cache is usually hit.
+    #[inline(always)]
     fn compute(&mut self, t: f64) -> Result<(), ModelError> {
-        if let Some((ct, r)) = self.cache {
-            if ct == t {
-                return r;
-            }
-        }
+        let r = match self.cache {
+            Some((ct, r)) if ct == t => r,
+            _ => self.step_at(t),
+        };
+        r.map_err(|error| ModelError::Controller { t, error })
+    }
+
+    /// Runs the step at `t` from the memory of this communication point, its commands
+    /// written to `values`, and caches its result.
+    fn step_at(&mut self, t: f64) -> Result<(), Error> {
         let reference = match self.ctl.config().trajectory.kind {
             TrajectoryKind::External => Some(&self.reference),
             _ => None,
@@ -95,27 +108,18 @@ impl ControllerModel {
         self.memory_committed = false;
         let n = self.measured.min(self.values.len());
         let (measured, commands) = self.values.split_at_mut(n);
-        for (s, m) in self
-            .states
-            .iter_mut()
-            .zip(measured.chunks_exact(STATE_VALUES))
-        {
-            if let Ok(m) = m.try_into() {
-                set_state(s, m);
-            }
-        }
+        // The states are read where `fmi2SetReal` wrote them, and the commands are
+        // written where `fmi2GetReal` reads them (a failed step's as 0).
         let r = self
             .ctl
-            .step(t, &self.states, reference, &mut self.out)
-            .map(|_| ())
-            .map_err(|error| ModelError::Controller { t, error });
-        // A failed step set the commands to 0: they are outputs all the same.
-        let commands = commands.chunks_exact_mut(COMMAND_VALUES);
-        for (flat, c) in commands.zip(&self.out.commands) {
-            if let Ok(flat) = flat.try_into() {
-                put_command(flat, c);
-            }
-        }
+            .step_into(
+                t,
+                states_in_place(measured),
+                reference,
+                &mut self.out,
+                &mut FlatCommands(commands),
+            )
+            .map(|_| ());
         self.cache = Some((t, r));
         r
     }
@@ -330,11 +334,50 @@ fn initial_values(cfg: &FleetConfig<f64>) -> Vec<f64> {
     m
 }
 
-/// Writes a state's numbers `m` (x, y, ψ, then the joints) into `s`.
-fn set_state(s: &mut RobotState<f64>, m: &[f64; STATE_VALUES]) {
-    let (pose, q) = m.split_at(3);
-    s.pose.copy_from_slice(pose);
-    s.q.as_flattened_mut().copy_from_slice(q);
+/// The robot states that `flat` holds, [`STATE_VALUES`] numbers each in the order
+/// of [`state_index`] (a partial last state is left out), viewed in place.
+fn states_in_place(flat: &[f64]) -> &[RobotState<f64>] {
+    const _: () = assert!(
+        mem::size_of::<RobotState<f64>>() == STATE_VALUES * mem::size_of::<f64>()
+            && mem::align_of::<RobotState<f64>>() == mem::align_of::<f64>()
+            && mem::offset_of!(RobotState<f64>, pose) == 0
+            && mem::offset_of!(RobotState<f64>, q) == 3 * mem::size_of::<f64>()
+    );
+    let n = flat.len() / STATE_VALUES;
+    // SAFETY: `RobotState<f64>` is `#[repr(C)]` with two arrays of f64, the pose then
+    // the joints arm by arm: STATE_VALUES f64 without padding, aligned as f64
+    // (asserted above), and every bit pattern is a valid f64. `flat` holds
+    // n · STATE_VALUES initialised f64 in that order, and the view borrows it.
+    unsafe { slice::from_raw_parts(flat.as_ptr().cast::<RobotState<f64>>(), n) }
+}
+
+/// The step's commands written into flat numbers: robot `i`'s [`COMMAND_VALUES`] at
+/// `i · COMMAND_VALUES` (order of [`put_command`]).
+struct FlatCommands<'a>(&'a mut [f64]);
+
+impl FlatCommands<'_> {
+    fn robot(&mut self, i: usize) -> Option<&mut [f64; COMMAND_VALUES]> {
+        let flat = self
+            .0
+            .get_mut(i * COMMAND_VALUES..(i + 1) * COMMAND_VALUES)?;
+        flat.try_into().ok()
+    }
+}
+
+impl CommandSink<f64> for FlatCommands<'_> {
+    fn put(&mut self, _out: &mut Output<f64>, i: usize, cmd: RobotCommand<f64>) {
+        if let Some(flat) = self.robot(i) {
+            put_command(flat, &cmd);
+        }
+    }
+
+    fn stop(&mut self, _out: &mut Output<f64>, n: usize) {
+        for i in 0..n {
+            if let Some(flat) = self.robot(i) {
+                *flat = [0.0; COMMAND_VALUES];
+            }
+        }
+    }
 }
 
 /// Writes a command as numbers into `flat`: u, u_lat, ω, δ, then the joint rates
@@ -475,6 +518,70 @@ impl Model for ControllerModel {
         Ok(())
     }
 
+    fn set_reals_in_place(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
+        // A slot below `measured` is a measured state, a Real input (`slot`). One pass
+        // stores, keeping each overwritten value, and sums `v · 0` (±0 for finite `v`,
+        // NaN for the rest); a refused call puts the old values back.
+        let slots = self.slots.as_slice();
+        let Some(states) = self.values.get_mut(..self.measured) else {
+            return false;
+        };
+        let undo = self.undo.as_mut_slice();
+        if vrs.len() != vals.len() || vrs.len() > undo.len() {
+            return false;
+        }
+        let (mut stored, mut nan) = (0, 0.0);
+        for ((&vr, &v), old) in vrs.iter().zip(vals).zip(undo.iter_mut()) {
+            let Some(x) = slots
+                .get(vr as usize)
+                .and_then(|&i| states.get_mut(i as usize))
+            else {
+                break;
+            };
+            *old = *x;
+            *x = v;
+            nan += v * 0.0;
+            stored += 1;
+        }
+        if stored == vrs.len() && nan == 0.0 {
+            self.cache = None;
+            return true;
+        }
+        // Last first: a reference given twice gets back the value before both.
+        for (&vr, &old) in vrs.iter().zip(undo.iter()).take(stored).rev() {
+            if let Some(x) = slots
+                .get(vr as usize)
+                .and_then(|&i| states.get_mut(i as usize))
+            {
+                *x = old;
+            }
+        }
+        false
+    }
+
+    fn get_reals_in_place(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [f64],
+        t: f64,
+    ) -> Option<Result<(), ModelError>> {
+        // Every value with a slot is a state or a command (`slot`): the states are
+        // read as they are, the commands after the step of this point.
+        let n = vrs.len();
+        let out = out.get_mut(..n)?;
+        let done = self.get_slots(vrs, out, false);
+        if done == n {
+            return Some(Ok(()));
+        }
+        let next = vrs.get(done).and_then(|&vr| self.slots.get(vr as usize))?;
+        if *next as usize >= self.values.len() {
+            return None; // no slot
+        }
+        let r = self.compute(t);
+        let rest = self.get_slots(vrs.get(done..)?, out.get_mut(done..)?, true);
+        (done + rest == n).then_some(r)
+    }
+
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
         let b = *self
             .table
@@ -510,7 +617,7 @@ impl Model for ControllerModel {
         // was (at rest), and copying the fleet's part spares a 1.5 KB copy per step.
         let _ = self.compute(t);
         let h = self.ctl.history();
-        let n = self.states.len();
+        let n = self.measured / STATE_VALUES;
         for (c, new) in self.committed.commands.iter_mut().zip(&h.commands).take(n) {
             *c = *new;
         }
@@ -561,6 +668,7 @@ impl Model for ControllerModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Ty;
 
     /// The number the controller's own step gives for an output signal, or the
     /// state it was given for an input one (read field by field, not through the
@@ -582,15 +690,12 @@ mod tests {
         })
     }
 
-    /// One `set_reals` of every state in reverse order with a parameter among them,
-    /// then one `get_reals` of every Real variable in the order `order` gives
-    /// (commands, states, parameters and formation outputs interleaved): the states
-    /// read back as set, the commands are those of the controller's own step on
-    /// them, and every other value is what a call for it alone returns.
-    fn check_batched(order: fn(&ControllerModel, Vec<u32>) -> Vec<u32>) {
+    /// The dual-arm fleet, its controller model, and states a little off the initial
+    /// ones (distinct in every component).
+    fn dual_arm() -> (Fleet, ControllerModel, Vec<RobotState<f64>>) {
         let text = include_str!("../../examples/fleets/dual-arm.toml");
         let fleet = comanip_fleet::parse(text).unwrap();
-        let mut m = ControllerModel::new(&fleet).unwrap();
+        let m = ControllerModel::new(&fleet).unwrap();
         let states: Vec<RobotState<f64>> = fleet
             .config
             .robots()
@@ -606,6 +711,123 @@ mod tests {
                 s
             })
             .collect();
+        (fleet, m, states)
+    }
+
+    /// The value references of `m`'s signals that `f` indexes (states or commands),
+    /// each with the value of `states` and `out` for it.
+    fn signals(
+        m: &ControllerModel,
+        f: fn(&SignalAt) -> Option<(usize, usize)>,
+        states: &[RobotState<f64>],
+        out: &Output<f64>,
+    ) -> (Vec<u32>, Vec<f64>) {
+        (0..m.table.binds.len() as u32)
+            .filter_map(|vr| match m.table.binds[vr as usize] {
+                Bind::Signal(s) if f(&s).is_some() => Some((vr, expected(&s, states, out)?)),
+                _ => None,
+            })
+            .unzip()
+    }
+
+    /// The fast paths' premise, for every reference fleet: a variable with a slot
+    /// below `measured` is a Real input (settable in every state `fmi2SetReal` is
+    /// allowed in), one with a slot past them a Real output; every state and command
+    /// signal has a slot.
+    #[test]
+    fn slots_are_real_inputs_and_outputs() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/fleets");
+        let mut fleets = 0;
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let Ok(fleet) = comanip_fleet::parse(&text) else {
+                continue;
+            };
+            let m = ControllerModel::new(&fleet).unwrap();
+            for (vr, (&slot, v)) in m.slots.iter().zip(&m.table.vars).enumerate() {
+                let sig = match m.table.binds[vr] {
+                    Bind::Signal(s) => Some(s),
+                    _ => None,
+                };
+                let is = |f: fn(&SignalAt) -> Option<(usize, usize)>| {
+                    sig.is_some_and(|s| f(&s).is_some())
+                };
+                let slot = slot as usize;
+                if slot < m.measured {
+                    assert!(v.ty == Ty::Real && v.causality == C::Input, "{}", v.name);
+                } else if slot < m.values.len() {
+                    assert!(v.ty == Ty::Real && v.causality == C::Output, "{}", v.name);
+                } else {
+                    assert_eq!(slot, NO_SLOT as usize, "{}", v.name);
+                }
+                assert_eq!(is(state_index), slot < m.measured, "{}", v.name);
+                assert_eq!(
+                    is(command_index),
+                    (m.measured..m.values.len()).contains(&slot),
+                    "{}",
+                    v.name
+                );
+            }
+            fleets += 1;
+        }
+        assert!(fleets >= 5, "{fleets} fleets");
+    }
+
+    /// `fmi2SetReal`'s fast path stores a call of finite states whole (in the
+    /// controller's own step on them, `fmi2GetReal`'s fast path reads its commands)
+    /// and refuses any other call with every state as it was, bit for bit: a NaN or
+    /// infinity after good values (one reference twice among them), a reference
+    /// outside the table, a parameter.
+    #[test]
+    fn in_place_calls_store_all_or_nothing() {
+        let (fleet, mut m, states) = dual_arm();
+        let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
+        assert!(m.set_reals_in_place(&vrs, &vals));
+        let t = 0.25;
+        let mut ctl = Controller::new(fleet.config).unwrap();
+        let mut out = Output::zero();
+        ctl.step(t, &states, None, &mut out).unwrap();
+        let (cmds, want) = signals(&m, command_index, &states, &out);
+        let mut got = vec![f64::NAN; cmds.len()];
+        assert_eq!(m.get_reals_in_place(&cmds, &mut got, t), Some(Ok(())));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&got), bits(&want));
+
+        let param = m
+            .table
+            .binds
+            .iter()
+            .position(|b| matches!(b, Bind::Param(_)))
+            .unwrap();
+        let before = m.values.clone();
+        let (x, y) = (vrs[0], vrs[1]);
+        for (bad_vrs, bad_vals) in [
+            (vec![x, y, x, y], vec![1.0, 2.0, 3.0, f64::NAN]),
+            (vec![x, x, y], vec![1.0, 2.0, f64::INFINITY]),
+            (vec![y, x], vec![-f64::INFINITY, 1.0]),
+            (vec![x, u32::MAX], vec![1.0, 2.0]),
+            (vec![x, param as u32], vec![1.0, 0.5]),
+            (vec![x, cmds[0]], vec![1.0, 2.0]),
+        ] {
+            assert!(!m.set_reals_in_place(&bad_vrs, &bad_vals), "{bad_vrs:?}");
+            assert_eq!(bits(&m.values), bits(&before), "{bad_vrs:?} {bad_vals:?}");
+        }
+        let mut one = [0.0];
+        assert_eq!(
+            m.get_reals_in_place(&[x, param as u32], &mut [0.0; 2], t),
+            None
+        );
+        assert_eq!(m.get_reals_in_place(&[u32::MAX], &mut one, t), None);
+    }
+
+    /// One `set_reals` of every state in reverse order with a parameter among them,
+    /// then one `get_reals` of every Real variable in the order `order` gives
+    /// (commands, states, parameters and formation outputs interleaved): the states
+    /// read back as set, the commands are those of the controller's own step on
+    /// them, and every other value is what a call for it alone returns.
+    fn check_batched(order: fn(&ControllerModel, Vec<u32>) -> Vec<u32>) {
+        let (fleet, mut m, states) = dual_arm();
         let inputs: Vec<(u32, f64)> = (0..m.table.binds.len() as u32)
             .rev()
             .filter_map(|vr| match m.table.binds[vr as usize] {

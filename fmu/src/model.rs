@@ -191,6 +191,26 @@ pub trait Model: Send {
         }
         Ok(())
     }
+    /// `fmi2SetReal`'s fast path, before any check: if every `vrs[i]` is a Real input
+    /// the model stores in place (settable in every state `fmi2SetReal` is allowed in)
+    /// and every value is finite, stores them all and returns true; otherwise stores
+    /// nothing and returns false, and the checked path runs. The default has no such
+    /// inputs.
+    fn set_reals_in_place(&mut self, _vrs: &[u32], _vals: &[f64]) -> bool {
+        false
+    }
+    /// `fmi2GetReal`'s fast path, before any check: if every `vrs[i]` is a Real the
+    /// model keeps in place, reads them all at time `t` (outputs computed at most once)
+    /// and returns the first error as [`Model::get_reals`] does; `None` sends the call
+    /// to the checked path, which writes every value again. The default keeps none.
+    fn get_reals_in_place(
+        &mut self,
+        _vrs: &[u32],
+        _out: &mut [f64],
+        _t: f64,
+    ) -> Option<Result<(), ModelError>> {
+        None
+    }
     /// Reads an integer at communication time `t` (outputs may be computed lazily).
     fn get_integer(&mut self, vr: usize, t: f64) -> Result<i32, ModelError>;
     /// Writes an integer parameter.

@@ -106,8 +106,10 @@ impl Instance {
         self.fail(msg)
     }
 
-    /// `fmi2GetReal`: checks every reference, then reads them in one model call
-    /// (outputs of the controller are computed from the current inputs).
+    /// `fmi2GetReal`: the model's fast path ([`crate::model::Model::get_reals_in_place`]), else
+    /// checks every reference, then reads them in one model call (outputs of the
+    /// controller are computed from the current inputs).
+    #[inline(always)]
     pub(crate) fn get_reals(
         &mut self,
         vrs: Option<&[Fmi2ValueReference]>,
@@ -116,13 +118,27 @@ impl Instance {
         let (Some(vrs), Some(vals)) = (vrs, vals) else {
             return self.fail(NULL_ARRAYS);
         };
+        match self.model.get_reals_in_place(vrs, vals, self.time) {
+            Some(Ok(())) => OK,
+            Some(Err(e)) => self.fail(e),
+            None => self.get_reals_checked(vrs, vals),
+        }
+    }
+
+    /// [`Self::get_reals`] past the model's fast path (out of line: the fast path's
+    /// caller keeps a small frame).
+    #[inline(never)]
+    fn get_reals_checked(
+        &mut self,
+        vrs: &[Fmi2ValueReference],
+        vals: &mut [Fmi2Real],
+    ) -> Fmi2Status {
         for r in vrs {
             if let Err(s) = self.check_vr(*r, Ty::Real) {
                 return s;
             }
         }
-        let t = self.time;
-        match self.model.get_reals(vrs, vals, t) {
+        match self.model.get_reals(vrs, vals, self.time) {
             Ok(()) => OK,
             Err(e) => self.fail(e),
         }
@@ -152,7 +168,10 @@ impl Instance {
 
     /// `fmi2SetReal`: inputs, tunable parameters, fixed parameters before the end
     /// of initialisation. Every reference and value is checked before any is
-    /// stored: a NaN/Inf or a reference that is not settable stores nothing.
+    /// stored: a NaN/Inf or a reference that is not settable stores nothing. The
+    /// model's fast path ([`crate::model::Model::set_reals_in_place`]) takes the calls that only
+    /// write finite values to inputs it stores in place.
+    #[inline(always)]
     pub(crate) fn set_reals(
         &mut self,
         vrs: Option<&[Fmi2ValueReference]>,
@@ -161,6 +180,16 @@ impl Instance {
         let (Some(vrs), Some(vals)) = (vrs, vals) else {
             return self.fail(NULL_ARRAYS);
         };
+        if self.model.set_reals_in_place(vrs, vals) {
+            return OK;
+        }
+        self.set_reals_checked(vrs, vals)
+    }
+
+    /// [`Self::set_reals`] past the model's fast path (out of line, as
+    /// [`Self::get_reals_checked`]).
+    #[inline(never)]
+    fn set_reals_checked(&mut self, vrs: &[Fmi2ValueReference], vals: &[Fmi2Real]) -> Fmi2Status {
         for (r, &v) in vrs.iter().zip(vals) {
             let idx = match self.check_settable(*r, Ty::Real) {
                 Ok(i) => i,

@@ -217,7 +217,10 @@ impl Instance {
 
 /// The one place that checks instance pointer and state, catches panics and runs
 /// the body of an export. A call in a state outside `f.mask` changes nothing and
-/// returns `fmi2Error`; a panic returns `fmi2Fatal` after logging it.
+/// returns `fmi2Error`; a panic returns `fmi2Fatal` after logging it. Inlined into
+/// each export (each has its own copy anyway, one per body): a call would build the
+/// body's captures and `f` in memory.
+#[inline(always)]
 pub(crate) fn enter(
     c: Fmi2Component,
     f: Fun,

@@ -73,7 +73,10 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_set_fmu_state_prior: Fmi2Boolean,
 ) -> Fmi2Status {
     enter(c, fun::fmi2DoStep, |inst| {
-        if h.is_nan() || h <= 0.0 || !h.is_finite() {
+        // `h` is > 0 and finite: its bits, unsigned, lie strictly between those of
+        // +0 and +∞ (one comparison; the float tests become a 20-instruction class
+        // test).
+        if h.to_bits().wrapping_sub(1) >= f64::INFINITY.to_bits() - 1 {
             return inst.fail(format_args!(
                 "communicationStepSize must be finite and > 0, got {h}"
             ));
