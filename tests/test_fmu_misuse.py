@@ -124,6 +124,14 @@ def test_non_finite_and_refused_values(ctrl):
         assert "non-finite" in last_error()
         assert s.getReal([x])[0] == before
         s.setFMUstate(state)
+        # So for a reference given twice: neither value is kept.
+        y = ctrl.vr["robot[1].y"]
+        y_before = s.getReal([y])[0]
+        with pytest.raises(FMICallException):
+            s.setReal([x, y, x, y], [before + 1.0, y_before + 1.0, before + 2.0, bad])
+        assert "non-finite" in last_error()
+        assert s.getReal([x, y]) == [before, y_before]
+        s.setFMUstate(state)
     s.doStep(0.0, 0.01)
     with pytest.raises(FMICallException):
         s.setReal([ctrl.vr["gains.k1"]], [-1.0])  # negative gain: refused by the core
