@@ -150,15 +150,32 @@ impl StepClock {
     /// more, so a pattern at least that is a non-negative double's, whose key is the
     /// pattern, and at most `t`'s key it is finite and not ahead; at least
     /// `fresh_from` it is fresh. Every other timestamp takes [`check_in_full`].
+    ///
+    /// `threshold` keeps `t − max_age` for the step's other robots once a check has
+    /// needed it (`None` at the start of a step), where it is a soft-float subtraction
+    /// (the M4F); with hardware doubles ([`HARD_DOUBLE`]) it is one instruction, done
+    /// each time.
     #[inline(always)]
-    pub(crate) fn check(&self, ts: f64, previous: i64) -> Result<i64, comanip_status> {
+    pub(crate) fn check(
+        &self,
+        ts: f64,
+        previous: i64,
+        threshold: &mut Option<f64>,
+    ) -> Result<i64, comanip_status> {
         let bits = ts.to_bits() as i64;
         if bits >= self.fresh_from && bits <= self.key && bits >= previous {
             return Ok(bits);
         }
         // The fields as scalars, in registers: a call given `&self` would keep the
         // whole clock in memory for every robot's fast path too.
-        check_in_full(self.t, self.max_age, self.fresh_from, ts, previous)
+        check_in_full(
+            self.t,
+            self.max_age,
+            self.fresh_from,
+            ts,
+            previous,
+            threshold,
+        )
     }
 }
 
@@ -171,6 +188,7 @@ fn check_in_full(
     fresh_from: i64,
     ts: f64,
     previous: i64,
+    threshold: &mut Option<f64>,
 ) -> Result<i64, comanip_status> {
     if !finite(ts) {
         return Err(S::COMANIP_NON_FINITE);
@@ -179,7 +197,7 @@ fn check_in_full(
     if key > order_key(t) {
         return Err(S::COMANIP_TIMESTAMP_AHEAD);
     }
-    if stale(t, max_age, fresh_from, ts, key) {
+    if stale(t, max_age, fresh_from, ts, key, threshold) {
         return Err(S::COMANIP_STALE_MEASUREMENT);
     }
     if key < previous {
@@ -192,13 +210,25 @@ fn check_in_full(
 /// timestamp whose key is at least `fresh_from` (no earlier than the previous step,
 /// whose own age `t − last_t` is within `max_age`) is fresh; and `t − max_age` rounds
 /// to a double below the next double above the exact `t − max_age`, so `ts` above
-/// that rounded threshold is fresh too. Only timestamps at or below the threshold
-/// pay for the subtraction.
-fn stale(t: f64, max_age: f64, fresh_from: i64, ts: f64, key: i64) -> bool {
+/// that rounded threshold (computed once per step without hardware doubles, kept in
+/// `threshold`) is fresh too.
+/// Only timestamps at or below the threshold pay for the subtraction `t − ts`.
+fn stale(
+    t: f64,
+    max_age: f64,
+    fresh_from: i64,
+    ts: f64,
+    key: i64,
+    threshold: &mut Option<f64>,
+) -> bool {
     if key >= fresh_from {
         return false;
     }
-    key <= order_key(difference(t, max_age)) && difference(t, ts) > max_age
+    let threshold = match HARD_DOUBLE {
+        true => t - max_age,
+        false => *threshold.get_or_insert_with(|| difference(t, max_age)),
+    };
+    key <= order_key(threshold) && difference(t, ts) > max_age
 }
 
 #[cfg(test)]
@@ -281,7 +311,7 @@ mod tests {
 
     fn clock(t: f64, last: Option<f64>, ts: f64, prev: Option<f64>, age: f64) -> comanip_status {
         let prev = prev.map_or(NO_PREVIOUS, order_key);
-        match StepClock::new(t, last, age).and_then(|c| c.check(ts, prev)) {
+        match StepClock::new(t, last, age).and_then(|c| c.check(ts, prev, &mut None)) {
             Ok(key) => {
                 assert_eq!(key, order_key(ts));
                 S::COMANIP_OK

@@ -874,15 +874,16 @@ fn check_measurements<T: Flavour>(
     meas: &[comanip_measurement<T>],
 ) -> Result<(), comanip_status> {
     let keys = st.last_ts_key.iter_mut();
+    let mut threshold = None;
     if !(st.have_t && st.have_meas && st.jump_check) {
         for (m, key) in meas.iter().zip(keys) {
-            *key = clock.check(m.timestamp, *key)?;
+            *key = clock.check(m.timestamp, *key, &mut threshold)?;
         }
         return Ok(());
     }
     let cfg = st.ctl.config();
     for (i, ((m, key), last)) in meas.iter().zip(keys).zip(&st.meas).enumerate() {
-        *key = clock.check(m.timestamp, *key)?;
+        *key = clock.check(m.timestamp, *key, &mut threshold)?;
         let next = m.as_ref();
         let n_arms = cfg.robots().get(i).map_or(0, |r| r.n_arms);
         if jumped(last, next, n_arms, st.max_jump) {

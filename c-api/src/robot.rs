@@ -341,7 +341,7 @@ pub(crate) unsafe fn robot_step<T: RobotFlavour>(
 /// The robot's state from a checked measurement, or the watchdog's verdict.
 fn measured<T: Real>(
     st: &RobotSlot<T>,
-    clock: &mut StepClock,
+    clock: &StepClock,
     m: &comanip_measurement<T>,
 ) -> Result<RobotState<T>, comanip_status> {
     let s = RobotState {
@@ -355,7 +355,7 @@ fn measured<T: Real>(
         true => clock::order_key(st.meas_t),
         false => clock::NO_PREVIOUS,
     };
-    clock.check(m.timestamp, previous)?;
+    clock.check(m.timestamp, previous, &mut None)?;
     Ok(s)
 }
 
@@ -404,13 +404,13 @@ unsafe fn step_checked<T: RobotFlavour>(
     if cmd.is_null() || meas.is_null() || (msg.is_null() && msg_len != 0) {
         return S::COMANIP_NULL_POINTER;
     }
-    let mut clock = match StepClock::new(t, st.have_t.then_some(st.last_t), st.max_age) {
+    let clock = match StepClock::new(t, st.have_t.then_some(st.last_t), st.max_age) {
         Ok(c) => c,
         Err(e) => return e,
     };
     // SAFETY: meas is non-NULL and readable (contract).
     let m = unsafe { meas.read() };
-    let state = match measured(st, &mut clock, &m) {
+    let state = match measured(st, &clock, &m) {
         Ok(s) => s,
         Err(e) => return e,
     };
