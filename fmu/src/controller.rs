@@ -730,6 +730,12 @@ mod tests {
             .unzip()
     }
 
+    /// The value reference of `m`'s first parameter.
+    fn first_param(m: &ControllerModel) -> usize {
+        let param = |b: &Bind| matches!(b, Bind::Param(_));
+        m.table.binds.iter().position(param).unwrap()
+    }
+
     /// The fast paths' premise, for every reference fleet: a variable with a slot
     /// below `measured` is a Real input (settable in every state `fmi2SetReal` is
     /// allowed in), one with a slot past them a Real output; every state and command
@@ -794,12 +800,7 @@ mod tests {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&got), bits(&want));
 
-        let param = m
-            .table
-            .binds
-            .iter()
-            .position(|b| matches!(b, Bind::Param(_)))
-            .unwrap();
+        let param = first_param(&m);
         let before = m.values.clone();
         let (x, y) = (vrs[0], vrs[1]);
         for (bad_vrs, bad_vals) in [
@@ -828,23 +829,11 @@ mod tests {
     /// them, and every other value is what a call for it alone returns.
     fn check_batched(order: fn(&ControllerModel, Vec<u32>) -> Vec<u32>) {
         let (fleet, mut m, states) = dual_arm();
-        let inputs: Vec<(u32, f64)> = (0..m.table.binds.len() as u32)
-            .rev()
-            .filter_map(|vr| match m.table.binds[vr as usize] {
-                Bind::Signal(s) if state_index(&s).is_some() => {
-                    Some((vr, expected(&s, &states, &Output::zero()).unwrap()))
-                }
-                _ => None,
-            })
-            .collect();
-        let param = m
-            .table
-            .binds
-            .iter()
-            .position(|b| matches!(b, Bind::Param(_)))
-            .unwrap();
+        let (mut vrs, mut vals) = signals(&m, state_index, &states, &Output::zero());
+        vrs.reverse();
+        vals.reverse();
+        let param = first_param(&m);
         let param_value = m.get_real(param, 0.0).unwrap();
-        let (mut vrs, mut vals): (Vec<u32>, Vec<f64>) = inputs.into_iter().unzip();
         vrs.insert(vrs.len() / 2, param as u32);
         vals.insert(vals.len() / 2, param_value);
         m.set_reals(&vrs, &vals).unwrap();
