@@ -521,15 +521,13 @@ impl Model for ControllerModel {
     fn set_reals_in_place(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
         // A slot below `measured` is a measured state, a Real input (`slot`). One pass
         // stores, keeping each overwritten value, and sums `v · 0` (±0 for finite `v`,
-        // NaN for the rest); a refused call puts the old values back.
+        // NaN for the rest); a refused call puts the old values back. A call longer
+        // than `undo` (a reference more than once) stops there and is refused too.
         let slots = self.slots.as_slice();
         let Some(states) = self.values.get_mut(..self.measured) else {
             return false;
         };
         let undo = self.undo.as_mut_slice();
-        if vrs.len() != vals.len() || vrs.len() > undo.len() {
-            return false;
-        }
         let (mut stored, mut nan) = (0, 0.0);
         for ((&vr, &v), old) in vrs.iter().zip(vals).zip(undo.iter_mut()) {
             let Some(x) = slots
@@ -693,7 +691,12 @@ mod tests {
     /// The dual-arm fleet, its controller model, and states a little off the initial
     /// ones (distinct in every component).
     fn dual_arm() -> (Fleet, ControllerModel, Vec<RobotState<f64>>) {
-        let text = include_str!("../../examples/fleets/dual-arm.toml");
+        perturbed(include_str!("../../examples/fleets/dual-arm.toml"))
+    }
+
+    /// The fleet `text`, its controller model, and states a little off the initial
+    /// ones (distinct in every component).
+    fn perturbed(text: &str) -> (Fleet, ControllerModel, Vec<RobotState<f64>>) {
         let fleet = comanip_fleet::parse(text).unwrap();
         let m = ControllerModel::new(&fleet).unwrap();
         let states: Vec<RobotState<f64>> = fleet
@@ -781,45 +784,137 @@ mod tests {
     }
 
     /// `fmi2SetReal`'s fast path stores a call of finite states whole (in the
-    /// controller's own step on them, `fmi2GetReal`'s fast path reads its commands)
-    /// and refuses any other call with every state as it was, bit for bit: a NaN or
-    /// infinity after good values (one reference twice among them), a reference
-    /// outside the table, a parameter.
+    /// controller's own step on them, `fmi2GetReal`'s fast path reads its commands;
+    /// on one robot with two arms and on four of three platforms) and refuses any
+    /// other call with every state as it was, bit for bit: a NaN or infinity after
+    /// good values (one reference twice among them), a reference outside the table,
+    /// a parameter, a command.
     #[test]
     fn in_place_calls_store_all_or_nothing() {
-        let (fleet, mut m, states) = dual_arm();
-        let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
-        assert!(m.set_reals_in_place(&vrs, &vals));
-        let t = 0.25;
+        let fleets = [
+            include_str!("../../examples/fleets/dual-arm.toml"),
+            include_str!("../../examples/fleets/paper-4.toml"),
+        ];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for text in fleets {
+            let (fleet, mut m, states) = perturbed(text);
+            let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
+            assert!(m.set_reals_in_place(&vrs, &vals));
+            let t = 0.25;
+            let mut ctl = Controller::new(fleet.config).unwrap();
+            let mut out = Output::zero();
+            ctl.step(t, &states, None, &mut out).unwrap();
+            let (cmds, want) = signals(&m, command_index, &states, &out);
+            let mut got = vec![f64::NAN; cmds.len()];
+            assert_eq!(m.get_reals_in_place(&cmds, &mut got, t), Some(Ok(())));
+            assert_eq!(bits(&got), bits(&want));
+            assert!(want.iter().all(|&c| c != 0.0), "every command written");
+
+            let param = first_param(&m);
+            let before = m.values.clone();
+            let (x, y) = (vrs[0], vrs[1]);
+            for (bad_vrs, bad_vals) in [
+                (vec![x, y, x, y], vec![1.0, 2.0, 3.0, f64::NAN]),
+                (vec![x, x, y], vec![1.0, 2.0, f64::INFINITY]),
+                (vec![y, x], vec![-f64::INFINITY, 1.0]),
+                (vec![x, u32::MAX], vec![1.0, 2.0]),
+                (vec![x, param as u32], vec![1.0, 0.5]),
+                (vec![x, cmds[0]], vec![1.0, 2.0]),
+            ] {
+                assert!(!m.set_reals_in_place(&bad_vrs, &bad_vals), "{bad_vrs:?}");
+                assert_eq!(bits(&m.values), bits(&before), "{bad_vrs:?} {bad_vals:?}");
+            }
+            // Longer than the states (every one twice): left to the checked path.
+            let twice: Vec<u32> = vrs.iter().chain(&vrs).copied().collect();
+            assert!(!m.set_reals_in_place(&twice, &vec![0.5; twice.len()]));
+            assert_eq!(bits(&m.values), bits(&before));
+            // One value alone is a call too.
+            assert!(m.set_reals_in_place(&[y], &[0.75]));
+            let mut one = [0.0];
+            assert_eq!(m.get_reals_in_place(&[y], &mut one, t), Some(Ok(())));
+            assert_eq!(one, [0.75]);
+            let mut two = [0.0; 2];
+            assert_eq!(m.get_reals_in_place(&[x, param as u32], &mut two, t), None);
+            assert_eq!(m.get_reals_in_place(&[u32::MAX], &mut one, t), None);
+        }
+    }
+
+    /// The view of flat numbers as robot states: whole states only, each component
+    /// where [`state_index`] puts it.
+    #[test]
+    fn states_in_place_are_the_flat_numbers() {
+        let flat: Vec<f64> = (0..2 * STATE_VALUES + 5).map(|k| k as f64).collect();
+        let view = states_in_place(&flat);
+        assert_eq!(view.len(), 2);
+        for (r, s) in view.iter().enumerate() {
+            let x = |k: usize| (r * STATE_VALUES + k) as f64;
+            assert_eq!(s.pose, [x(0), x(1), x(2)]);
+            for (a, arm) in s.q.iter().enumerate() {
+                for (j, q) in arm.iter().enumerate() {
+                    assert_eq!(*q, x(3 + a * JOINTS + j));
+                }
+            }
+        }
+        assert!(states_in_place(&flat[..STATE_VALUES - 1]).is_empty());
+    }
+
+    /// Two communication points are the controller's two steps, the second acting on
+    /// the first's commands (the limits fleet's acceleration limits), each evaluated
+    /// twice: `doStep` commits every robot's commands, and a second evaluation starts
+    /// from them.
+    #[test]
+    fn two_points_are_two_steps_of_the_controller() {
+        let (fleet, mut m, states) = perturbed(include_str!("../../examples/fleets/limits.toml"));
+        let mut later = states.clone();
+        later.iter_mut().for_each(|s| s.pose[1] += 0.02);
+        let (t0, h) = (0.5, 0.01);
         let mut ctl = Controller::new(fleet.config).unwrap();
         let mut out = Output::zero();
-        ctl.step(t, &states, None, &mut out).unwrap();
-        let (cmds, want) = signals(&m, command_index, &states, &out);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (k, s) in [&states, &later].into_iter().enumerate() {
+            let t = t0 + k as f64 * h;
+            let (vrs, vals) = signals(&m, state_index, s, &Output::zero());
+            ctl.step(t, s, None, &mut out).unwrap();
+            let (cmds, want) = signals(&m, command_index, s, &out);
+            // Evaluated twice, the second time from the committed memory.
+            for _ in 0..2 {
+                assert!(m.set_reals_in_place(&vrs, &vals));
+                let mut got = vec![f64::NAN; cmds.len()];
+                assert_eq!(m.get_reals_in_place(&cmds, &mut got, t), Some(Ok(())));
+                assert_eq!(bits(&got), bits(&want), "point {k}");
+            }
+            m.do_step(t, h).unwrap();
+        }
+        let mut fresh = Controller::new(fleet.config).unwrap();
+        let mut alone = Output::zero();
+        fresh.step(t0 + h, &later, None, &mut alone).unwrap();
+        assert_ne!(
+            alone.commands, out.commands,
+            "the first point's commands matter"
+        );
+    }
+
+    /// A failed step's commands read 0, and its error is the controller's.
+    #[test]
+    fn a_failed_steps_commands_read_zero() {
+        let (_, mut m, states) = perturbed(include_str!("../../examples/fleets/paper-4.toml"));
+        let t = 0.25;
+        let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
+        assert!(m.set_reals_in_place(&vrs, &vals));
+        let (cmds, _) = signals(&m, command_index, &states, &Output::zero());
         let mut got = vec![f64::NAN; cmds.len()];
         assert_eq!(m.get_reals_in_place(&cmds, &mut got, t), Some(Ok(())));
-        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&got), bits(&want));
-
-        let param = first_param(&m);
-        let before = m.values.clone();
-        let (x, y) = (vrs[0], vrs[1]);
-        for (bad_vrs, bad_vals) in [
-            (vec![x, y, x, y], vec![1.0, 2.0, 3.0, f64::NAN]),
-            (vec![x, x, y], vec![1.0, 2.0, f64::INFINITY]),
-            (vec![y, x], vec![-f64::INFINITY, 1.0]),
-            (vec![x, u32::MAX], vec![1.0, 2.0]),
-            (vec![x, param as u32], vec![1.0, 0.5]),
-            (vec![x, cmds[0]], vec![1.0, 2.0]),
-        ] {
-            assert!(!m.set_reals_in_place(&bad_vrs, &bad_vals), "{bad_vrs:?}");
-            assert_eq!(bits(&m.values), bits(&before), "{bad_vrs:?} {bad_vals:?}");
-        }
-        let mut one = [0.0];
-        assert_eq!(
-            m.get_reals_in_place(&[x, param as u32], &mut [0.0; 2], t),
-            None
+        assert!(got.iter().any(|&c| c != 0.0));
+        // Every robot where the first one is: the formation is singular.
+        let same: Vec<RobotState<f64>> = states.iter().map(|_| states[0]).collect();
+        let (vrs, vals) = signals(&m, state_index, &same, &Output::zero());
+        assert!(m.set_reals_in_place(&vrs, &vals));
+        let r = m.get_reals_in_place(&cmds, &mut got, t);
+        assert!(
+            matches!(r, Some(Err(ModelError::Controller { .. }))),
+            "{r:?}"
         );
-        assert_eq!(m.get_reals_in_place(&[u32::MAX], &mut one, t), None);
+        assert!(got.iter().all(|&c| c == 0.0), "{got:?}");
     }
 
     /// One `set_reals` of every state in reverse order with a parameter among them,

@@ -366,3 +366,60 @@ fn fmu_state_arguments_are_checked_before_use() {
         fmi2FreeInstance(c);
     }
 }
+
+/// Reals set through `fmi2SetReal` read back through `fmi2GetReal`, on the model's fast
+/// path (the controller's states) and on the checked path (a parameter among them, and
+/// the plant, whose model has no fast path); a refused call stores nothing and is
+/// logged.
+#[test]
+fn reals_round_trip_through_the_exports() {
+    let text = include_str!("../../../examples/fleets/paper-2.toml");
+    let fleet = comanip_fleet::parse(text).unwrap();
+    for (kind, names, refused) in [
+        (
+            Kind::Controller,
+            ["robot[1].x", "robot[2].psi", "gains.k1"],
+            0,
+        ),
+        (
+            Kind::Plant,
+            ["robot[1].u", "robot[2].omega", "robot[1].arm[1].dq[2]"],
+            1,
+        ),
+    ] {
+        let (model, _) = crate::build(kind, &fleet, text).unwrap();
+        let vr = |n: &str| model.table().iter().position(|v| v.name == n).unwrap() as u32;
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let m = Master::new(kind, "reals");
+        let c = m.instance();
+        // SAFETY: a live instance; every array holds as many values as passed.
+        unsafe {
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+            for (n, vals) in [(2, [0.25, -0.5, 0.0]), (3, [0.75, 0.125, 0.625])] {
+                assert_eq!(
+                    fmi2SetReal(c, vrs.as_ptr(), n, vals.as_ptr()),
+                    OK,
+                    "{kind:?}"
+                );
+                let mut got = [f64::NAN; 3];
+                assert_eq!(fmi2GetReal(c, vrs.as_ptr(), n, got.as_mut_ptr()), OK);
+                assert_eq!(got[..n], vals[..n], "{kind:?}");
+            }
+            m.take();
+            let bad = [1.5, f64::NAN];
+            let pair = [vrs[refused], vrs[2]];
+            assert_eq!(fmi2SetReal(c, pair.as_ptr(), 2, bad.as_ptr()), ERROR);
+            let log = m.take();
+            assert!(
+                log.iter()
+                    .any(|l| l.0 == ERROR && l.2.contains("non-finite")),
+                "{log:?}"
+            );
+            let mut got = [f64::NAN; 3];
+            assert_eq!(fmi2GetReal(c, vrs.as_ptr(), 3, got.as_mut_ptr()), OK);
+            assert_eq!(got, [0.75, 0.125, 0.625], "{kind:?}: nothing stored");
+            fmi2FreeInstance(c);
+        }
+    }
+}
