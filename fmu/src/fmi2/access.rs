@@ -106,9 +106,10 @@ impl Instance {
         self.fail(msg)
     }
 
-    /// `fmi2GetReal`: the model's fast path ([`crate::model::Model::get_reals_in_place`]), else
-    /// checks every reference, then reads them in one model call (outputs of the
-    /// controller are computed from the current inputs).
+    /// `fmi2GetReal`: the model's fast path
+    /// ([`crate::model::Model::get_reals_in_place`]), else checks every reference, then
+    /// reads them in one model call (outputs of the controller are computed from the
+    /// current inputs).
     #[inline(always)]
     pub(crate) fn get_reals(
         &mut self,
@@ -167,10 +168,12 @@ impl Instance {
     }
 
     /// `fmi2SetReal`: inputs, tunable parameters, fixed parameters before the end
-    /// of initialisation. Every reference and value is checked before any is
-    /// stored: a NaN/Inf or a reference that is not settable stores nothing. The
-    /// model's fast path ([`crate::model::Model::set_reals_in_place`]) takes the calls that only
-    /// write finite values to inputs it stores in place.
+    /// of initialisation. A call with a NaN/Inf or a reference that is not settable
+    /// stores nothing. The model's fast path
+    /// ([`crate::model::Model::set_reals_in_place`]) takes the calls that only write
+    /// finite values to inputs it stores in place (it puts back what it stored when it
+    /// declines); [`Self::set_reals_checked`] checks every reference and value of the
+    /// others before it stores any.
     #[inline(always)]
     pub(crate) fn set_reals(
         &mut self,
