@@ -615,7 +615,7 @@ impl Model for ControllerModel {
         // was (at rest), and copying the fleet's part spares a 1.5 KB copy per step.
         let _ = self.compute(t);
         let h = self.ctl.history();
-        let n = self.measured / STATE_VALUES;
+        let n = self.ctl.config().n_robots;
         for (c, new) in self.committed.commands.iter_mut().zip(&h.commands).take(n) {
             *c = *new;
         }
@@ -750,9 +750,7 @@ mod tests {
         for e in std::fs::read_dir(dir).unwrap() {
             let path = e.unwrap().path();
             let text = std::fs::read_to_string(&path).unwrap();
-            let Ok(fleet) = comanip_fleet::parse(&text) else {
-                continue;
-            };
+            let fleet = comanip_fleet::parse(&text).unwrap_or_else(|e| panic!("{path:?}: {e}"));
             let m = ControllerModel::new(&fleet).unwrap();
             for (vr, (&slot, v)) in m.slots.iter().zip(&m.table.vars).enumerate() {
                 let sig = match m.table.binds[vr] {
