@@ -36,7 +36,8 @@ mod fleet {
     include!(concat!(env!("OUT_DIR"), "/fleet.rs"));
 }
 
-/// A fixed line buffer (no allocation, no `core::fmt`).
+/// A fixed line buffer (no allocation, no `core::fmt`). Its methods stay out of line:
+/// inlined at each of their dozen calls they cost ≈ 6 KB of flash, outside the timed step.
 struct Line {
     buf: [u8; 160],
     len: usize,
@@ -49,6 +50,7 @@ impl Line {
             len: 0,
         }
     }
+    #[inline(never)]
     fn str(&mut self, s: &str) -> &mut Self {
         for &b in s.as_bytes() {
             if let Some(slot) = self.buf.get_mut(self.len) {
@@ -58,6 +60,7 @@ impl Line {
         }
         self
     }
+    #[inline(never)]
     fn hex(&mut self, v: u64, digits: u32) -> &mut Self {
         let mut s = [0u8; 16];
         for (i, c) in s.iter_mut().enumerate().take(digits as usize) {
@@ -73,6 +76,7 @@ impl Line {
         }
         self
     }
+    #[inline(never)]
     fn dec(&mut self, mut v: u64) -> &mut Self {
         let mut s = [0u8; 20];
         let mut n = 0;
@@ -94,6 +98,7 @@ impl Line {
         }
         self
     }
+    #[inline(never)]
     fn emit(&mut self, out: &mut hio::HostStream) {
         self.str("\n");
         let _ = out.write_all(self.buf.get(..self.len).unwrap_or(&[]));
