@@ -41,6 +41,7 @@ pub mod coordinator;
 pub mod defaults;
 pub mod digest;
 pub mod error;
+pub mod f64math;
 pub mod fastmath;
 pub mod fields;
 pub mod formation;

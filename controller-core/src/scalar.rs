@@ -2,7 +2,8 @@
 //!
 //! Every transcendental function the controller uses goes through [`Real`], never
 //! through std's inherent float methods, so that a host build and a microcontroller
-//! build compute the same bits. The `f64` implementation calls `libm`; the `f32` one
+//! build compute the same bits. The `f64` implementation calls `libm` (with the short
+//! paths of [`f64math`](crate::f64math) for `tanh` and `hypot`); the `f32` one
 //! calls the f32-native [`fastmath`](crate::fastmath) functions (plain `f32`
 //! arithmetic, no `f64` inside, no FMA), fast on single-precision FPUs and
 //! bit-identical on every IEEE-754 target.
@@ -182,13 +183,13 @@ impl Real for f64 {
         libm::atan2(self, x)
     }
     fn tanh(self) -> Self {
-        libm::tanh(self)
+        crate::f64math::tanh(self)
     }
     fn sqrt(self) -> Self {
         libm::sqrt(self)
     }
     fn hypot(self, y: Self) -> Self {
-        libm::hypot(self, y)
+        crate::f64math::hypot(self, y)
     }
     fn abs(self) -> Self {
         libm::fabs(self)
