@@ -125,7 +125,10 @@ mod tests {
     }
 
     fn hypot_exact(x: f64, y: f64) -> f64 {
-        let s = Dd::of(x).mul(Dd::of(x)).add(Dd::of(y).mul(Dd::of(y))).sqrt();
+        let s = Dd::of(x)
+            .mul(Dd::of(x))
+            .add(Dd::of(y).mul(Dd::of(y)))
+            .sqrt();
         s.0 + s.1
     }
 

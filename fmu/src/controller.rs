@@ -35,6 +35,10 @@ pub struct ControllerModel {
     /// references (`measured` of them: a longer call takes the checked path), put
     /// back when it refuses a value: `fmi2SetReal` stores all or nothing.
     undo: Vec<f64>,
+    /// The last reference list [`Model::set_reals_in_place`] stored, resolved: an
+    /// importer passes the same list at every communication point, which then skips
+    /// the per-value lookups.
+    plan: SetPlan,
     reference: Reference<f64>,
     initial_reference: Reference<f64>,
     out: Output<f64>,
@@ -75,6 +79,7 @@ impl ControllerModel {
             values: initial_values(&cfg),
             measured,
             undo: vec![0.0; measured],
+            plan: SetPlan::with_capacity(measured),
             reference: initial_reference,
             initial_reference,
             out: Output::zero(),
@@ -233,6 +238,47 @@ impl ControllerModel {
         }
     }
 
+    /// The general fast set: one pass resolves and stores each value, keeping the old
+    /// ones; a refused call puts them back (see [`Model::set_reals_in_place`]).
+    fn set_resolving(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
+        // A slot below `measured` is a measured state, a Real input (`slot`). One pass
+        // stores, keeping each overwritten value, and sums `v · 0` (±0 for finite `v`,
+        // NaN for the rest); a refused call puts the old values back. A call longer
+        // than `undo` (a reference more than once) stops there and is refused too.
+        let slots = self.slots.as_slice();
+        let Some(states) = self.values.get_mut(..self.measured) else {
+            return false;
+        };
+        let undo = self.undo.as_mut_slice();
+        let (mut stored, mut nan) = (0, 0.0);
+        for ((&vr, &v), old) in vrs.iter().zip(vals).zip(undo.iter_mut()) {
+            let Some(x) = slots
+                .get(vr as usize)
+                .and_then(|&i| states.get_mut(i as usize))
+            else {
+                break;
+            };
+            *old = *x;
+            *x = v;
+            nan += v * 0.0;
+            stored += 1;
+        }
+        if stored == vrs.len() && nan == 0.0 {
+            self.cache = None;
+            return true;
+        }
+        // Last first: a reference given twice gets back the value before both.
+        for (&vr, &old) in vrs.iter().zip(undo.iter()).take(stored).rev() {
+            if let Some(x) = slots
+                .get(vr as usize)
+                .and_then(|&i| states.get_mut(i as usize))
+            {
+                *x = old;
+            }
+        }
+        false
+    }
+
     /// Reads the leading values of `vrs` that have a slot, into `out`: states, and
     /// commands too if `stepped` (the step of this point ran); one load each, with
     /// the arrays in registers. Returns how many it read.
@@ -349,6 +395,81 @@ fn states_in_place(flat: &[f64]) -> &[RobotState<f64>] {
     // (asserted above), and every bit pattern is a valid f64. `flat` holds
     // n · STATE_VALUES initialised f64 in that order, and the view borrows it.
     unsafe { slice::from_raw_parts(flat.as_ptr().cast::<RobotState<f64>>(), n) }
+}
+
+/// A resolved `fmi2SetReal` reference list: the list, and the runs of consecutive
+/// state slots its values fill, in call order (a reference given twice is a later run
+/// and overwrites the earlier one, as the call's order says).
+struct SetPlan {
+    vrs: Vec<u32>,
+    /// `(first slot, length)`; the lengths sum to `vrs.len()`.
+    runs: Vec<(usize, usize)>,
+}
+
+impl SetPlan {
+    /// An empty plan for lists of up to `capacity` references (allocated here: the
+    /// plan never grows).
+    fn with_capacity(capacity: usize) -> Self {
+        SetPlan {
+            vrs: Vec::with_capacity(capacity),
+            runs: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// The plan is for this list (a plan is never empty).
+    fn covers(&self, vrs: &[u32]) -> bool {
+        !self.vrs.is_empty() && self.vrs.as_slice() == vrs
+    }
+
+    /// Stores `vals` (one per reference of the plan) into `states` if every one is
+    /// finite; stores nothing otherwise.
+    fn store(&self, vals: &[f64], states: &mut [f64]) -> bool {
+        if !all_finite(vals) {
+            return false;
+        }
+        let mut rest = vals;
+        for &(slot, len) in &self.runs {
+            let (Some(head), Some(to)) = (rest.get(..len), states.get_mut(slot..slot + len)) else {
+                return false; // not reached: the runs were resolved against `states`
+            };
+            to.copy_from_slice(head);
+            rest = rest.get(len..).unwrap_or(&[]);
+        }
+        true
+    }
+
+    /// Resolves `vrs`, a list just stored through `slots` into the first `measured`
+    /// numbers, into the plan; a list longer than the capacity leaves no plan.
+    fn record(&mut self, vrs: &[u32], slots: &[u32], measured: usize) {
+        self.vrs.clear();
+        self.runs.clear();
+        if vrs.len() > self.vrs.capacity() {
+            return;
+        }
+        for &vr in vrs {
+            let slot = slots.get(vr as usize).map_or(usize::MAX, |&i| i as usize);
+            if slot >= measured {
+                self.runs.clear();
+                return;
+            }
+            match self.runs.last_mut() {
+                Some((first, len)) if *first + *len == slot => *len += 1,
+                _ => self.runs.push((slot, 1)),
+            }
+        }
+        self.vrs.extend_from_slice(vrs);
+    }
+}
+
+/// Every number is finite: the exponent field of none is all ones (one integer
+/// `or` per number, which the compiler vectorises).
+fn all_finite(vals: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    // A full exponent field plus one in its lowest bit carries into the sign bit.
+    let carry = vals.iter().fold(0, |acc, v| {
+        acc | (v.to_bits() & EXPONENT).wrapping_add(1 << 52)
+    });
+    carry >> 63 == 0
 }
 
 /// The step's commands written into flat numbers: robot `i`'s [`COMMAND_VALUES`] at
@@ -519,42 +640,21 @@ impl Model for ControllerModel {
     }
 
     fn set_reals_in_place(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
-        // A slot below `measured` is a measured state, a Real input (`slot`). One pass
-        // stores, keeping each overwritten value, and sums `v · 0` (±0 for finite `v`,
-        // NaN for the rest); a refused call puts the old values back. A call longer
-        // than `undo` (a reference more than once) stops there and is refused too.
-        let slots = self.slots.as_slice();
-        let Some(states) = self.values.get_mut(..self.measured) else {
-            return false;
-        };
-        let undo = self.undo.as_mut_slice();
-        let (mut stored, mut nan) = (0, 0.0);
-        for ((&vr, &v), old) in vrs.iter().zip(vals).zip(undo.iter_mut()) {
-            let Some(x) = slots
-                .get(vr as usize)
-                .and_then(|&i| states.get_mut(i as usize))
-            else {
-                break;
+        if vrs.len() == vals.len() && self.plan.covers(vrs) {
+            let Some(states) = self.values.get_mut(..self.measured) else {
+                return false;
             };
-            *old = *x;
-            *x = v;
-            nan += v * 0.0;
-            stored += 1;
-        }
-        if stored == vrs.len() && nan == 0.0 {
+            if !self.plan.store(vals, states) {
+                return false;
+            }
             self.cache = None;
             return true;
         }
-        // Last first: a reference given twice gets back the value before both.
-        for (&vr, &old) in vrs.iter().zip(undo.iter()).take(stored).rev() {
-            if let Some(x) = slots
-                .get(vr as usize)
-                .and_then(|&i| states.get_mut(i as usize))
-            {
-                *x = old;
-            }
+        if !self.set_resolving(vrs, vals) {
+            return false;
         }
-        false
+        self.plan.record(vrs, &self.slots, self.measured);
+        true
     }
 
     fn get_reals_in_place(
@@ -834,6 +934,89 @@ mod tests {
             let mut two = [0.0; 2];
             assert_eq!(m.get_reals_in_place(&[x, param as u32], &mut two, t), None);
             assert_eq!(m.get_reals_in_place(&[u32::MAX], &mut one, t), None);
+        }
+    }
+
+    /// A list given again takes its plan (one run per robot: its pose and joints) and
+    /// stores what the resolving pass stores; with a non-finite value anywhere it
+    /// stores nothing and keeps the plan, as a refused new list does; a reference
+    /// given twice is stored last on both paths; a new list replaces the plan.
+    #[test]
+    fn a_repeated_list_takes_its_plan() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for text in [
+            include_str!("../../examples/fleets/dual-arm.toml"),
+            include_str!("../../examples/fleets/paper-4.toml"),
+        ] {
+            let (fleet, mut m, states) = perturbed(text);
+            let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
+            let read = |m: &mut ControllerModel, vrs: &[u32]| {
+                let mut got = vec![f64::NAN; vrs.len()];
+                assert_eq!(m.get_reals_in_place(vrs, &mut got, 0.0), Some(Ok(())));
+                got
+            };
+            assert!(m.set_reals_in_place(&vrs, &vals));
+            assert_eq!(m.plan.vrs, vrs);
+            let runs: Vec<(usize, usize)> = (fleet.config.robots().iter().enumerate())
+                .map(|(r, rc)| (r * STATE_VALUES, 3 + rc.n_arms * JOINTS))
+                .collect();
+            assert_eq!(m.plan.runs, runs);
+            let other: Vec<f64> = vals.iter().map(|v| v * 1.5 + 0.125).collect();
+            assert!(m.set_reals_in_place(&vrs, &other));
+            assert_eq!(bits(&read(&mut m, &vrs)), bits(&other));
+
+            let before = m.values.clone();
+            for k in 0..vrs.len() {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut v = vals.clone();
+                    v[k] = bad;
+                    assert!(!m.set_reals_in_place(&vrs, &v), "{k} {bad}");
+                    assert_eq!(bits(&m.values), bits(&before), "{k} {bad}");
+                }
+            }
+            assert!(!m.set_reals_in_place(&[vrs[0], u32::MAX], &[1.0, 2.0]));
+            assert_eq!(m.plan.vrs, vrs);
+            assert_eq!(bits(&m.values), bits(&before));
+
+            let (x, y) = (vrs[0], vrs[1]);
+            for _ in 0..2 {
+                assert!(m.set_reals_in_place(&[x, y, x], &[1.0, 2.0, 3.0]));
+                assert_eq!(read(&mut m, &[x, y]), [3.0, 2.0]);
+            }
+            assert_eq!(m.plan.runs, [(0, 2), (0, 1)]);
+            assert!(m.set_reals_in_place(&vrs, &vals));
+            assert_eq!(m.plan.vrs, vrs);
+            assert_eq!(bits(&read(&mut m, &vrs)), bits(&vals));
+        }
+    }
+
+    /// Finite is every number whose exponent field is not all ones: zeros,
+    /// subnormals and the extremes are, infinities and every NaN are not.
+    #[test]
+    fn all_finite_is_is_finite() {
+        let finite = [
+            0.0,
+            -0.0,
+            5e-324,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+        ];
+        let not = [
+            f64::NAN,
+            -f64::NAN,
+            f64::from_bits(0x7ff0_0000_0000_0001),
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        assert!(all_finite(&finite) && all_finite(&[]));
+        for x in not {
+            for k in 0..=finite.len() {
+                let mut v = finite.to_vec();
+                v.insert(k, x);
+                assert!(!all_finite(&v), "{x} at {k}");
+            }
         }
     }
 
