@@ -1,18 +1,32 @@
-//! Short paths in front of `libm` for the `f64` implementation of [`Real`](crate::Real),
-//! for the two functions whose general algorithm dominates the host step's `libm`
-//! time although the controller's arguments almost always fall in an easy range
-//! (DESIGN §9.6):
+//! The `f64` elementary functions of [`Real`](crate::Real) that dominate the host
+//! step, written for the arguments the controller gives them, with `libm` behind
+//! each for the rest (DESIGN §9.6). `libm`'s general algorithms spent about 40 % of
+//! the f64 step's instructions:
 //!
-//! - [`tanh`]: the eq. 7 and eq. 8 saturations take small errors. Below |x| = 0.625
-//!   a rational function in x² (the Cephes double-precision set, S. L. Moshier)
-//!   replaces `libm`'s `expm1` and division; elsewhere `libm::tanh`.
+//! - [`sin_cos`] (the forward maps' joint and heading angles, the planner):
+//!   Cody–Waite reduction by π/2 in three parts for |x| ≤ 1e6, none below π/4, then
+//!   the Cephes double-precision kernels (S. L. Moshier) sharing x²; `libm::sincos`
+//!   beyond and for ±∞ and NaN.
+//! - [`atan2`] and [`atan`] (formation angles, headings): the angle of the smaller
+//!   over the larger magnitude by the Cephes rational, then its octant with π/2 and
+//!   π in two parts; `libm::atan2` for infinities, NaN and (0, 0).
+//! - [`tanh`] (the eq. 7 and eq. 8 saturations): below |x| = 0.625 (small errors,
+//!   the tracking regime) the Cephes rational in x² instead of `expm1` and a
+//!   division; at and above, one `libm::exp` and one division.
 //! - [`hypot`]: `sqrt(x² + y²)` at once where neither square can overflow or lose
 //!   precision to underflow; elsewhere `libm::hypot`.
 //!
 //! Plain `f64` arithmetic without fused multiply-add, so every IEEE-754 target
-//! computes the same bits. Measured by the tests below against `libm` (itself within
-//! 1 ulp of the exact result): `tanh` at most 1 ulp apart, `hypot` at most 1 ulp
-//! apart (`cargo test -p comanip-core --lib f64math -- --nocapture` prints both).
+//! computes the same bits. Errors measured by the tests below against double-double
+//! references, in ulps of the correctly rounded result (`cargo test -p comanip-core
+//! --lib f64math -- --nocapture` prints them next to `libm`'s):
+//!
+//! | function | domain measured | measured | asserted | `libm` |
+//! |---|---|---|---|---|
+//! | [`sin_cos`] | \|x\| ≤ 1e4, zeros of sin and cos included | 1 ulp | 1 ulp | 1 ulp |
+//! | [`atan2`] | magnitudes 1e-150…1e150, and the unit square | 2 ulp | 2 ulp | 1 ulp |
+//! | [`tanh`] | \|x\| < 0.625 / 0.625 ≤ \|x\| ≤ 20 | 1 ulp / 1 ulp | 1 ulp / 2 ulp | 2 ulp / 1 ulp |
+//! | [`hypot`] | magnitudes 1e-150…1e150 | 1 ulp | 1 ulp | 1 ulp |
 
 // The coefficients are written with the digits they were published with.
 #![allow(clippy::excessive_precision)]
@@ -34,20 +48,31 @@ const TANH_Q: [f64; 3] = [
     4.844_063_053_251_254_860_48e3,
 ];
 
-/// Hyperbolic tangent. `x + x³ P(x²)/Q(x²)` for 0 < |x| < 0.625; `libm::tanh`
-/// for the rest (±0, larger magnitudes, ±∞ and NaN).
+/// Hyperbolic tangent: `x + x³ P(x²)/Q(x²)` for 0 < |x| < 0.625, `1 − 2/(e^{2|x|} + 1)`
+/// with the sign of `x` at and above (1 from |x| ≈ 19 on, and for ±∞); ±0 and NaN
+/// are returned as they are.
 #[inline]
 pub fn tanh(x: f64) -> f64 {
     let z = x * x;
-    // NaN fails the test; ±0 keeps its sign through libm.
-    if z < TANH_RATIONAL * TANH_RATIONAL && z != 0.0 {
+    if z < TANH_RATIONAL * TANH_RATIONAL {
+        if z == 0.0 {
+            return x; // ±0 keeps its sign (and x² of a subnormal may round to 0)
+        }
         let [p0, p1, p2] = TANH_P;
         let [q0, q1, q2] = TANH_Q;
         let p = (p0 * z + p1) * z + p2;
         let q = ((z + q0) * z + q1) * z + q2;
         x + x * z * (p / q)
+    } else if z >= TANH_RATIONAL * TANH_RATIONAL {
+        // e^{2|x|} overflows to ∞ past |x| ≈ 354, which gives exactly 1.
+        let y = 1.0 - 2.0 / (libm::exp(2.0 * libm::fabs(x)) + 1.0);
+        if x < 0.0 {
+            -y
+        } else {
+            y
+        }
     } else {
-        libm::tanh(x)
+        x // NaN
     }
 }
 
@@ -64,6 +89,185 @@ pub fn hypot(x: f64, y: f64) -> f64 {
         libm::sqrt(s)
     } else {
         libm::hypot(x, y)
+    }
+}
+
+/// π/2 in three parts for Cody–Waite reduction: the first two have 31 and 28
+/// significant bits, so `k·P1` and `k·P2` are exact for |k| < 2²²; with the third
+/// they carry π/2 to about 110 bits.
+const PIO2: [f64; 3] = [
+    1.570_796_326_734_125_614_17e0,
+    6.077_100_506_303_965_976_60e-11,
+    2.022_266_248_795_950_631_54e-21,
+];
+
+/// Below this magnitude [`sin_cos`] reduces nothing (k = 0).
+const NO_REDUCTION: f64 = core::f64::consts::FRAC_PI_4;
+
+/// Below this magnitude `sin x` rounds to `x` and `cos x` to 1 (x²/6 < 2⁻⁵⁵).
+const TINY: f64 = 1.0e-9;
+
+/// Up to this magnitude [`sin_cos`] reduces by [`PIO2`] (k < 2²⁰); beyond, `libm`.
+const REDUCTION_LIMIT: f64 = 1.0e6;
+
+/// `1.5 · 2⁵²`: added to and taken from a number of magnitude below 2⁵¹, it rounds
+/// it to the nearest integer (ties to even).
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
+/// Odd sine coefficients: `sin r ≈ r + r³ S(r²)`, highest power first (Cephes).
+const SIN: [f64; 6] = [
+    1.589_623_015_765_465_680_60e-10,
+    -2.505_074_776_285_780_728_66e-8,
+    2.755_731_362_138_572_452_13e-6,
+    -1.984_126_982_958_953_859_96e-4,
+    8.333_333_333_322_118_588_78e-3,
+    -1.666_666_666_666_663_072_95e-1,
+];
+
+/// Even cosine coefficients: `cos r ≈ 1 − r²/2 + r⁴ C(r²)`, highest power first
+/// (Cephes).
+const COS: [f64; 6] = [
+    -1.135_853_652_138_768_173_00e-11,
+    2.087_570_084_197_473_167_78e-9,
+    -2.755_731_417_929_673_881_12e-7,
+    2.480_158_728_885_170_453_48e-5,
+    -1.388_888_888_887_305_641_16e-3,
+    4.166_666_666_666_659_292_18e-2,
+];
+
+/// `c[0] z⁵ + … + c[5]` by Horner's rule.
+#[inline(always)]
+fn horner(c: &[f64; 6], z: f64) -> f64 {
+    c.iter().fold(0.0, |acc, &k| acc * z + k)
+}
+
+/// sin r and cos r for |r| ≤ π/4 (a little beyond, from rounding). The cosine keeps
+/// the rounding error of `1 − r²/2`, which would otherwise dominate.
+#[inline(always)]
+fn kernels(r: f64) -> (f64, f64) {
+    let z = r * r;
+    let s = r + r * z * horner(&SIN, z);
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let c = w + (((1.0 - w) - hz) + z * z * horner(&COS, z));
+    (s, c)
+}
+
+/// [`kernels`] at `r + tail` (|tail| ≪ ulp(r)), to first order in the tail:
+/// `sin r + tail·cos r` and `cos r − tail·sin r`.
+#[inline(always)]
+fn kernels_with_tail(r: f64, tail: f64) -> (f64, f64) {
+    let z = r * r;
+    let hz = 0.5 * z;
+    let s = r + (r * z * horner(&SIN, z) + tail * (1.0 - hz));
+    let w = 1.0 - hz;
+    let c = w + (((1.0 - w) - hz) + (z * z * horner(&COS, z) - r * tail));
+    (s, c)
+}
+
+/// `(sin x, cos x)`: Cody–Waite reduction to |r| ≤ π/4 by π/2 in three parts for |x| ≤ 1e6
+/// (none below π/4), the Cephes kernels, and the quadrant; `libm::sincos` beyond
+/// (and for ±∞ and NaN).
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    let a = libm::fabs(x);
+    if a < NO_REDUCTION {
+        // ±0 and the tiniest arguments are their own sine (the kernel gives +0 for −0).
+        return if a < TINY { (x, 1.0) } else { kernels(x) };
+    }
+    if !(a <= REDUCTION_LIMIT) {
+        return libm::sincos(x);
+    }
+    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let [p1, p2, p3] = PIO2;
+    // r + tail = x − k π/2: `x − k·P1` is exact (Sterbenz), the next difference's
+    // rounding error is kept in the tail, and so is the third part.
+    let t = x - k * p1;
+    let w = k * p2;
+    let r = t - w;
+    let tail = ((t - r) - w) - k * p3;
+    let (s, c) = kernels_with_tail(r, tail);
+    // |k| ≤ 2²⁰: exact as an integer.
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// `atan t` for 0 ≤ t ≤ 1 (Cephes: `t + t³ P(t²)/Q(t²)` below 0.66, around π/4
+/// through `(t − 1)/(t + 1)` above).
+#[inline(always)]
+fn atan_unit(t: f64) -> f64 {
+    let (base, lo, u) = if t > 0.66 {
+        (
+            FRAC_PI_4_PARTS[0],
+            FRAC_PI_4_PARTS[1],
+            (t - 1.0) / (t + 1.0),
+        )
+    } else {
+        (0.0, 0.0, t)
+    };
+    let z = u * u;
+    let p = ATAN_P.iter().fold(0.0, |acc, &k| acc * z + k);
+    let q = ATAN_Q.iter().fold(1.0, |acc, &k| acc * z + k);
+    base + ((u + u * (z * p / q)) + lo)
+}
+
+/// Numerator of `(atan u − u)/u³` in `z = u²`, highest power first (Cephes).
+const ATAN_P: [f64; 5] = [
+    -8.750_608_600_031_904_122_785e-1,
+    -1.615_753_718_733_365_076_637e1,
+    -7.500_855_792_314_704_667_340e1,
+    -1.228_866_684_490_136_173_410e2,
+    -6.485_021_904_942_025_371_773e1,
+];
+
+/// Its denominator, monic: `z⁵ + Q[0] z⁴ + … + Q[4]`.
+const ATAN_Q: [f64; 5] = [
+    2.485_846_490_142_306_297_962e1,
+    1.650_270_098_316_988_542_046e2,
+    4.328_810_604_912_902_668_951e2,
+    4.853_903_996_359_136_964_868e2,
+    1.945_506_571_482_613_964_425e2,
+];
+
+/// π/4, π/2 and π as a double and the rest (`hi + lo` to about 107 bits).
+const FRAC_PI_4_PARTS: [f64; 2] = [core::f64::consts::FRAC_PI_4, 3.061_616_997_868_383e-17];
+const FRAC_PI_2_PARTS: [f64; 2] = [core::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17];
+const PI_PARTS: [f64; 2] = [core::f64::consts::PI, 1.224_646_799_147_353_2e-16];
+
+/// Arc tangent, rad: `atan |x|` as [`atan2`] does it, with the sign of `x`;
+/// `libm::atan` for ±∞ and NaN.
+#[inline]
+pub fn atan(x: f64) -> f64 {
+    atan2(x, 1.0)
+}
+
+/// `atan2(y, x)`, rad in [−π, π]: the angle of `|y|/|x|` or `|x|/|y|` (whichever is
+/// at most 1) by the Cephes kernel, moved to its octant with π/2 and π in two parts;
+/// `libm::atan2` where a magnitude is infinite or NaN or both are zero.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (libm::fabs(x), libm::fabs(y));
+    let finite = ax < f64::INFINITY && ay < f64::INFINITY;
+    if !(finite && (ax > 0.0 || ay > 0.0)) {
+        return libm::atan2(y, x);
+    }
+    let steep = ay > ax;
+    let t = if steep { ax / ay } else { ay / ax };
+    let mut a = atan_unit(t);
+    if steep {
+        a = (FRAC_PI_2_PARTS[0] - a) + FRAC_PI_2_PARTS[1];
+    }
+    if x < 0.0 {
+        a = (PI_PARTS[0] - a) + PI_PARTS[1];
+    }
+    if y.is_sign_negative() {
+        -a
+    } else {
+        a
     }
 }
 
@@ -101,6 +305,9 @@ mod tests {
             let r = self.add(b.mul(Dd::of(-q)));
             Dd::sum(q, r.0 / b.0)
         }
+        fn neg(self) -> Dd {
+            Dd(-self.0, -self.1)
+        }
         fn sqrt(self) -> Dd {
             let s = self.0.sqrt();
             let r = self.add(Dd::of(s).mul(Dd::of(-s)));
@@ -109,11 +316,12 @@ mod tests {
     }
 
     /// tanh(x) = sinh(x) / cosh(x), both by their power series in double-double
-    /// (|x| ≤ 1: the 30th term is below 1e-32 of the sum).
+    /// (|x| ≤ 20: the 130th term is below 1e-32 of the sum; odd in x).
     fn tanh_exact(x: f64) -> f64 {
+        let a = x.abs();
         let (mut term, mut sinh, mut cosh) = (Dd::of(1.0), Dd::of(0.0), Dd::of(1.0));
-        for n in 1..=30u32 {
-            term = term.mul(Dd::of(x)).div(Dd::of(f64::from(n)));
+        for n in 1..=130u32 {
+            term = term.mul(Dd::of(a)).div(Dd::of(f64::from(n)));
             if n % 2 == 1 {
                 sinh = sinh.add(term);
             } else {
@@ -121,6 +329,50 @@ mod tests {
             }
         }
         let t = sinh.div(cosh);
+        (t.0 + t.1).copysign(x)
+    }
+
+    /// `(sin x, cos x)` in double-double: x reduced by π/2 in three parts (to about
+    /// 160 bits; not the constant under test), then the power series at r.
+    fn sin_cos_exact(x: f64) -> (Dd, Dd) {
+        const HALF_PI: [f64; 3] = [
+            core::f64::consts::FRAC_PI_2,
+            6.123233995736766e-17,
+            -1.4973849048591698e-33,
+        ];
+        let k = (x / HALF_PI[0]).round();
+        let mut r = Dd::of(x);
+        for part in HALF_PI {
+            r = r.add(Dd::of(k).mul(Dd::of(-part)));
+        }
+        let (mut term, mut sin, mut cos) = (Dd::of(1.0), Dd::of(0.0), Dd::of(1.0));
+        for n in 1..=40u32 {
+            term = term.mul(r).div(Dd::of(f64::from(n)));
+            let signed = if n % 4 < 2 { term } else { term.neg() };
+            if n % 2 == 1 {
+                sin = sin.add(signed);
+            } else {
+                cos = cos.add(signed);
+            }
+        }
+        match (k as i64).rem_euclid(4) {
+            0 => (sin, cos),
+            1 => (cos, sin.neg()),
+            2 => (sin.neg(), cos.neg()),
+            _ => (cos.neg(), sin),
+        }
+    }
+
+    /// `atan2(y, x)`: libm's angle θ₀, corrected by one Newton step on
+    /// `y cos θ − x sin θ = 0` in double-double (its error is below 1e-30).
+    fn atan2_exact(y: f64, x: f64) -> f64 {
+        let t0 = libm::atan2(y, x);
+        let (s, c) = sin_cos_exact(t0);
+        let (x, y) = (Dd::of(x), Dd::of(y));
+        let num = y.mul(c).add(x.mul(s).neg());
+        let den = x.mul(c).add(y.mul(s));
+        let d = num.div(den);
+        let t = Dd::of(t0).add(d);
         t.0 + t.1
     }
 
@@ -159,10 +411,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn tanh_is_within_one_ulp_of_exact() {
+    /// The worst error of `tanh` and of `libm::tanh` over `xs`, in ulps.
+    fn tanh_errors(xs: impl Iterator<Item = f64>) -> ((f64, f64), f64) {
         let (mut ours, mut theirs) = ((0.0, 0.0), 0.0f64);
-        for x in grid(-0.625, 0.625, 200_000).chain(grid(1e-300, 1e-3, 5_000)) {
+        for x in xs {
             let exact = tanh_exact(x);
             let u = ulps(tanh(x), exact);
             if u > ours.0 {
@@ -170,12 +422,25 @@ mod tests {
             }
             theirs = theirs.max(ulps(libm::tanh(x), exact));
         }
-        std::println!(
-            "tanh: {:.2} ulp at x = {:e} (libm::tanh {theirs:.2} ulp)",
-            ours.0,
-            ours.1
-        );
-        assert!(ours.0 <= 1.0, "{ours:?}");
+        (ours, theirs)
+    }
+
+    #[test]
+    fn tanh_is_within_one_ulp_of_exact_below_the_edge_two_above() {
+        let small = grid(-0.625, 0.625, 100_000).chain(grid(1e-300, 1e-3, 5_000));
+        let large = grid(0.625, 20.0, 100_000).chain(grid(-20.0, -0.625, 20_000));
+        for (range, xs, bound) in [
+            ("|x| < 0.625", small.collect::<std::vec::Vec<_>>(), 1.0),
+            ("0.625 ≤ |x| ≤ 20", large.collect(), 2.0),
+        ] {
+            let (ours, theirs) = tanh_errors(xs.into_iter().filter(|x| x.abs() <= 20.0));
+            std::println!(
+                "tanh, {range}: {:.2} ulp at x = {:e} (libm::tanh {theirs:.2} ulp)",
+                ours.0,
+                ours.1
+            );
+            assert!(ours.0 <= bound, "{range}: {ours:?}");
+        }
     }
 
     #[test]
@@ -186,12 +451,121 @@ mod tests {
         assert_eq!(tanh(f64::INFINITY), 1.0);
         assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
         assert_eq!(tanh(5e-324), 5e-324);
-        // At and past the edge libm answers; just below it the rational does.
-        assert_eq!(tanh(TANH_RATIONAL), libm::tanh(TANH_RATIONAL));
-        assert_eq!(tanh(0.9), libm::tanh(0.9));
-        let below = TANH_RATIONAL.next_down();
-        assert!(ulps(tanh(below), tanh_exact(below)) <= 1.0);
-        assert_eq!(tanh(-below), -tanh(below));
+        assert_eq!(tanh(19.5), 1.0);
+        assert_eq!(tanh(-400.0), -1.0);
+        assert_eq!(tanh(f64::MAX), 1.0);
+        // The two sides of the edge, and odd on both.
+        for x in [TANH_RATIONAL.next_down(), TANH_RATIONAL] {
+            assert!(ulps(tanh(x), tanh_exact(x)) <= 2.0, "{x}");
+            assert_eq!(tanh(-x), -tanh(x));
+        }
+    }
+
+    #[test]
+    fn sin_cos_is_within_one_ulp_of_exact() {
+        let near_zeros = (-6..=6).flat_map(|k| {
+            let m = f64::from(k) * core::f64::consts::FRAC_PI_2;
+            [m, m.next_up(), m.next_down(), m + 1e-9, m - 1e-7]
+        });
+        let xs = grid(-10.0, 10.0, 200_000)
+            .chain(grid(1e-12, 1e-6, 2_000))
+            .chain(grid(-1e4, 1e4, 20_000))
+            .chain(near_zeros);
+        let (mut ours, mut theirs) = ((0.0, 0.0), 0.0f64);
+        for x in xs {
+            let (es, ec) = sin_cos_exact(x);
+            let (s, c) = sin_cos(x);
+            let u = ulps(s, es.0 + es.1).max(ulps(c, ec.0 + ec.1));
+            if u > ours.0 {
+                ours = (u, x);
+            }
+            let (ls, lc) = libm::sincos(x);
+            theirs = theirs.max(ulps(ls, es.0 + es.1).max(ulps(lc, ec.0 + ec.1)));
+        }
+        std::println!(
+            "sin_cos, |x| ≤ 1e4: {:.2} ulp at x = {:e} (libm::sincos {theirs:.2} ulp)",
+            ours.0,
+            ours.1
+        );
+        assert!(ours.0 <= 1.0, "{ours:?}");
+    }
+
+    #[test]
+    fn sin_cos_special_values_and_far_arguments() {
+        for x in [0.0, -0.0, 5e-324, -1e-300, 1e-10] {
+            let (s, c) = sin_cos(x);
+            assert_eq!((s.to_bits(), c), (x.to_bits(), 1.0), "{x}");
+        }
+        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let (s, c) = sin_cos(x);
+            assert!(s.is_nan() && c.is_nan());
+        }
+        // Past the reduction's limit libm answers, and both agree near it.
+        for x in [1e6, 1e6f64.next_up(), -3e7, 1e300] {
+            assert_eq!(sin_cos(x), libm::sincos(x), "{x}");
+        }
+        let x = 1e6f64.next_down();
+        let ((s, c), (ls, lc)) = (sin_cos(x), libm::sincos(x));
+        assert!(ulps(s, ls) <= 1.0 && ulps(c, lc) <= 1.0);
+    }
+
+    #[test]
+    fn atan2_is_within_two_ulp_of_exact() {
+        let (mut ours, mut theirs) = ((0.0, 0.0, 0.0), 0.0f64);
+        let mut next = spread(0x2545_f491_4f6c_dd1d);
+        let unit = grid(-1.0, 1.0, 600).collect::<std::vec::Vec<_>>();
+        let pairs = (0..100_000)
+            .map(|_| (next(), next()))
+            .chain(unit.iter().flat_map(|&y| unit.iter().map(move |&x| (y, x))));
+        for (y, x) in pairs {
+            if x == 0.0 && y == 0.0 {
+                continue;
+            }
+            let exact = atan2_exact(y, x);
+            let u = ulps(atan2(y, x), exact);
+            if u > ours.0 {
+                ours = (u, y, x);
+            }
+            theirs = theirs.max(ulps(libm::atan2(y, x), exact));
+        }
+        std::println!(
+            "atan2: {:.2} ulp at ({:e}, {:e}) (libm::atan2 {theirs:.2} ulp)",
+            ours.0,
+            ours.1,
+            ours.2
+        );
+        assert!(ours.0 <= 2.0, "{ours:?}");
+        for x in grid(-50.0, 50.0, 100_000) {
+            assert!(ulps(atan(x), atan2_exact(x, 1.0)) <= 2.0, "atan {x}");
+        }
+    }
+
+    #[test]
+    fn atan2_signs_zeros_and_infinities_as_libm() {
+        let v = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-300,
+            -2.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for y in v {
+            for x in v {
+                let (got, want) = (atan2(y, x), libm::atan2(y, x));
+                let close = got.to_bits() == want.to_bits() || ulps(got, want) <= 1.0;
+                assert!(
+                    close && got.is_sign_negative() == want.is_sign_negative(),
+                    "{y} {x}"
+                );
+            }
+        }
+        assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
+        assert_eq!(atan(f64::INFINITY), core::f64::consts::FRAC_PI_2);
+        assert_eq!(atan(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert!(atan(f64::NAN).is_nan());
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //!
 //! Every transcendental function the controller uses goes through [`Real`], never
 //! through std's inherent float methods, so that a host build and a microcontroller
-//! build compute the same bits. The `f64` implementation calls `libm` (with the short
-//! paths of [`f64math`](crate::f64math) for `tanh` and `hypot`); the `f32` one
+//! build compute the same bits. The `f64` implementation calls
+//! [`f64math`](crate::f64math) (its own kernels, `libm` behind them) and `libm`; the `f32` one
 //! calls the f32-native [`fastmath`](crate::fastmath) functions (plain `f32`
 //! arithmetic, no `f64` inside, no FMA), fast on single-precision FPUs and
 //! bit-identical on every IEEE-754 target.
@@ -163,24 +163,23 @@ impl Real for f64 {
         n as f64
     }
     fn sin(self) -> Self {
-        libm::sin(self)
+        crate::f64math::sin_cos(self).0
     }
     fn cos(self) -> Self {
-        libm::cos(self)
+        crate::f64math::sin_cos(self).1
     }
-    /// One argument reduction for both (libm's `sincos`: the same kernels as `sin`
-    /// and `cos`, so the same bits).
+    /// One argument reduction for both (the same bits as `sin` and `cos`).
     fn sin_cos(self) -> (Self, Self) {
-        libm::sincos(self)
+        crate::f64math::sin_cos(self)
     }
     fn tan(self) -> Self {
         libm::tan(self)
     }
     fn atan(self) -> Self {
-        libm::atan(self)
+        crate::f64math::atan(self)
     }
     fn atan2(self, x: Self) -> Self {
-        libm::atan2(self, x)
+        crate::f64math::atan2(self, x)
     }
     fn tanh(self) -> Self {
         crate::f64math::tanh(self)
