@@ -138,7 +138,8 @@ const COS: [f64; 6] = [
 /// `c[0] z⁵ + … + c[5]` by Horner's rule.
 #[inline(always)]
 fn horner(c: &[f64; 6], z: f64) -> f64 {
-    c.iter().fold(0.0, |acc, &k| acc * z + k)
+    let [c0, c1, c2, c3, c4, c5] = *c;
+    ((((c0 * z + c1) * z + c2) * z + c3) * z + c4) * z + c5
 }
 
 /// sin r and cos r for |r| ≤ π/4 (a little beyond, from rounding). The cosine keeps
@@ -178,7 +179,8 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(a <= REDUCTION_LIMIT) {
         return libm::sincos(x);
     }
-    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let shifted = x * core::f64::consts::FRAC_2_PI + ROUND;
+    let k = shifted - ROUND;
     let [p1, p2, p3] = PIO2;
     // r + tail = x − k π/2: `x − k·P1` is exact (Sterbenz), the next difference's
     // rounding error is kept in the tail, and so is the third part.
@@ -187,8 +189,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let r = t - w;
     let tail = ((t - r) - w) - k * p3;
     let (s, c) = kernels_with_tail(r, tail);
-    // |k| ≤ 2²⁰: exact as an integer.
-    match (k as i64) & 3 {
+    // The last bits of `shifted` are k's two's complement (1.5·2⁵² is a multiple
+    // of 4): the quadrant without a conversion.
+    match shifted.to_bits() & 3 {
         0 => (s, c),
         1 => (c, -s),
         2 => (-s, -c),
