@@ -49,8 +49,8 @@ const TANH_Q: [f64; 3] = [
 ];
 
 /// Hyperbolic tangent: `x + x³ P(x²)/Q(x²)` for 0 < |x| < 0.625, `1 − 2/(e^{2|x|} + 1)`
-/// with the sign of `x` at and above (1 from |x| ≈ 19 on, and for ±∞); ±0 and NaN
-/// are returned as they are.
+/// with the sign of `x` at and above (±1 from |x| = 19.1 on, where that is the
+/// correctly rounded result, and for ±∞); ±0 and NaN are returned as they are.
 #[inline]
 pub fn tanh(x: f64) -> f64 {
     let z = x * x;
@@ -64,8 +64,12 @@ pub fn tanh(x: f64) -> f64 {
         let q = ((z + q0) * z + q1) * z + q2;
         x + x * z * (p / q)
     } else if z >= TANH_RATIONAL * TANH_RATIONAL {
-        // e^{2|x|} overflows to ∞ past |x| ≈ 354, which gives exactly 1.
-        let y = 1.0 - 2.0 / (libm::exp(2.0 * libm::fabs(x)) + 1.0);
+        let a = libm::fabs(x);
+        let y = if a < TANH_ONE {
+            1.0 - 2.0 / (exp_moderate(2.0 * a) + 1.0)
+        } else {
+            1.0
+        };
         if x < 0.0 {
             -y
         } else {
@@ -74,6 +78,48 @@ pub fn tanh(x: f64) -> f64 {
     } else {
         x // NaN
     }
+}
+
+/// From this magnitude on tanh rounds to ±1: `2 e^{−2|x|}` is below half an ulp of 1.
+const TANH_ONE: f64 = 19.1;
+
+/// ln 2 in two parts: the first has 32 significant bits, so `k·LN2[0]` is exact for
+/// the |k| < 2²⁰ of [`exp_moderate`].
+const LN2: [f64; 2] = [
+    6.931_471_803_691_238_164_90e-1,
+    1.908_214_929_270_587_700_02e-10,
+];
+
+/// `1/n!` for n = 13 down to 2: the Taylor series of `e^r` past `1 + r`.
+const EXP_TAYLOR: [f64; 12] = [
+    1.0 / 6_227_020_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+];
+
+/// `e^v` for 0 ≤ v ≤ 40 (what [`tanh`] needs): `v = k ln 2 + r` with |r| ≤ ln 2 / 2,
+/// the Taylor series of `e^r` to degree 13 (its remainder below 1e-17 of the sum),
+/// times 2^k from the exponent bits.
+#[inline(always)]
+fn exp_moderate(v: f64) -> f64 {
+    let shifted = v * core::f64::consts::LOG2_E + ROUND;
+    let k = shifted - ROUND;
+    let r = (v - k * LN2[0]) - k * LN2[1];
+    let [first, rest @ ..] = &EXP_TAYLOR;
+    let p = rest.iter().fold(*first, |acc, &c| acc * r + c);
+    let e = 1.0 + (r + r * r * p);
+    // 0 ≤ k ≤ 58, the last bits of `shifted`: 2^k is normal, biased exponent k + 1023.
+    let k = shifted.to_bits().wrapping_sub(ROUND.to_bits());
+    e * f64::from_bits((k + 1023) << 52)
 }
 
 /// The open interval of `x² + y²` in which [`hypot`] returns `sqrt(x² + y²)` at once:
@@ -446,6 +492,30 @@ mod tests {
         }
     }
 
+    /// e^v in double-double by its power series (0 ≤ v ≤ 40: 160 terms).
+    fn exp_exact(v: f64) -> f64 {
+        let (mut term, mut sum) = (Dd::of(1.0), Dd::of(1.0));
+        for n in 1..=160u32 {
+            term = term.mul(Dd::of(v)).div(Dd::of(f64::from(n)));
+            sum = sum.add(term);
+        }
+        sum.0 + sum.1
+    }
+
+    #[test]
+    fn exp_moderate_is_within_one_ulp_of_exact() {
+        let mut worst = (0.0, 0.0);
+        for v in grid(0.0, 40.0, 100_000) {
+            let u = ulps(exp_moderate(v), exp_exact(v));
+            if u > worst.0 {
+                worst = (u, v);
+            }
+        }
+        std::println!("exp (tanh's): {:.2} ulp at v = {:e}", worst.0, worst.1);
+        assert!(worst.0 <= 1.0, "{worst:?}");
+        assert_eq!(exp_moderate(0.0), 1.0);
+    }
+
     #[test]
     fn tanh_special_values_and_edge() {
         assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
@@ -455,6 +525,9 @@ mod tests {
         assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
         assert_eq!(tanh(5e-324), 5e-324);
         assert_eq!(tanh(19.5), 1.0);
+        // The first ±1 is the correctly rounded result, and the last below it too.
+        assert_eq!(tanh(TANH_ONE), 1.0);
+        assert_eq!(tanh(TANH_ONE.next_down()), tanh_exact(TANH_ONE.next_down()));
         assert_eq!(tanh(-400.0), -1.0);
         assert_eq!(tanh(f64::MAX), 1.0);
         // The two sides of the edge, and odd on both.

@@ -39,6 +39,8 @@ pub struct ControllerModel {
     /// importer passes the same list at every communication point, which then skips
     /// the per-value lookups.
     plan: SetPlan,
+    /// The same for [`Model::get_reals_in_place`]: its last list, resolved.
+    get_plan: GetPlan,
     reference: Reference<f64>,
     initial_reference: Reference<f64>,
     out: Output<f64>,
@@ -60,6 +62,7 @@ impl ControllerModel {
         let cfg = fleet.config;
         let ctl = Controller::new(cfg).map_err(ModelError::InvalidFleet)?;
         let table = table::build(Kind::Controller, fleet);
+        let n_vars = table.vars.len();
         let measured = cfg.robots().len() * STATE_VALUES;
         let mut initial_reference = Reference::zero();
         for (v, b) in table.vars.iter().zip(&table.binds) {
@@ -80,6 +83,7 @@ impl ControllerModel {
             measured,
             undo: vec![0.0; measured],
             plan: SetPlan::with_capacity(measured),
+            get_plan: GetPlan::with_capacity(n_vars),
             reference: initial_reference,
             initial_reference,
             out: Output::zero(),
@@ -461,6 +465,63 @@ impl SetPlan {
     }
 }
 
+/// A resolved `fmi2GetReal` reference list: the list, the index in
+/// [`ControllerModel::values`] of each of its numbers, and whether one is a command
+/// (the step of the point runs first).
+struct GetPlan {
+    vrs: Vec<u32>,
+    slots: Vec<u32>,
+    commands: bool,
+}
+
+impl GetPlan {
+    /// An empty plan for lists of up to `capacity` references (allocated here: the
+    /// plan never grows).
+    fn with_capacity(capacity: usize) -> Self {
+        GetPlan {
+            vrs: Vec::with_capacity(capacity),
+            slots: Vec::with_capacity(capacity),
+            commands: false,
+        }
+    }
+
+    /// The plan is for this list (a plan is never empty).
+    fn covers(&self, vrs: &[u32]) -> bool {
+        !self.vrs.is_empty() && self.vrs.as_slice() == vrs
+    }
+
+    /// Reads the plan's numbers from `values` into `out`.
+    fn read(&self, values: &[f64], out: &mut [f64]) {
+        for (o, &i) in out.iter_mut().zip(&self.slots) {
+            if let Some(&v) = values.get(i as usize) {
+                *o = v;
+            }
+        }
+    }
+
+    /// Resolves `vrs`, a list just read in full through `slots` (with a command
+    /// among its numbers if `commands`), into the plan; a list longer than the
+    /// capacity leaves no plan.
+    fn record(&mut self, vrs: &[u32], slots: &[u32], commands: bool) {
+        self.vrs.clear();
+        self.slots.clear();
+        if vrs.len() > self.vrs.capacity() {
+            return;
+        }
+        for &vr in vrs {
+            match slots.get(vr as usize) {
+                Some(&i) if i != NO_SLOT => self.slots.push(i),
+                _ => {
+                    self.slots.clear();
+                    return;
+                }
+            }
+        }
+        self.vrs.extend_from_slice(vrs);
+        self.commands = commands;
+    }
+}
+
 /// Every number is finite: the exponent field of none is all ones (one integer
 /// `or` per number, which the compiler vectorises).
 fn all_finite(vals: &[f64]) -> bool {
@@ -667,8 +728,17 @@ impl Model for ControllerModel {
         // read as they are, the commands after the step of this point.
         let n = vrs.len();
         let out = out.get_mut(..n)?;
+        if self.get_plan.covers(vrs) {
+            let r = match self.get_plan.commands {
+                true => self.compute(t),
+                false => Ok(()),
+            };
+            self.get_plan.read(&self.values, out);
+            return Some(r);
+        }
         let done = self.get_slots(vrs, out, false);
         if done == n {
+            self.get_plan.record(vrs, &self.slots, false);
             return Some(Ok(()));
         }
         let next = vrs.get(done).and_then(|&vr| self.slots.get(vr as usize))?;
@@ -677,7 +747,11 @@ impl Model for ControllerModel {
         }
         let r = self.compute(t);
         let rest = self.get_slots(vrs.get(done..)?, out.get_mut(done..)?, true);
-        (done + rest == n).then_some(r)
+        if done + rest != n {
+            return None;
+        }
+        self.get_plan.record(vrs, &self.slots, true);
+        Some(r)
     }
 
     fn set_real(&mut self, vr: usize, v: f64) -> Result<(), ModelError> {
@@ -988,6 +1062,67 @@ mod tests {
             assert_eq!(m.plan.vrs, vrs);
             assert_eq!(bits(&read(&mut m, &vrs)), bits(&vals));
         }
+    }
+
+    /// A get list given again takes its plan: commands of the step on the states
+    /// set since (the step runs first), states alone without a step, a reference
+    /// twice read twice; a list with a value that has no slot is declined and
+    /// leaves the plan; a new list replaces it.
+    #[test]
+    fn a_repeated_get_list_takes_its_plan() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (fleet, mut m, states) = perturbed(include_str!("../../examples/fleets/paper-4.toml"));
+        let (vrs, vals) = signals(&m, state_index, &states, &Output::zero());
+        let (cmds, _) = signals(&m, command_index, &states, &Output::zero());
+        let commands_at = |m: &ControllerModel, states: &[RobotState<f64>], t: f64| {
+            let mut ctl = Controller::new(fleet.config).unwrap();
+            let mut out = Output::zero();
+            ctl.step(t, states, None, &mut out).unwrap();
+            signals(m, command_index, states, &out).1
+        };
+        let t = 0.25;
+        let mut got = vec![f64::NAN; cmds.len()];
+        for later in [false, true] {
+            let now: Vec<RobotState<f64>> = match later {
+                false => states.clone(),
+                true => states
+                    .iter()
+                    .map(|s| RobotState {
+                        pose: s.pose.map(|p| p + 0.01),
+                        ..*s
+                    })
+                    .collect(),
+            };
+            let vals: Vec<f64> = signals(&m, state_index, &now, &Output::zero()).1;
+            assert!(m.set_reals_in_place(&vrs, &vals));
+            assert_eq!(m.get_reals_in_place(&cmds, &mut got, t), Some(Ok(())));
+            assert_eq!(m.get_plan.vrs, cmds);
+            assert!(m.get_plan.commands);
+            assert_eq!(bits(&got), bits(&commands_at(&m, &now, t)), "{later}");
+        }
+        // States alone: no step (the cache stays empty after a set).
+        assert!(m.set_reals_in_place(&vrs, &vals));
+        let mut read = vec![f64::NAN; vrs.len()];
+        for _ in 0..2 {
+            assert_eq!(m.get_reals_in_place(&vrs, &mut read, t), Some(Ok(())));
+            assert_eq!(bits(&read), bits(&vals));
+            assert!(!m.get_plan.commands && m.cache.is_none());
+        }
+        // Twice the same reference, a command before a state.
+        let twice = [cmds[0], vrs[1], cmds[0]];
+        let mut three = [f64::NAN; 3];
+        for _ in 0..2 {
+            assert_eq!(m.get_reals_in_place(&twice, &mut three, t), Some(Ok(())));
+            assert_eq!(three[1], vals[1]);
+            assert_eq!(three[0].to_bits(), three[2].to_bits());
+        }
+        assert_eq!(m.get_plan.vrs, twice);
+        let param = first_param(&m) as u32;
+        assert_eq!(
+            m.get_reals_in_place(&[cmds[0], param], &mut three[..2], t),
+            None
+        );
+        assert_eq!(m.get_plan.vrs, twice);
     }
 
     /// Finite is every number whose exponent field is not all ones: zeros,
