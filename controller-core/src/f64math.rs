@@ -12,7 +12,8 @@
 //!   π in two parts; `libm::atan2` for infinities, NaN and (0, 0).
 //! - [`tanh`] (the eq. 7 and eq. 8 saturations): below |x| = 0.625 (small errors,
 //!   the tracking regime) the Cephes rational in x² instead of `expm1` and a
-//!   division; at and above, one `libm::exp` and one division.
+//!   division; up to 19.1 `1 − 2/(e^{2|x|} + 1)` with an exponential of its own (a
+//!   reduction by ln 2 and the Taylor series to degree 13); ±1 beyond.
 //! - [`hypot`]: `sqrt(x² + y²)` at once where neither square can overflow or lose
 //!   precision to underflow; elsewhere `libm::hypot`.
 //!
@@ -26,6 +27,7 @@
 //! | [`sin_cos`] | \|x\| ≤ 1e4, zeros of sin and cos included | 1 ulp | 1 ulp | 1 ulp |
 //! | [`atan2`] | magnitudes 1e-150…1e150, and the unit square | 2 ulp | 2 ulp | 1 ulp |
 //! | [`tanh`] | \|x\| < 0.625 / 0.625 ≤ \|x\| ≤ 20 | 1 ulp / 1 ulp | 1 ulp / 2 ulp | 2 ulp / 1 ulp |
+//! | `e^v` of [`tanh`] | 0 ≤ v ≤ 40 | 1 ulp | 1 ulp | – |
 //! | [`hypot`] | magnitudes 1e-150…1e150 | 1 ulp | 1 ulp | 1 ulp |
 
 // The coefficients are written with the digits they were published with.
