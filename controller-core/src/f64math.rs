@@ -462,38 +462,6 @@ mod tests {
         }
     }
 
-    /// The worst error of `tanh` and of `libm::tanh` over `xs`, in ulps.
-    fn tanh_errors(xs: impl Iterator<Item = f64>) -> ((f64, f64), f64) {
-        let (mut ours, mut theirs) = ((0.0, 0.0), 0.0f64);
-        for x in xs {
-            let exact = tanh_exact(x);
-            let u = ulps(tanh(x), exact);
-            if u > ours.0 {
-                ours = (u, x);
-            }
-            theirs = theirs.max(ulps(libm::tanh(x), exact));
-        }
-        (ours, theirs)
-    }
-
-    #[test]
-    fn tanh_is_within_one_ulp_of_exact_below_the_edge_two_above() {
-        let small = grid(-0.625, 0.625, 100_000).chain(grid(1e-300, 1e-3, 5_000));
-        let large = grid(0.625, 20.0, 100_000).chain(grid(-20.0, -0.625, 20_000));
-        for (range, xs, bound) in [
-            ("|x| < 0.625", small.collect::<std::vec::Vec<_>>(), 1.0),
-            ("0.625 ≤ |x| ≤ 20", large.collect(), 2.0),
-        ] {
-            let (ours, theirs) = tanh_errors(xs.into_iter().filter(|x| x.abs() <= 20.0));
-            std::println!(
-                "tanh, {range}: {:.2} ulp at x = {:e} (libm::tanh {theirs:.2} ulp)",
-                ours.0,
-                ours.1
-            );
-            assert!(ours.0 <= bound, "{range}: {ours:?}");
-        }
-    }
-
     /// e^v in double-double by its power series (0 ≤ v ≤ 40: 160 terms).
     fn exp_exact(v: f64) -> f64 {
         let (mut term, mut sum) = (Dd::of(1.0), Dd::of(1.0));
@@ -504,18 +472,54 @@ mod tests {
         sum.0 + sum.1
     }
 
+    /// The worst error of `ours` over `points` against `exact`, in ulps, where it is,
+    /// and the worst of `theirs` (`libm`) on the same points; printed, and `ours`
+    /// asserted within `bound`. Each function gives its results as an array.
+    fn check<P: Copy + core::fmt::Debug, const N: usize>(
+        what: &str,
+        points: impl Iterator<Item = P>,
+        ours: impl Fn(P) -> [f64; N],
+        theirs: impl Fn(P) -> [f64; N],
+        exact: impl Fn(P) -> [f64; N],
+        bound: f64,
+    ) {
+        let (mut worst, mut at, mut libm_worst) = (0.0f64, None, 0.0f64);
+        for p in points {
+            let e = exact(p);
+            let err = |got: [f64; N]| (0..N).map(|i| ulps(got[i], e[i])).fold(0.0, f64::max);
+            let u = err(ours(p));
+            if u > worst {
+                (worst, at) = (u, Some(p));
+            }
+            libm_worst = libm_worst.max(err(theirs(p)));
+        }
+        std::println!("{what}: {worst:.2} ulp at {at:?} (libm {libm_worst:.2} ulp)");
+        assert!(worst <= bound, "{what}: {worst} ulp at {at:?}");
+    }
+
     #[test]
     fn exp_moderate_is_within_one_ulp_of_exact() {
-        let mut worst = (0.0, 0.0);
-        for v in grid(0.0, 40.0, 100_000) {
-            let u = ulps(exp_moderate(v), exp_exact(v));
-            if u > worst.0 {
-                worst = (u, v);
-            }
-        }
-        std::println!("exp (tanh's): {:.2} ulp at v = {:e}", worst.0, worst.1);
-        assert!(worst.0 <= 1.0, "{worst:?}");
+        let points = grid(0.0, 40.0, 100_000);
+        let (ours, theirs) = (|v| [exp_moderate(v)], |v| [libm::exp(v)]);
+        check(
+            "exp (tanh's)",
+            points,
+            ours,
+            theirs,
+            |v| [exp_exact(v)],
+            1.0,
+        );
         assert_eq!(exp_moderate(0.0), 1.0);
+    }
+
+    #[test]
+    fn tanh_is_within_one_ulp_of_exact_below_the_edge_two_above() {
+        let small = grid(-0.625, 0.625, 100_000).chain(grid(1e-300, 1e-3, 5_000));
+        let large = grid(0.625, 20.0, 100_000).chain(grid(-20.0, -0.625, 20_000));
+        let (ours, theirs, exact) = (|x| [tanh(x)], |x| [libm::tanh(x)], |x| [tanh_exact(x)]);
+        let small = small.filter(|x: &f64| x.abs() < TANH_RATIONAL);
+        check("tanh, |x| < 0.625", small, ours, theirs, exact, 1.0);
+        check("tanh, 0.625 ≤ |x| ≤ 20", large, ours, theirs, exact, 2.0);
     }
 
     #[test]
@@ -549,23 +553,12 @@ mod tests {
             .chain(grid(1e-12, 1e-6, 2_000))
             .chain(grid(-1e4, 1e4, 20_000))
             .chain(near_zeros);
-        let (mut ours, mut theirs) = ((0.0, 0.0), 0.0f64);
-        for x in xs {
-            let (es, ec) = sin_cos_exact(x);
-            let (s, c) = sin_cos(x);
-            let u = ulps(s, es.0 + es.1).max(ulps(c, ec.0 + ec.1));
-            if u > ours.0 {
-                ours = (u, x);
-            }
-            let (ls, lc) = libm::sincos(x);
-            theirs = theirs.max(ulps(ls, es.0 + es.1).max(ulps(lc, ec.0 + ec.1)));
-        }
-        std::println!(
-            "sin_cos, |x| ≤ 1e4: {:.2} ulp at x = {:e} (libm::sincos {theirs:.2} ulp)",
-            ours.0,
-            ours.1
-        );
-        assert!(ours.0 <= 1.0, "{ours:?}");
+        let exact = |x| {
+            let (s, c) = sin_cos_exact(x);
+            [s.0 + s.1, c.0 + c.1]
+        };
+        let (ours, theirs) = (|x| sin_cos(x).into(), |x| libm::sincos(x).into());
+        check("sin_cos, |x| ≤ 1e4", xs, ours, theirs, exact, 1.0);
     }
 
     #[test]
@@ -589,30 +582,22 @@ mod tests {
 
     #[test]
     fn atan2_is_within_two_ulp_of_exact() {
-        let (mut ours, mut theirs) = ((0.0, 0.0, 0.0), 0.0f64);
         let mut next = spread(0x2545_f491_4f6c_dd1d);
         let unit = grid(-1.0, 1.0, 600).collect::<std::vec::Vec<_>>();
         let pairs = (0..100_000)
             .map(|_| (next(), next()))
-            .chain(unit.iter().flat_map(|&y| unit.iter().map(move |&x| (y, x))));
-        for (y, x) in pairs {
-            if x == 0.0 && y == 0.0 {
-                continue;
-            }
-            let exact = atan2_exact(y, x);
-            let u = ulps(atan2(y, x), exact);
-            if u > ours.0 {
-                ours = (u, y, x);
-            }
-            theirs = theirs.max(ulps(libm::atan2(y, x), exact));
-        }
-        std::println!(
-            "atan2: {:.2} ulp at ({:e}, {:e}) (libm::atan2 {theirs:.2} ulp)",
-            ours.0,
-            ours.1,
-            ours.2
+            .chain(unit.iter().flat_map(|&y| unit.iter().map(move |&x| (y, x))))
+            .filter(|&(y, x)| x != 0.0 || y != 0.0);
+        let ours = |(y, x)| [atan2(y, x)];
+        let theirs = |(y, x)| [libm::atan2(y, x)];
+        check(
+            "atan2",
+            pairs,
+            ours,
+            theirs,
+            |(y, x)| [atan2_exact(y, x)],
+            2.0,
         );
-        assert!(ours.0 <= 2.0, "{ours:?}");
         for x in grid(-50.0, 50.0, 100_000) {
             assert!(ulps(atan(x), atan2_exact(x, 1.0)) <= 2.0, "atan {x}");
         }
@@ -648,24 +633,17 @@ mod tests {
 
     #[test]
     fn hypot_is_within_one_ulp_of_exact() {
-        let (mut ours, mut theirs) = ((0.0, 0.0, 0.0), 0.0f64);
         let mut next = spread(0x9e37_79b9_7f4a_7c15);
-        for _ in 0..200_000 {
-            let (x, y) = (next(), next());
-            let exact = hypot_exact(x, y);
-            let u = ulps(hypot(x, y), exact);
-            if u > ours.0 {
-                ours = (u, x, y);
-            }
-            theirs = theirs.max(ulps(libm::hypot(x, y), exact));
-        }
-        std::println!(
-            "hypot: {:.2} ulp at ({:e}, {:e}) (libm::hypot {theirs:.2} ulp)",
-            ours.0,
-            ours.1,
-            ours.2
+        let pairs = (0..200_000).map(|_| (next(), next()));
+        let (ours, theirs) = (|(x, y)| [hypot(x, y)], |(x, y)| [libm::hypot(x, y)]);
+        check(
+            "hypot",
+            pairs,
+            ours,
+            theirs,
+            |(x, y)| [hypot_exact(x, y)],
+            1.0,
         );
-        assert!(ours.0 <= 1.0, "{ours:?}");
     }
 
     #[test]
