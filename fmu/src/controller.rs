@@ -38,7 +38,7 @@ pub struct ControllerModel {
     /// The last reference list [`Model::set_reals_in_place`] stored, resolved: an
     /// importer passes the same list at every communication point, which then skips
     /// the per-value lookups.
-    plan: SetPlan,
+    set_plan: SetPlan,
     /// The same for [`Model::get_reals_in_place`]: its last list, resolved.
     get_plan: GetPlan,
     reference: Reference<f64>,
@@ -82,7 +82,7 @@ impl ControllerModel {
             values: initial_values(&cfg),
             measured,
             undo: vec![0.0; measured],
-            plan: SetPlan::with_capacity(measured),
+            set_plan: SetPlan::with_capacity(measured),
             get_plan: GetPlan::with_capacity(n_vars),
             reference: initial_reference,
             initial_reference,
@@ -701,11 +701,11 @@ impl Model for ControllerModel {
     }
 
     fn set_reals_in_place(&mut self, vrs: &[u32], vals: &[f64]) -> bool {
-        if vrs.len() == vals.len() && self.plan.covers(vrs) {
+        if vrs.len() == vals.len() && self.set_plan.covers(vrs) {
             let Some(states) = self.values.get_mut(..self.measured) else {
                 return false;
             };
-            if !self.plan.store(vals, states) {
+            if !self.set_plan.store(vals, states) {
                 return false;
             }
             self.cache = None;
@@ -714,7 +714,7 @@ impl Model for ControllerModel {
         if !self.set_resolving(vrs, vals) {
             return false;
         }
-        self.plan.record(vrs, &self.slots, self.measured);
+        self.set_plan.record(vrs, &self.slots, self.measured);
         true
     }
 
@@ -1016,7 +1016,7 @@ mod tests {
     /// stores nothing and keeps the plan, as a refused new list does; a reference
     /// given twice is stored last on both paths; a new list replaces the plan.
     #[test]
-    fn a_repeated_list_takes_its_plan() {
+    fn a_repeated_set_list_takes_its_plan() {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for text in [
             include_str!("../../examples/fleets/dual-arm.toml"),
@@ -1030,11 +1030,11 @@ mod tests {
                 got
             };
             assert!(m.set_reals_in_place(&vrs, &vals));
-            assert_eq!(m.plan.vrs, vrs);
+            assert_eq!(m.set_plan.vrs, vrs);
             let runs: Vec<(usize, usize)> = (fleet.config.robots().iter().enumerate())
                 .map(|(r, rc)| (r * STATE_VALUES, 3 + rc.n_arms * JOINTS))
                 .collect();
-            assert_eq!(m.plan.runs, runs);
+            assert_eq!(m.set_plan.runs, runs);
             let other: Vec<f64> = vals.iter().map(|v| v * 1.5 + 0.125).collect();
             assert!(m.set_reals_in_place(&vrs, &other));
             assert_eq!(bits(&read(&mut m, &vrs)), bits(&other));
@@ -1049,7 +1049,7 @@ mod tests {
                 }
             }
             assert!(!m.set_reals_in_place(&[vrs[0], u32::MAX], &[1.0, 2.0]));
-            assert_eq!(m.plan.vrs, vrs);
+            assert_eq!(m.set_plan.vrs, vrs);
             assert_eq!(bits(&m.values), bits(&before));
 
             let (x, y) = (vrs[0], vrs[1]);
@@ -1057,9 +1057,9 @@ mod tests {
                 assert!(m.set_reals_in_place(&[x, y, x], &[1.0, 2.0, 3.0]));
                 assert_eq!(read(&mut m, &[x, y]), [3.0, 2.0]);
             }
-            assert_eq!(m.plan.runs, [(0, 2), (0, 1)]);
+            assert_eq!(m.set_plan.runs, [(0, 2), (0, 1)]);
             assert!(m.set_reals_in_place(&vrs, &vals));
-            assert_eq!(m.plan.vrs, vrs);
+            assert_eq!(m.set_plan.vrs, vrs);
             assert_eq!(bits(&read(&mut m, &vrs)), bits(&vals));
         }
     }
