@@ -489,14 +489,15 @@ fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
             t,
             "\nAgainst the whole {FOOTPRINT_FLEET} fleet on one M4F (its row in the table \
              above, the Rust firmware, as last written by `cargo xtask footprint`): the costliest robot takes {:.0} % of its instructions per step \
-             ({:.0} / {fi:.0}), {:.0} % of its flash ({} / {ff} B, comanip code) and {:.0} % of \
-             its RAM ({ram} / {fr} B); in steady state (step stack) {:.0} %.",
+             ({:.0} / {fi:.0}) and {:.0} % of its RAM ({ram} / {fr} B), in steady state (step \
+             stack) {:.0} %; the comanip code it links is {} B against the fleet's whole image \
+             of {ff} B ({:.0} %).",
             100.0 * worst.instr / fi,
             worst.instr,
-            100.0 * worst.lib_flash as f64 / ff as f64,
-            worst.lib_flash,
             100.0 * ram as f64 / fr as f64,
             100.0 * (worst.storage + worst.stack_step) as f64 / fr as f64,
+            worst.lib_flash,
+            100.0 * worst.lib_flash as f64 / ff as f64,
         );
     }
     t
