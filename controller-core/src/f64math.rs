@@ -536,6 +536,13 @@ mod tests {
         assert_eq!(tanh(TANH_ONE.next_down()), tanh_exact(TANH_ONE.next_down()));
         assert_eq!(tanh(-400.0), -1.0);
         assert_eq!(tanh(f64::MAX), 1.0);
+        // At the edge the exponential form answers (the rational differs there).
+        let edge = 1.0 - 2.0 / (exp_moderate(2.0 * TANH_RATIONAL) + 1.0);
+        assert_eq!(tanh(TANH_RATIONAL).to_bits(), edge.to_bits());
+        let z = TANH_RATIONAL * TANH_RATIONAL;
+        let p = (TANH_P[0] * z + TANH_P[1]) * z + TANH_P[2];
+        let q = ((z + TANH_Q[0]) * z + TANH_Q[1]) * z + TANH_Q[2];
+        assert_ne!(edge, TANH_RATIONAL + TANH_RATIONAL * z * (p / q));
         // The two sides of the edge, and odd on both.
         for x in [TANH_RATIONAL.next_down(), TANH_RATIONAL] {
             assert!(ulps(tanh(x), tanh_exact(x)) <= 2.0, "{x}");
