@@ -41,6 +41,9 @@ pub struct ControllerModel {
     set_plan: SetPlan,
     /// The same for [`Model::get_reals_in_place`]: its last list, resolved.
     get_plan: GetPlan,
+    /// How many set and get calls took their plan (for the tests).
+    #[cfg(test)]
+    plan_hits: [usize; 2],
     reference: Reference<f64>,
     initial_reference: Reference<f64>,
     out: Output<f64>,
@@ -84,6 +87,8 @@ impl ControllerModel {
             undo: vec![0.0; measured],
             set_plan: SetPlan::with_capacity(measured),
             get_plan: GetPlan::with_capacity(n_vars),
+            #[cfg(test)]
+            plan_hits: [0; 2],
             reference: initial_reference,
             initial_reference,
             out: Output::zero(),
@@ -708,6 +713,10 @@ impl Model for ControllerModel {
             if !self.set_plan.store(vals, states) {
                 return false;
             }
+            #[cfg(test)]
+            {
+                self.plan_hits[0] += 1;
+            }
             self.cache = None;
             return true;
         }
@@ -734,6 +743,10 @@ impl Model for ControllerModel {
                 false => Ok(()),
             };
             self.get_plan.read(&self.values, out);
+            #[cfg(test)]
+            {
+                self.plan_hits[1] += 1;
+            }
             return Some(r);
         }
         let done = self.get_slots(vrs, out, false);
@@ -1029,14 +1042,18 @@ mod tests {
                 assert_eq!(m.get_reals_in_place(vrs, &mut got, 0.0), Some(Ok(())));
                 got
             };
+            assert!(!m.set_plan.covers(&[]) && !m.set_plan.covers(&vrs));
             assert!(m.set_reals_in_place(&vrs, &vals));
             assert_eq!(m.set_plan.vrs, vrs);
+            assert!(m.set_plan.covers(&vrs) && !m.set_plan.covers(&vrs[1..]));
+            assert_eq!(m.plan_hits, [0, 0]);
             let runs: Vec<(usize, usize)> = (fleet.config.robots().iter().enumerate())
                 .map(|(r, rc)| (r * STATE_VALUES, 3 + rc.n_arms * JOINTS))
                 .collect();
             assert_eq!(m.set_plan.runs, runs);
             let other: Vec<f64> = vals.iter().map(|v| v * 1.5 + 0.125).collect();
             assert!(m.set_reals_in_place(&vrs, &other));
+            assert_eq!(m.plan_hits[0], 1);
             assert_eq!(bits(&read(&mut m, &vrs)), bits(&other));
 
             let before = m.values.clone();
@@ -1099,6 +1116,15 @@ mod tests {
             assert_eq!(m.get_plan.vrs, cmds);
             assert!(m.get_plan.commands);
             assert_eq!(bits(&got), bits(&commands_at(&m, &now, t)), "{later}");
+            assert_eq!(m.plan_hits[1], usize::from(later));
+        }
+        // A list as long as the plan's capacity is kept, a longer one not.
+        let capacity = m.get_plan.vrs.capacity();
+        for (len, kept) in [(capacity, true), (capacity + 1, false)] {
+            let long = vec![cmds[0]; len];
+            let mut out = vec![f64::NAN; len];
+            assert_eq!(m.get_reals_in_place(&long, &mut out, t), Some(Ok(())));
+            assert_eq!(m.get_plan.covers(&long), kept, "{len}");
         }
         // States alone: no step (the cache stays empty after a set).
         assert!(m.set_reals_in_place(&vrs, &vals));
@@ -1146,6 +1172,10 @@ mod tests {
             f64::NEG_INFINITY,
         ];
         assert!(all_finite(&finite) && all_finite(&[]));
+        // Two of them (one cannot cancel the other).
+        for (x, y) in not.iter().zip(not.iter().rev()) {
+            assert!(!all_finite(&[1.0, *x, 2.0, *y]), "{x} {y}");
+        }
         for x in not {
             for k in 0..=finite.len() {
                 let mut v = finite.to_vec();
