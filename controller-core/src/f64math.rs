@@ -289,8 +289,8 @@ const FRAC_PI_4_PARTS: [f64; 2] = [core::f64::consts::FRAC_PI_4, 3.061_616_997_8
 const FRAC_PI_2_PARTS: [f64; 2] = [core::f64::consts::FRAC_PI_2, 6.123_233_995_736_766e-17];
 const PI_PARTS: [f64; 2] = [core::f64::consts::PI, 1.224_646_799_147_353_2e-16];
 
-/// Arc tangent, rad: `atan |x|` as [`atan2`] does it, with the sign of `x`;
-/// `libm::atan` for ±∞ and NaN.
+/// Arc tangent, rad: `atan2(x, 1)`, so ±π/2 for ±∞ and NaN for NaN (through
+/// `libm::atan2`).
 #[inline]
 pub fn atan(x: f64) -> f64 {
     atan2(x, 1.0)
