@@ -264,48 +264,55 @@ fn madd_chains(x: f64, y: f64) -> f64 {
     a + b + c + d
 }
 
+/// `Σ f(x)` over `xs`, each argument through `black_box`; inlined into each
+/// benchmark with its `f` (a direct call, as in the step).
+#[inline(always)]
+fn sum_over(xs: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    xs.iter().map(|&x| f(black_box(x))).sum()
+}
+
 fn prim(c: &mut Criterion) {
     let mut g = c.benchmark_group("prim");
     g.bench_function("madd8x1000", |b| {
         b.iter(|| madd_chains(black_box(0.999), black_box(0.001)))
     });
     let xs: Vec<f64> = (0..64).map(|i| 0.1 + 0.05 * i as f64).collect();
+    // Each function of the step's f64 path (`Real for f64`: the core's own
+    // `f64math`) beside the `libm` routine it replaces, over the same 64 arguments:
+    // per call = median / 64.
     g.bench_function("sin_cos", |b| {
         b.iter(|| {
-            let mut s = 0.0;
-            for &x in &xs {
-                let (a, c) = Real::sin_cos(black_box(x));
-                s += a + c;
-            }
-            s
+            sum_over(&xs, |x| {
+                let (s, c) = Real::sin_cos(x);
+                s + c
+            })
+        })
+    });
+    g.bench_function("libm-sincos", |b| {
+        b.iter(|| {
+            sum_over(&xs, |x| {
+                let (s, c) = libm::sincos(x);
+                s + c
+            })
         })
     });
     g.bench_function("atan2", |b| {
-        b.iter(|| {
-            let mut s = 0.0;
-            for &x in &xs {
-                s += Real::atan2(black_box(x), 0.7);
-            }
-            s
-        })
+        b.iter(|| sum_over(&xs, |x| Real::atan2(x, 0.7)))
+    });
+    g.bench_function("libm-atan2", |b| {
+        b.iter(|| sum_over(&xs, |x| libm::atan2(x, 0.7)))
     });
     g.bench_function("tanh", |b| {
-        b.iter(|| {
-            let mut s = 0.0;
-            for &x in &xs {
-                s += Real::tanh(black_box(x - 1.0));
-            }
-            s
-        })
+        b.iter(|| sum_over(&xs, |x| Real::tanh(x - 1.0)))
+    });
+    g.bench_function("libm-tanh", |b| {
+        b.iter(|| sum_over(&xs, |x| libm::tanh(x - 1.0)))
     });
     g.bench_function("hypot", |b| {
-        b.iter(|| {
-            let mut s = 0.0;
-            for &x in &xs {
-                s += Real::hypot(black_box(x), 0.7);
-            }
-            s
-        })
+        b.iter(|| sum_over(&xs, |x| Real::hypot(x, 0.7)))
+    });
+    g.bench_function("libm-hypot", |b| {
+        b.iter(|| sum_over(&xs, |x| libm::hypot(x, 0.7)))
     });
     g.finish();
 }
