@@ -53,13 +53,13 @@ const END: &str = "<!-- footprint:end -->";
 /// A QEMU board: machine, CPU, rustup target.
 #[derive(Clone, Copy)]
 pub(crate) struct Board {
-    label: &'static str,
+    pub(crate) label: &'static str,
     machine: &'static str,
     cpu: &'static str,
     pub(crate) target: &'static str,
     /// Instructions per SysTick tick under `-icount shift=0` (1 ns each): 40 at the
     /// MPS2 boards' 25 MHz, 62.5 at the micro:bit's 16 MHz.
-    instr_per_tick: f64,
+    pub(crate) instr_per_tick: f64,
 }
 
 pub(crate) const M4F: Board = Board {
@@ -88,13 +88,27 @@ impl Build {
     pub(crate) fn target_dir(&self, root: &Path) -> PathBuf {
         root.join("target").join("firmware")
     }
-    fn elf(&self, root: &Path) -> PathBuf {
-        self.target_dir(root)
-            .join(self.board.target)
-            .join("release")
-            .join("comanip-firmware")
-    }
     pub(crate) fn build(&self, root: &Path) -> Result<PathBuf, String> {
+        self.build_in(root, &self.target_dir(root), None)
+    }
+    /// As [`Build::build`] with the release profile's `opt-level` set to `opt_level`
+    /// (`CARGO_PROFILE_RELEASE_OPT_LEVEL`), in a target directory of its own.
+    pub(crate) fn build_at_opt_level(
+        &self,
+        root: &Path,
+        opt_level: &str,
+    ) -> Result<PathBuf, String> {
+        let dir = root
+            .join("target")
+            .join(format!("firmware-opt-{opt_level}"));
+        self.build_in(root, &dir, Some(opt_level))
+    }
+    fn build_in(
+        &self,
+        root: &Path,
+        target_dir: &Path,
+        opt_level: Option<&str>,
+    ) -> Result<PathBuf, String> {
         let dir = root.join("examples").join("firmware");
         let mut cmd = crate::cargo();
         cmd.args([
@@ -104,13 +118,20 @@ impl Build {
             "--target",
             self.board.target,
         ])
-        .env("CARGO_TARGET_DIR", self.target_dir(root))
+        .env("CARGO_TARGET_DIR", target_dir)
         .env("COMANIP_FW_FLEET", &self.fleet)
         .env("COMANIP_FW_STEPS", self.steps.to_string())
         .env_remove("RUSTFLAGS")
-        .env_remove("CARGO_ENCODED_RUSTFLAGS");
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("CARGO_PROFILE_RELEASE_OPT_LEVEL");
+        if let Some(o) = opt_level {
+            cmd.env("CARGO_PROFILE_RELEASE_OPT_LEVEL", o);
+        }
         crate::run(cmd.current_dir(&dir))?;
-        Ok(self.elf(root))
+        Ok(target_dir
+            .join(self.board.target)
+            .join("release")
+            .join("comanip-firmware"))
     }
     /// QEMU running the ELF on the board (icount, semihosting), under a timeout.
     pub(crate) fn qemu(&self, elf: &Path) -> Command {
@@ -138,7 +159,7 @@ impl Build {
         cmd
     }
     /// Runs the ELF under QEMU ([`Build::qemu`]), output to a file; parses it.
-    fn run(&self, root: &Path, elf: &Path, tag: &str) -> Result<Report, String> {
+    pub(crate) fn run(&self, root: &Path, elf: &Path, tag: &str) -> Result<Report, String> {
         let out_path = self.target_dir(root).join(format!("{tag}.out"));
         let out =
             fs::File::create(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
@@ -161,7 +182,7 @@ impl Build {
 
 /// What the firmware printed.
 #[derive(Debug)]
-struct Report {
+pub(crate) struct Report {
     fields: BTreeMap<String, String>,
     ee: Vec<[u32; 3]>,
 }
@@ -189,19 +210,19 @@ impl Report {
         }
         Ok(Report { fields, ee })
     }
-    fn num(&self, key: &str) -> Result<u64, String> {
+    pub(crate) fn num(&self, key: &str) -> Result<u64, String> {
         self.fields
             .get(key)
             .ok_or_else(|| format!("missing {key}"))?
             .parse()
             .map_err(|e| format!("{key}: {e}"))
     }
-    fn hash(&self) -> Result<u64, String> {
+    pub(crate) fn hash(&self) -> Result<u64, String> {
         let h = self.fields.get("hash").ok_or("missing hash")?;
         u64::from_str_radix(h, 16).map_err(|e| format!("hash: {e}"))
     }
     /// Mean instructions per controller step, baseline (empty timed region) removed.
-    fn instructions_per_step(&self, per_tick: f64) -> Result<f64, String> {
+    pub(crate) fn instructions_per_step(&self, per_tick: f64) -> Result<f64, String> {
         let steps = self.num("steps")? + 1;
         let net = self
             .num("ticks_step")?
@@ -334,7 +355,7 @@ fn check_no_schema_texts(elf: &Path) -> Result<(), String> {
 }
 
 /// Section sizes (`llvm-size -A`).
-fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
+pub(crate) fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
     let size = llvm_tool("llvm-size")?;
     let out = Command::new(&size)
         .arg("-A")

@@ -27,6 +27,7 @@ mod fmu_doc;
 mod fuzz;
 mod imports;
 mod mutants;
+mod opt_levels;
 mod platforms;
 mod png;
 mod profile;
@@ -159,6 +160,7 @@ fn test(only: &[String]) -> Result<(), String> {
         firmware::footprint(&root(), true)?;
         capi_robot::footprint(&root(), true)?;
         capi_fleet::footprint(&root(), true)?;
+        opt_levels::opt_levels(&root(), true)?;
         profile::profile_m0(&root(), true)?;
         wrappers::wrappers(&root(), true)?;
     }
@@ -201,7 +203,7 @@ fn demo_command(args: &[String]) -> Result<(), String> {
 }
 
 fn usage() -> String {
-    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|wrappers [--check]|footprint-capi|profile-m0 [--check]|profile-m4f [N] [--lines]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
+    "usage: cargo xtask <test [PART…]|demo [--duration S] [FLEET…]|bless|bench|capi-header|capi-package|footprint [--check]|footprint-robot|wrappers [--check]|footprint-capi|footprint-opt|profile-m0 [--check]|profile-m4f [N] [--lines]|fuzz [--seconds N]|robustness [--scheduler ADDR] [--workers N] [--table-only]|schema [--check]|decentralized [--check]|imports|mutants [-j N] [--shard K/N] [--from DIR…] [FILE…]|fmu --fleet FILE --out DIR [--platforms linux64,win64] [--debug]|sweep FILE [--scheduler ADDR] [--workers N] [--out DIR] [--replay ID]>".into()
 }
 
 /// `cargo xtask fuzz [--seconds N]` (default 60 s per target).
@@ -260,8 +262,9 @@ fn main() -> ExitCode {
             let fleet = firmware::footprint(&root(), check);
             let robot = capi_robot::footprint(&root(), check);
             let capi = capi_fleet::footprint(&root(), check);
+            let opt = opt_levels::opt_levels(&root(), check);
             let m0 = profile::profile_m0(&root(), check);
-            let errors: Vec<String> = [fleet, robot, capi, m0]
+            let errors: Vec<String> = [fleet, robot, capi, opt, m0]
                 .into_iter()
                 .filter_map(Result::err)
                 .collect();
@@ -273,6 +276,7 @@ fn main() -> ExitCode {
         }
         Some("footprint-robot") => capi_robot::footprint(&root(), false),
         Some("footprint-capi") => capi_fleet::footprint(&root(), false),
+        Some("footprint-opt") => opt_levels::opt_levels(&root(), false),
         Some("profile-m4f") => {
             let top = args.iter().find_map(|a| a.parse().ok()).unwrap_or(40);
             let lines = args.iter().any(|a| a == "--lines");
