@@ -198,6 +198,7 @@ const FIRMWARE_PROFILE: [(&str, &str); 4] = [
 ];
 const BEGIN: &str = "<!-- robot-footprint:begin -->";
 const END: &str = "<!-- robot-footprint:end -->";
+const HEADING: &str = "### One robot's controller (decentralized deployment)";
 
 /// `robot_setup(comanip_robot_setup_f_t *s)` filling robot `robot`'s setup with the
 /// fleet file's values (C's double → float conversion rounds to nearest, as
@@ -383,19 +384,7 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
     let t = robot_table(&rows, fleet_figures(&bench, FOOTPRINT_FLEET));
-    if check {
-        return crate::firmware::check_section(&bench_path, BEGIN, END, &t);
-    }
-    write_after(
-        &bench_path,
-        BEGIN,
-        END,
-        &t,
-        "<!-- footprint:end -->",
-        "### One robot's controller (decentralized deployment)",
-    )?;
-    print!("{t}");
-    Ok(())
+    publish(&bench_path, (BEGIN, END), &t, check, HEADING)
 }
 
 /// The thumbv7em-none-eabihf release staticlib with the firmware's profile
@@ -416,6 +405,25 @@ pub(crate) fn build_staticlib(root: &Path) -> Result<PathBuf, String> {
             .envs(FIRMWARE_PROFILE),
     )?;
     Ok(target.join("thumbv7em-none-eabihf/release/libcomanip_capi.a"))
+}
+
+/// A footprint section of docs/BENCHMARKS.md (`path`): with `check`, requires the text
+/// between `begin` and `end` to be `body` ([`crate::firmware::check_section`]); else
+/// writes it there, a new section after the fleet footprint table under `heading`,
+/// and prints it.
+pub(crate) fn publish(
+    path: &Path,
+    (begin, end): (&str, &str),
+    body: &str,
+    check: bool,
+    heading: &str,
+) -> Result<(), String> {
+    if check {
+        return crate::firmware::check_section(path, begin, end, body);
+    }
+    write_after(path, begin, end, body, "<!-- footprint:end -->", heading)?;
+    print!("{body}");
+    Ok(())
 }
 
 /// Writes `body` between `begin` and `end` in the markdown file `path`; a new

@@ -9,13 +9,14 @@
 //! 40 KiB image and 24 KiB of controller code (`--check`: the committed table must
 //! equal a fresh measurement; QEMU's counts are deterministic).
 
-use crate::firmware::{check_section, fleet_file, llvm_tool, sections, Build, M4F};
+use crate::firmware::{fleet_file, llvm_tool, sections, Build, M4F};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
 const BEGIN: &str = "<!-- firmware-opt:begin -->";
 const END: &str = "<!-- firmware-opt:end -->";
+const HEADING: &str = "### Speed against flash: the build settings";
 
 /// The levels measured: the firmware profile's, then the two that optimise for size.
 const LEVELS: [&str; 3] = ["2", "s", "z"];
@@ -144,17 +145,5 @@ pub fn opt_levels(root: &Path, check: bool) -> Result<(), String> {
     }
     let t = table(&rows);
     let path = root.join("docs").join("BENCHMARKS.md");
-    if check {
-        return check_section(&path, BEGIN, END, &t);
-    }
-    crate::capi_robot::write_after(
-        &path,
-        BEGIN,
-        END,
-        &t,
-        "<!-- footprint:end -->",
-        "### Speed against flash: the build settings",
-    )?;
-    print!("{t}");
-    Ok(())
+    crate::capi_robot::publish(&path, (BEGIN, END), &t, check, HEADING)
 }

@@ -20,6 +20,7 @@ use std::process::Command;
 
 const BEGIN: &str = "<!-- m0-profile:begin -->";
 const END: &str = "<!-- m0-profile:end -->";
+const HEADING: &str = "### Where the Cortex-M0's period goes";
 
 /// Step counts of the two runs (after the initial step); their difference is
 /// `STEPS.1 − STEPS.0` steps.
@@ -206,19 +207,7 @@ pub fn profile_m0(root: &Path, check: bool) -> Result<(), String> {
         "Cortex-M0",
     );
     let path = root.join("docs").join("BENCHMARKS.md");
-    if check {
-        return crate::firmware::check_section(&path, BEGIN, END, &t);
-    }
-    crate::capi_robot::write_after(
-        &path,
-        BEGIN,
-        END,
-        &t,
-        "<!-- footprint:end -->",
-        "### Where the Cortex-M0's period goes",
-    )?;
-    print!("{t}");
-    Ok(())
+    crate::capi_robot::publish(&path, (BEGIN, END), &t, check, HEADING)
 }
 
 /// `cargo xtask profile-m4f [N] [--lines]`: the same trace on the Cortex-M4F (mps2-an386),
