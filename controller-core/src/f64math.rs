@@ -672,4 +672,41 @@ mod tests {
         assert_eq!(hypot(3.0, -4.0), 5.0);
         assert_eq!(hypot(1e-140, 1e-140), libm::sqrt(2e-280));
     }
+
+    /// Inside its open interval `hypot` is `sqrt(x² + y²)` bit for bit, which on
+    /// these points rounds differently from `libm::hypot` now and then, so a wrong
+    /// interval shows; on its ends it is `libm::hypot`, on pairs whose `x² + y²` is
+    /// an end exactly and whose two results differ (found by a search, kept as bits).
+    #[test]
+    fn hypot_is_the_plain_formula_inside_its_interval_only() {
+        let mut next = spread(0x2545_f491_4f6c_dd1d);
+        let (mut inside, mut differ) = (0, 0);
+        for _ in 0..20_000 {
+            let (x, y) = (next(), next());
+            let s = x * x + y * y;
+            if !(s > 1e-280 && s < 1e280) {
+                continue;
+            }
+            inside += 1;
+            assert_eq!(
+                hypot(x, y).to_bits(),
+                libm::sqrt(s).to_bits(),
+                "{x:e}, {y:e}"
+            );
+            differ += usize::from(libm::hypot(x, y) != libm::sqrt(s));
+        }
+        assert!(
+            inside > 10_000 && differ > 100,
+            "{inside} inside, {differ} differ"
+        );
+        for (x, y, end) in [
+            (0x21d3_f446_860d_3935, 0x218f_f779_fd32_9cba, HYPOT_DIRECT.0),
+            (0x5e09_a058_088c_c0dd, 0x5d90_66ac_2d5d_aec4, HYPOT_DIRECT.1),
+        ] {
+            let (x, y) = (f64::from_bits(x), f64::from_bits(y));
+            assert_eq!(x * x + y * y, end);
+            assert_ne!(libm::sqrt(end), libm::hypot(x, y));
+            assert_eq!(hypot(x, y).to_bits(), libm::hypot(x, y).to_bits());
+        }
+    }
 }
