@@ -673,6 +673,57 @@ mod tests {
         assert_eq!(hypot(1e-140, 1e-140), libm::sqrt(2e-280));
     }
 
+    /// The share of `points` at which any of `ours`' results is not the correctly
+    /// rounded `exact` one (more than half an ulp off).
+    fn misrounded<P: Copy, const N: usize>(
+        points: impl Iterator<Item = P>,
+        ours: impl Fn(P) -> [f64; N],
+        exact: impl Fn(P) -> [f64; N],
+    ) -> f64 {
+        let (mut n, mut off) = (0u32, 0u32);
+        for p in points {
+            let (got, e) = (ours(p), exact(p));
+            n += 1;
+            off += u32::from((0..N).any(|i| ulps(got[i], e[i]) > 0.5));
+        }
+        f64::from(off) / f64::from(n)
+    }
+
+    /// Most results are correctly rounded, not merely within the ulp bounds above:
+    /// measured, 6.4 % of the sin_cos pairs on [−10, 10] and 5.3 % of `atan2(t, 1)` on
+    /// [0, 1]. A kernel that loses a compensation term (`1 − z/2`'s rounding error,
+    /// π/4's low part) keeps within those bounds but misrounds 15 % and 21 % of them.
+    #[test]
+    fn sin_cos_and_atan2_are_mostly_correctly_rounded() {
+        let exact = |x| {
+            let (s, c) = sin_cos_exact(x);
+            [s.0 + s.1, c.0 + c.1]
+        };
+        let sc = misrounded(grid(-10.0, 10.0, 200_000), |x| sin_cos(x).into(), exact);
+        let unit = |t| [atan2(t, 1.0)];
+        let at = misrounded(grid(0.0, 1.0, 100_000), unit, |t| [atan2_exact(t, 1.0)]);
+        std::println!("misrounded: sin_cos {sc:.4}, atan2(t, 1) {at:.4}");
+        assert!(sc < 0.1 && at < 0.1, "sin_cos {sc}, atan2 {at}");
+    }
+
+    /// On the diagonals |y| = |x| the angle is ±π/4 or ±3π/4, correctly rounded (as
+    /// `libm::atan2` gives them): the steep branch would compute π/2 − π/4 instead.
+    #[test]
+    fn atan2_on_the_diagonals_is_an_odd_multiple_of_a_quarter_pi() {
+        let three_quarters = 2.356_194_490_192_345;
+        for y in grid(1e-3, 1e3, 20_000).chain([f64::MIN_POSITIVE, 1e300]) {
+            for (yy, xx, want) in [
+                (y, y, core::f64::consts::FRAC_PI_4),
+                (-y, y, -core::f64::consts::FRAC_PI_4),
+                (y, -y, three_quarters),
+                (-y, -y, -three_quarters),
+            ] {
+                assert_eq!(atan2(yy, xx).to_bits(), want.to_bits(), "({yy:e}, {xx:e})");
+                assert_eq!(libm::atan2(yy, xx).to_bits(), want.to_bits());
+            }
+        }
+    }
+
     /// Inside its open interval `hypot` is `sqrt(x² + y²)` bit for bit, which on
     /// these points rounds differently from `libm::hypot` now and then, so a wrong
     /// interval shows; on its ends it is `libm::hypot`, on pairs whose `x² + y²` is
