@@ -474,7 +474,9 @@ mod tests {
 
     /// The worst error of `ours` over `points` against `exact`, in ulps, where it is,
     /// and the worst of `theirs` (`libm`) on the same points; printed, and `ours`
-    /// asserted within `bound`. Each function gives its results as an array.
+    /// asserted within `bound`. Each function gives its results as an array. Returns
+    /// the share of points at which a result of `ours` is not the correctly rounded
+    /// one (more than half an ulp off).
     fn check<P: Copy + core::fmt::Debug, const N: usize>(
         what: &str,
         points: impl Iterator<Item = P>,
@@ -482,8 +484,9 @@ mod tests {
         theirs: impl Fn(P) -> [f64; N],
         exact: impl Fn(P) -> [f64; N],
         bound: f64,
-    ) {
+    ) -> f64 {
         let (mut worst, mut at, mut libm_worst) = (0.0f64, None, 0.0f64);
+        let (mut n, mut misrounded) = (0u32, 0u32);
         for p in points {
             let e = exact(p);
             let err = |got: [f64; N]| (0..N).map(|i| ulps(got[i], e[i])).fold(0.0, f64::max);
@@ -491,10 +494,16 @@ mod tests {
             if u > worst {
                 (worst, at) = (u, Some(p));
             }
+            n += 1;
+            misrounded += u32::from(u > 0.5);
             libm_worst = libm_worst.max(err(theirs(p)));
         }
-        std::println!("{what}: {worst:.2} ulp at {at:?} (libm {libm_worst:.2} ulp)");
+        let share = f64::from(misrounded) / f64::from(n.max(1));
+        std::println!(
+            "{what}: {worst:.2} ulp at {at:?} (libm {libm_worst:.2} ulp), {share:.4} misrounded"
+        );
         assert!(worst <= bound, "{what}: {worst} ulp at {at:?}");
+        share
     }
 
     #[test]
@@ -565,7 +574,11 @@ mod tests {
             [s.0 + s.1, c.0 + c.1]
         };
         let (ours, theirs) = (|x| sin_cos(x).into(), |x| libm::sincos(x).into());
-        check("sin_cos, |x| ≤ 1e4", xs, ours, theirs, exact, 1.0);
+        let share = check("sin_cos, |x| ≤ 1e4", xs, ours, theirs, exact, 1.0);
+        // Most results are correctly rounded, not merely within 1 ulp (measured 6.4 %
+        // of the pairs are not): a kernel that loses the compensation of `1 − z/2`
+        // keeps within 1 ulp but misrounds 15 %.
+        assert!(share < 0.1, "sin_cos: {share} misrounded");
     }
 
     #[test]
@@ -605,9 +618,24 @@ mod tests {
             |(y, x)| [atan2_exact(y, x)],
             2.0,
         );
-        for x in grid(-50.0, 50.0, 100_000) {
-            assert!(ulps(atan(x), atan2_exact(x, 1.0)) <= 2.0, "atan {x}");
-        }
+        let (ours, theirs, exact) = (
+            |x| [atan(x)],
+            |x| [libm::atan(x)],
+            |x| [atan2_exact(x, 1.0)],
+        );
+        check("atan", grid(-50.0, 50.0, 100_000), ours, theirs, exact, 2.0);
+        // On the kernel's own interval most results are correctly rounded (measured,
+        // 5.3 % are not): subtracting π/4's low part instead of adding it keeps within
+        // 2 ulp but misrounds 21 %.
+        let share = check(
+            "atan, [0, 1]",
+            grid(0.0, 1.0, 100_000),
+            ours,
+            theirs,
+            exact,
+            2.0,
+        );
+        assert!(share < 0.1, "atan: {share} misrounded");
     }
 
     #[test]
@@ -671,39 +699,6 @@ mod tests {
         }
         assert_eq!(hypot(3.0, -4.0), 5.0);
         assert_eq!(hypot(1e-140, 1e-140), libm::sqrt(2e-280));
-    }
-
-    /// The share of `points` at which any of `ours`' results is not the correctly
-    /// rounded `exact` one (more than half an ulp off).
-    fn misrounded<P: Copy, const N: usize>(
-        points: impl Iterator<Item = P>,
-        ours: impl Fn(P) -> [f64; N],
-        exact: impl Fn(P) -> [f64; N],
-    ) -> f64 {
-        let (mut n, mut off) = (0u32, 0u32);
-        for p in points {
-            let (got, e) = (ours(p), exact(p));
-            n += 1;
-            off += u32::from((0..N).any(|i| ulps(got[i], e[i]) > 0.5));
-        }
-        f64::from(off) / f64::from(n)
-    }
-
-    /// Most results are correctly rounded, not merely within the ulp bounds above:
-    /// measured, 6.4 % of the sin_cos pairs on [−10, 10] and 5.3 % of `atan2(t, 1)` on
-    /// [0, 1]. A kernel that loses a compensation term (`1 − z/2`'s rounding error,
-    /// π/4's low part) keeps within those bounds but misrounds 15 % and 21 % of them.
-    #[test]
-    fn sin_cos_and_atan2_are_mostly_correctly_rounded() {
-        let exact = |x| {
-            let (s, c) = sin_cos_exact(x);
-            [s.0 + s.1, c.0 + c.1]
-        };
-        let sc = misrounded(grid(-10.0, 10.0, 200_000), |x| sin_cos(x).into(), exact);
-        let unit = |t| [atan2(t, 1.0)];
-        let at = misrounded(grid(0.0, 1.0, 100_000), unit, |t| [atan2_exact(t, 1.0)]);
-        std::println!("misrounded: sin_cos {sc:.4}, atan2(t, 1) {at:.4}");
-        assert!(sc < 0.1 && at < 0.1, "sin_cos {sc}, atan2 {at}");
     }
 
     /// On the diagonals |y| = |x| the angle is ±π/4 or ±3π/4, correctly rounded (as

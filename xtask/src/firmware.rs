@@ -354,8 +354,19 @@ fn check_no_schema_texts(elf: &Path) -> Result<(), String> {
     }
 }
 
+/// An ELF's flash (vectors + .text + .rodata + .data) and static RAM (.data + .bss +
+/// .uninit), B.
+pub(crate) fn flash_and_static_ram(elf: &Path) -> Result<(u64, u64), String> {
+    let s = sections(elf)?;
+    let g = |k: &str| s.get(k).copied().unwrap_or(0);
+    Ok((
+        g(".vector_table") + g(".text") + g(".rodata") + g(".data"),
+        g(".data") + g(".bss") + g(".uninit"),
+    ))
+}
+
 /// Section sizes (`llvm-size -A`).
-pub(crate) fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
+fn sections(elf: &Path) -> Result<BTreeMap<String, u64>, String> {
     let size = llvm_tool("llvm-size")?;
     let out = Command::new(&size)
         .arg("-A")
@@ -489,16 +500,15 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
         };
         let elf = b.build(root)?;
         let rep = b.run(root, &elf, &format!("footprint-{name}-{}", board.target))?;
-        let s = sections(&elf)?;
-        let g = |k: &str| s.get(k).copied().unwrap_or(0);
+        let (flash, stat) = flash_and_static_ram(&elf)?;
         rows.push(Row {
             board: board.label,
             fleet: name.to_string(),
             m: rep.num("m")?,
             instr: rep.instructions_per_step(board.instr_per_tick)?,
             plant: rep.plant_per_step(board.instr_per_tick)?,
-            flash: g(".vector_table") + g(".text") + g(".rodata") + g(".data"),
-            stat: g(".data") + g(".bss") + g(".uninit"),
+            flash,
+            stat,
             stack: rep.num("stack")?,
         });
     }

@@ -9,7 +9,7 @@
 //! 40 KiB image and 24 KiB of controller code (`--check`: the committed table must
 //! equal a fresh measurement; QEMU's counts are deterministic).
 
-use crate::firmware::{fleet_file, llvm_tool, sections, Build, M4F};
+use crate::firmware::{flash_and_static_ram, fleet_file, llvm_tool, Build, M4F};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -73,13 +73,11 @@ fn measure(root: &Path, level: &'static str) -> Result<Row, String> {
         _ => b.build_at_opt_level(root, level)?,
     };
     let rep = b.run(root, &elf, &format!("opt-{level}-paper-4"))?;
-    let s = sections(&elf)?;
-    let g = |k: &str| s.get(k).copied().unwrap_or(0);
     Ok(Row {
         level,
         hash: rep.hash()?,
         instr: rep.instructions_per_step(M4F.instr_per_tick)?,
-        flash: g(".vector_table") + g(".text") + g(".rodata") + g(".data"),
+        flash: flash_and_static_ram(&elf)?.0,
         code: controller_code(&elf)?,
     })
 }
