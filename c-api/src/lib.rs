@@ -443,6 +443,8 @@ fn config_error(e: ConfigError) -> comanip_status {
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
         E::NoReach { .. } => S::COMANIP_BAD_LINKS,
+        // The C API's controllers carry every shape's solve: never refused for it.
+        E::ShapeNotBuilt { .. } => S::COMANIP_BAD_ARM_COUNT,
         E::JointRange { .. } | E::InitialJoint { .. } => S::COMANIP_BAD_LIMITS,
         E::Value { at, .. } => match (at.param, at.param.rule().section) {
             (ParamId::MaxMeasurementAge, _) => S::COMANIP_BAD_WATCHDOG,

@@ -429,6 +429,16 @@ pub enum ConfigError {
         /// 0-based arm index.
         arm: usize,
     },
+    /// A robot whose shape the controller was built without
+    /// ([`crate::kinematic::shapes`]).
+    ShapeNotBuilt {
+        /// 0-based robot index.
+        robot: usize,
+        /// Its platform.
+        platform: Platform,
+        /// Its arm count.
+        arms: usize,
+    },
 }
 
 impl ConfigError {
@@ -461,6 +471,7 @@ impl fmt::Display for Key<'_> {
             E::ArmCount { robot } => write!(f, "robot[{}].arm", robot + 1),
             E::Value { at, .. } => write!(f, "{at}"),
             E::NoReach { robot, arm } => write!(f, "robot[{}].arm[{}].links", robot + 1, arm + 1),
+            E::ShapeNotBuilt { robot, .. } => write!(f, "robot[{}]", robot + 1),
             E::JointRange { robot, arm, .. } => {
                 write!(f, "robot[{}].arm[{}].q_min", robot + 1, arm + 1)
             }
@@ -497,6 +508,12 @@ impl fmt::Display for Problem<'_> {
                 }
             }
             E::NoReach { .. } => write!(f, "l2 + l3 + l4 must be > 0"),
+            E::ShapeNotBuilt { platform, arms, .. } => write!(
+                f,
+                "the controller was built without the solve for its shape ({}, {arms} arm{})",
+                platform.name(),
+                if arms == 1 { "" } else { "s" }
+            ),
             E::JointRange { joint, .. } => {
                 write!(f, "q_min[{0}] > q_max[{0}]", joint + 1)
             }

@@ -9,7 +9,7 @@ use crate::error::Error;
 use crate::formation::{Formation, Points, Vec3};
 use crate::kinematic::limits::Rates;
 use crate::kinematic::null_space::Nominal;
-use crate::kinematic::{robot_command, Prepared, RobotTask};
+use crate::kinematic::{robot_command, shapes, Prepared, RobotTask};
 use crate::robot::{fleet_kinematics, ArmKinematics, RobotCommand, RobotState, MAX_INPUTS};
 use crate::scalar::Real;
 use crate::status::Status;
@@ -43,6 +43,10 @@ impl<T: Real> History<T> {
 /// Between steps it remembers only its last commands and their time ([`History`]),
 /// which the robust mode's acceleration limits need.
 ///
+/// `SHAPES` are the robot shapes it carries solves for ([`shapes`], DESIGN §4.8):
+/// every one by default; a firmware names its fleet's ([`shapes::of_fleet`]) with
+/// [`Controller::with_shapes`] to link no other.
+///
 /// ```
 /// use comanip_core::{ArmConfig, Controller, FleetConfig, Output, Platform, RobotConfig, RobotState};
 ///
@@ -62,7 +66,7 @@ impl<T: Real> History<T> {
 /// # Ok::<(), comanip_core::ConfigError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controller<T> {
+pub struct Controller<T, const SHAPES: u8 = { shapes::ALL }> {
     coordinator: Coordinator<T>,
     history: History<T>,
     /// What each robot's robust solve needs of the configuration (not per step).
@@ -120,20 +124,38 @@ fn prepare<T: Real>(cfg: &FleetConfig<T>) -> [Prepared<T>; MAX_ROBOTS] {
 }
 
 impl<T: Real> Controller<T> {
-    /// A controller for a validated configuration.
+    /// A controller for a validated configuration, with every shape's solve.
     pub fn new(cfg: FleetConfig<T>) -> Result<Self, ConfigError> {
+        Self::with_shapes(cfg)
+    }
+
+    /// As [`Controller::with_shapes_in`], with every shape's solve.
+    pub fn new_in<'s>(
+        slot: &'s mut MaybeUninit<Self>,
+        cfg: &FleetConfig<T>,
+    ) -> Result<&'s mut Self, ConfigError> {
+        Self::with_shapes_in(slot, cfg)
+    }
+}
+
+impl<T: Real, const SHAPES: u8> Controller<T, SHAPES> {
+    /// A controller for a validated configuration whose robots' shapes are all in
+    /// `SHAPES` (else [`ConfigError::ShapeNotBuilt`]).
+    pub fn with_shapes(cfg: FleetConfig<T>) -> Result<Self, ConfigError> {
+        let coordinator = Coordinator::new(cfg)?;
+        shapes::check(SHAPES, &cfg)?;
         Ok(Controller {
-            coordinator: Coordinator::new(cfg)?,
+            coordinator,
             history: History::rest(),
             prepared: prepare(&cfg),
             scratch: Scratch::new(),
         })
     }
 
-    /// As [`Controller::new`], built in `slot` instead of returned: the configuration
-    /// is copied from `cfg` straight into the slot, with no by-value configuration or
-    /// `Result<Controller>` on the stack (≈ 6 KB each in f32) — for an MCU that keeps
-    /// the controller in a static. On error the slot is left as it was.
+    /// As [`Controller::with_shapes`], built in `slot` instead of returned: the
+    /// configuration is copied from `cfg` straight into the slot, with no by-value
+    /// configuration or `Result<Controller>` on the stack (≈ 6 KB each in f32) — for an
+    /// MCU that keeps the controller in a static. On error the slot is left as it was.
     ///
     /// ```
     /// use comanip_core::{ArmConfig, Controller, FleetConfig, Platform, RobotConfig};
@@ -154,11 +176,12 @@ impl<T: Real> Controller<T> {
     /// assert!(Controller::new_in(&mut MaybeUninit::uninit(), &cfg).is_err());
     /// # Ok::<(), comanip_core::ConfigError>(())
     /// ```
-    pub fn new_in<'s>(
+    pub fn with_shapes_in<'s>(
         slot: &'s mut MaybeUninit<Self>,
         cfg: &FleetConfig<T>,
     ) -> Result<&'s mut Self, ConfigError> {
         cfg.validate()?;
+        shapes::check(SHAPES, cfg)?;
         Ok(slot.write(Controller {
             coordinator: Coordinator::of_valid(cfg),
             history: History::rest(),
@@ -391,7 +414,7 @@ impl<T: Real> Controller<T> {
             let st = st.as_ref();
             let task = RobotTask::new(rc, st, kins, (h_d, hdot), &cfg.gains, &prev, dt, prepared);
             let mut robot_status = Status::default();
-            let cmd = robot_command(&cfg.control, i, &task, &mut robot_status)?;
+            let cmd = robot_command::<T, SHAPES>(&cfg.control, i, &task, &mut robot_status)?;
             status.merge(robot_status);
             *last = cmd;
             if let Some(s) = out.robot_status.get_mut(i) {

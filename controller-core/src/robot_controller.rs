@@ -353,7 +353,12 @@ impl<T: Real> RobotController<T> {
             dt,
             &self.prepared,
         );
-        out.command = kinematic::robot_command(&self.control, self.robot, &task, &mut status)?;
+        out.command = kinematic::robot_command::<T, { kinematic::shapes::ALL }>(
+            &self.control,
+            self.robot,
+            &task,
+            &mut status,
+        )?;
         out.status = status;
         Ok(status)
     }

@@ -521,3 +521,88 @@ fn states_and_commands_in_the_callers_records_give_the_same_step() {
     }
     assert_eq!(b.history().commands[0], RobotCommand::zero());
 }
+
+/// `steps` closed-loop periods of a controller with every shape and one with
+/// `SHAPES` only, each driving its own plant: the same outputs, bit for bit.
+fn same_closed_loop<const SHAPES: u8>(cfg: FleetConfig<f64>, steps: usize) {
+    let mut all = Controller::new(cfg).unwrap();
+    let mut some = Controller::<f64, SHAPES>::with_shapes(cfg).unwrap();
+    let (mut pa, mut ps) = (Plant::new(cfg, 1).unwrap(), Plant::new(cfg, 1).unwrap());
+    let (mut oa, mut os) = (Output::zero(), Output::zero());
+    let dt = cfg.simulation.step;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        let sa = all.step(t, pa.states(), None, &mut oa).unwrap();
+        let ss = some.step(t, ps.states(), None, &mut os).unwrap();
+        assert_eq!((sa, oa), (ss, os), "step {k}");
+        pa.step(&oa.commands, dt).unwrap();
+        ps.step(&os.commands, dt).unwrap();
+    }
+    assert_ne!(oa.commands[0], RobotCommand::zero());
+}
+
+/// A controller built with a fleet's shapes only steps as one with every shape, in
+/// both modes; one without a robot's shape refuses the fleet, naming the robot, and
+/// its in-place form leaves the slot as it was.
+#[test]
+fn a_controller_with_the_fleets_shapes_only_is_the_same_controller() {
+    use comanip_core::kinematic::shapes;
+    use std::mem::MaybeUninit;
+    let mut one_arm = two_robot_fleet();
+    let mut car = robot(Platform::CarLike, 1);
+    car.pose0 = [0.6, 0.0, 1.0];
+    one_arm.push_robot(car).unwrap();
+    one_arm.formation.shape[1] = [1.0, 0.4, 0.0];
+    one_arm.trajectory.kind = TrajectoryKind::Circle;
+    let mut dual = FleetConfig::empty();
+    for (p, y) in [(Platform::CarLike, -0.6), (Platform::Omnidirectional, 0.6)] {
+        let mut r = robot(p, 2);
+        r.pose0 = [0.0, y, std::f64::consts::FRAC_PI_2];
+        dual.push_robot(r).unwrap();
+    }
+    for k in 0..3 {
+        dual.formation.shape[k] = [0.4, 0.3 * k as f64, 0.0];
+    }
+    dual.trajectory = Trajectory::hold([0.2, 0.0, 0.6]);
+    assert_eq!(shapes::of_fleet(&one_arm), shapes::ONE_ARM);
+    let two_arms = shapes::TWO_INPUTS_TWO_ARMS | shapes::THREE_INPUTS_TWO_ARMS;
+    assert_eq!(shapes::of_fleet(&dual), two_arms);
+    for mode in [ControlMode::Paper, ControlMode::Robust] {
+        one_arm.control.mode = mode;
+        dual.control.mode = mode;
+        same_closed_loop::<{ shapes::ONE_ARM }>(one_arm, 300);
+        same_closed_loop::<{ shapes::TWO_INPUTS_TWO_ARMS | shapes::THREE_INPUTS_TWO_ARMS }>(
+            dual, 300,
+        );
+    }
+
+    let err = Controller::<f64, { shapes::ONE_ARM }>::with_shapes(dual).unwrap_err();
+    let refused = ConfigError::ShapeNotBuilt {
+        robot: 0,
+        platform: Platform::CarLike,
+        arms: 2,
+    };
+    assert_eq!(err, refused);
+    assert_eq!(
+        err.to_string(),
+        "robot[1]: the controller was built without the solve for its shape (car-like, 2 arms)"
+    );
+    // the first robot whose shape is missing
+    let omni_only = Controller::<f64, { shapes::THREE_INPUTS_ONE_ARM }>::with_shapes(one_arm);
+    assert_eq!(
+        omni_only.unwrap_err(),
+        ConfigError::ShapeNotBuilt {
+            robot: 0,
+            platform: Platform::Unicycle,
+            arms: 1
+        }
+    );
+    let built = Controller::<f64, { shapes::ONE_ARM }>::with_shapes(one_arm).unwrap();
+    let mut slot = MaybeUninit::new(built);
+    assert_eq!(
+        Controller::with_shapes_in(&mut slot, &dual).unwrap_err(),
+        refused
+    );
+    // SAFETY: the slot was initialised above and the refusal did not write it.
+    assert_eq!(unsafe { slot.assume_init() }, built);
+}

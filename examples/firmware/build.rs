@@ -1,5 +1,6 @@
-//! Generates the fleet's configuration (`FleetConfig<f64>::cast::<f32>()`) as Rust source (no file parsing on the
-//! MCU) and the memory layout of the QEMU board.
+//! Generates the fleet's configuration (`FleetConfig<f64>::cast::<f32>()`) and its
+//! robot shapes as Rust source (no file parsing on the MCU) and the memory layout of
+//! the QEMU board.
 //!
 //! Environment (read at build time):
 //! - `COMANIP_FW_FLEET`: fleet file, default `../fleets/paper-4.toml`;
@@ -62,6 +63,12 @@ fn main() {
     // `Debug` writes an infinite limit as `inf`, not a Rust expression.
     let lit = rust_infinities(&format!("{cfg32:?}"));
     writeln!(src, "pub static FLEET: FleetConfig<f32> = {lit};").unwrap();
+    writeln!(
+        src,
+        "/// The robot shapes of the fleet: the only solves the controller links.\npub const SHAPES: u8 = {:#06b};",
+        comanip_core::kinematic::shapes::of_fleet(&fleet.config)
+    )
+    .unwrap();
     writeln!(
         src,
         "/// Control period, s.\npub const STEP: f64 = {:?};",

@@ -7,11 +7,12 @@
 //! damped least-squares solve with its null-space projection), [`damping`] (KDL-style
 //! variable damping), [`null_space`] (the objective ν), [`steering`] (car-like
 //! steering and the yaw clamp with re-solve), [`limits`] (direction-keeping velocity
-//! limits).
+//! limits). [`shapes`] names the solves a controller carries code for.
 
 pub mod damping;
 pub mod limits;
 pub mod null_space;
+pub mod shapes;
 pub mod solve;
 pub mod steering;
 pub mod weights;
@@ -126,19 +127,32 @@ pub fn task_velocity<T: Real>(
 
 /// Eq. 8 for robot `i`: its velocity command (every field finite), flags set in
 /// `status`. Errors with [`Error::Singular`] when the paper-mode (undamped) system is
-/// singular or the command is not finite.
-pub fn robot_command<T: Real>(
+/// singular or the command is not finite. `SHAPES` ([`shapes`]) are the solves
+/// compiled in: a robot of another shape, which a controller's construction refuses
+/// ([`shapes::check`]), gets the error too. Not inlined: one copy serves every robot
+/// of the step's loop (inlined, it costs instructions as well as flash).
+#[inline(never)]
+pub fn robot_command<T: Real, const SHAPES: u8>(
     control: &ControlConfig<T>,
     i: usize,
     task: &RobotTask<'_, T>,
     status: &mut Status,
 ) -> Result<RobotCommand<T>, Error> {
     let rc = task.config;
+    // A constant `SHAPES` makes the arms it lacks dead code. (Matched on the inputs
+    // and arms, not the shape bit: each solve's copy then knows the platform kind.)
+    let has = |shape: u8| SHAPES & shape != 0;
     let v = match (rc.platform.inputs(), rc.n_arms) {
-        (2, 1) => solve_robot::<T, 3, 6>(control, task, status),
-        (3, 1) => solve_robot::<T, 3, 7>(control, task, status),
-        (2, 2) => solve_robot::<T, 6, 10>(control, task, status),
-        (3, 2) => solve_robot::<T, 6, 11>(control, task, status),
+        (2, 1) if has(shapes::TWO_INPUTS_ONE_ARM) => solve_robot::<T, 3, 6>(control, task, status),
+        (3, 1) if has(shapes::THREE_INPUTS_ONE_ARM) => {
+            solve_robot::<T, 3, 7>(control, task, status)
+        }
+        (2, 2) if has(shapes::TWO_INPUTS_TWO_ARMS) => {
+            solve_robot::<T, 6, 10>(control, task, status)
+        }
+        (3, 2) if has(shapes::THREE_INPUTS_TWO_ARMS) => {
+            solve_robot::<T, 6, 11>(control, task, status)
+        }
         _ => None,
     }
     .ok_or(Error::Singular { robot: i })?;

@@ -156,23 +156,27 @@ fn main() -> ! {
     }
 }
 
+/// The controller, with the solves of the fleet's robot shapes only (no code for
+/// the others is linked).
+type FleetController = Controller<f32, { fleet::SHAPES }>;
+
 /// The plant of the closed loop: it reads the fleet's configuration where it is, in
-/// flash (no RAM copy; the controller keeps its own, [`Controller::new_in`]).
+/// flash (no RAM copy; the controller keeps its own, [`Controller::with_shapes_in`]).
 type FlashPlant = Plant<f32, &'static FleetConfig<f32>>;
 
 /// The controller and the plant, validated, in static RAM (`.bss`). The controller
 /// is built in place by `new_in` (the configuration copied from flash straight into
 /// its slot: no by-value configuration or `Result` on the stack); the plant, without
 /// a configuration of its own, is small enough to be built and then moved there.
-static mut CTL: MaybeUninit<Controller<f32>> = MaybeUninit::uninit();
+static mut CTL: MaybeUninit<FleetController> = MaybeUninit::uninit();
 static mut PLANT: MaybeUninit<FlashPlant> = MaybeUninit::uninit();
 
 #[inline(never)]
-fn setup_controller() -> Option<&'static mut Controller<f32>> {
+fn setup_controller() -> Option<&'static mut FleetController> {
     // SAFETY: called once, before any reference to CTL exists (single core, no
     // interrupts use it).
     let slot = unsafe { &mut *core::ptr::addr_of_mut!(CTL) };
-    Controller::new_in(slot, &fleet::FLEET).ok()
+    FleetController::with_shapes_in(slot, &fleet::FLEET).ok()
 }
 
 #[inline(never)]
@@ -182,12 +186,12 @@ fn setup_plant() -> Option<&'static mut FlashPlant> {
     Some(slot.write(Plant::with_config(&fleet::FLEET, 1).ok()?))
 }
 
-fn setup() -> Option<(&'static mut Controller<f32>, &'static mut FlashPlant)> {
+fn setup() -> Option<(&'static mut FleetController, &'static mut FlashPlant)> {
     Some((setup_controller()?, setup_plant()?))
 }
 
 #[inline(never)]
-fn run(ctl: &mut Controller<f32>, plant: &mut FlashPlant) -> bool {
+fn run(ctl: &mut FleetController, plant: &mut FlashPlant) -> bool {
     let Ok(mut out) = hio::hstdout() else {
         return false;
     };
@@ -277,9 +281,10 @@ fn run(ctl: &mut Controller<f32>, plant: &mut FlashPlant) -> bool {
 mod profile {
     use super::{elapsed, now};
     use comanip_core::robot::fleet_kinematics;
-    use comanip_core::{Controller, Output, RobotState, MAX_EE};
+    use super::FleetController;
+    use comanip_core::{Output, RobotState, MAX_EE};
 
-    pub fn layers(ctl: &Controller<f32>, t: f32, st: &[RobotState<f32>], acc: &mut [u64; 4]) {
+    pub fn layers(ctl: &FleetController, t: f32, st: &[RobotState<f32>], acc: &mut [u64; 4]) {
         let cfg = ctl.config();
         let mut kin = [None; MAX_EE];
         let a = now();
