@@ -597,10 +597,11 @@ static void test_float(void)
     }
 }
 
-/* Code 39 is unused (the robot-controller API's codes start at 40). */
-static int reserved(int a)
+/* COMANIP_SHAPE_NOT_BUILT comes only from a library built without some shape
+ * (c-api/tests/shapes.rs, run by `cargo xtask test capi`); this one has them all. */
+static int elsewhere_only(int a)
 {
-    return a == 39;
+    return a == COMANIP_SHAPE_NOT_BUILT;
 }
 
 /* The robot-controller API's codes: produced by test_robot.c. */
@@ -614,7 +615,6 @@ static void test_strings(void)
     int a, b;
     for (a = 0; a < COMANIP_N_STATUS; ++a) {
         const char *s = comanip_status_str(a);
-        if (reserved(a)) continue;
         CHECK(s != NULL && s[0] != '\0');
         CHECK(strcmp(s, "unknown status code") != 0);
         for (b = 0; b < a; ++b) CHECK(strcmp(s, comanip_status_str(b)) != 0);
@@ -638,8 +638,8 @@ int main(void)
      * COMANIP_HALTED (seen via expect_latch) must have been produced. */
     seen[COMANIP_PANIC] = 1;
     for (code = 0; code < COMANIP_N_STATUS; ++code) {
-        if (reserved(code) || robot_code(code)) {
-            ++elsewhere; /* reserved, or produced by test_robot.c */
+        if (elsewhere_only(code) || robot_code(code)) {
+            ++elsewhere; /* produced by test_robot.c or c-api/tests/shapes.rs */
             continue;
         }
         if (!seen[code]) {

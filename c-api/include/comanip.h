@@ -500,6 +500,11 @@ enum comanip_status
      */
     COMANIP_BAD_ARGUMENT = 38,
     /**
+     * Configuration: a robot's shape (its platform's inputs and its arm count) is
+     * not one this library was built with (its `shape-*` cargo features).
+     */
+    COMANIP_SHAPE_NOT_BUILT = 39,
+    /**
      * Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
      */
     COMANIP_BAD_MESSAGE_LENGTH = 40,

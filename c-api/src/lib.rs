@@ -57,6 +57,33 @@ pub const COMANIP_CONTROLLER_WORDS: usize = 2752;
 /// Size in 8-byte words of the storage of a `float` controller.
 pub const COMANIP_CONTROLLER_F_WORDS: usize = 1440;
 
+/// The robot shapes this build has solves for (`comanip_core::kinematic::shapes`):
+/// the crate's `shape-*` features (DESIGN §11.7).
+const SHAPES: u8 = {
+    use comanip_core::kinematic::shapes as s;
+    const fn on(feature: bool, bit: u8) -> u8 {
+        if feature {
+            bit
+        } else {
+            0
+        }
+    }
+    on(cfg!(feature = "shape-3x6"), s::TWO_INPUTS_ONE_ARM)
+        | on(cfg!(feature = "shape-3x7"), s::THREE_INPUTS_ONE_ARM)
+        | on(cfg!(feature = "shape-6x10"), s::TWO_INPUTS_TWO_ARMS)
+        | on(cfg!(feature = "shape-6x11"), s::THREE_INPUTS_TWO_ARMS)
+};
+#[cfg(not(any(
+    feature = "shape-3x6",
+    feature = "shape-3x7",
+    feature = "shape-6x10",
+    feature = "shape-6x11"
+)))]
+compile_error!(
+    "comanip-capi: no robot shape: enable `all-shapes` (a default feature) or a \
+     `shape-*` feature (shape-3x6, shape-3x7, shape-6x10, shape-6x11)"
+);
+
 /// Number of status codes: every `comanip_status` is in `0..COMANIP_N_STATUS`.
 pub const COMANIP_N_STATUS: i32 = 51;
 /// Required alignment, bytes, of controller storage (`comanip_controller_t`,
@@ -232,6 +259,9 @@ pub enum comanip_status {
     /// A setter's argument is out of range (a NaN or non-positive jump limit, a
     /// non-finite trajectory start time).
     COMANIP_BAD_ARGUMENT = 38,
+    /// Configuration: a robot's shape (its platform's inputs and its arm count) is
+    /// not one this library was built with (its `shape-*` cargo features).
+    COMANIP_SHAPE_NOT_BUILT = 39,
     /// Message: a reference message is not `COMANIP_REFERENCE_LEN` bytes long.
     COMANIP_BAD_MESSAGE_LENGTH = 40,
     /// Message: does not start with the magic bytes "CM" (not a comanip message).
@@ -423,7 +453,7 @@ pub(crate) struct State<T> {
     max_jump: [T; 2],
     /// Some `max_jump` is finite (the check costs nothing while off).
     jump_check: bool,
-    ctl: Controller<T>,
+    ctl: Controller<T, SHAPES>,
     out: Output<T>,
     /// The robots' states of the last successful step, for the jump check: copied
     /// only while it is on (the step itself reads the caller's measurements in place).
@@ -443,8 +473,7 @@ fn config_error(e: ConfigError) -> comanip_status {
         E::TooFewEndEffectors => S::COMANIP_TOO_FEW_EE,
         E::TooManyEndEffectors => S::COMANIP_TOO_MANY_EE,
         E::NoReach { .. } => S::COMANIP_BAD_LINKS,
-        // The C API's controllers carry every shape's solve: never refused for it.
-        E::ShapeNotBuilt { .. } => S::COMANIP_BAD_ARM_COUNT,
+        E::ShapeNotBuilt { .. } => S::COMANIP_SHAPE_NOT_BUILT,
         E::JointRange { .. } | E::InitialJoint { .. } => S::COMANIP_BAD_LIMITS,
         E::Value { at, .. } => match (at.param, at.param.rule().section) {
             (ParamId::MaxMeasurementAge, _) => S::COMANIP_BAD_WATCHDOG,
@@ -699,14 +728,15 @@ pub(crate) unsafe fn init<T: Flavour>(
             if let Err(e) = cfg.validate() {
                 return config_error(e);
             }
-            // The controller is built in its field (`new_in`): no `Result<Controller>`
+            // The controller is built in its field (`with_shapes_in`): no `Result<Controller>`
             // on the stack; on error the field is left as it was (and `magic` is 0).
             // SAFETY: the storage is large and aligned enough (checked above against
             // the storage type, which holds `State<T>`: compile-time asserts); a
-            // `MaybeUninit<Controller<T>>` has the layout of `Controller<T>`.
-            let slot =
-                unsafe { &mut *ptr::addr_of_mut!((*ctl).ctl).cast::<MaybeUninit<Controller<T>>>() };
-            if let Err(e) = Controller::new_in(slot, cfg) {
+            // `MaybeUninit<Controller<T, _>>` has the layout of `Controller<T, _>`.
+            let slot = unsafe {
+                &mut *ptr::addr_of_mut!((*ctl).ctl).cast::<MaybeUninit<Controller<T, SHAPES>>>()
+            };
+            if let Err(e) = Controller::with_shapes_in(slot, cfg) {
                 return config_error(e);
             }
             // Field by field, in place: no second copy of the state on the stack.
@@ -1196,6 +1226,7 @@ pub(crate) fn status_text(s: i32) -> &'static core::ffi::CStr {
         36 => c"measurement older than the same robot's previous one (out of order)",
         37 => c"implausible jump of a position, yaw or joint since the previous step",
         38 => c"argument out of range (jump limit not > 0, non-finite start time)",
+        39 => c"a robot's shape (platform, arm count) is not one this library was built with",
         40 => c"reference message refused: wrong length (COMANIP_REFERENCE_LEN bytes)",
         41 => c"reference message refused: not a comanip message (magic)",
         42 => c"reference message refused: unknown layout version",
@@ -1264,10 +1295,7 @@ mod tests {
     #[test]
     fn status_texts_are_distinct() {
         assert_eq!(status_text(COMANIP_N_STATUS), c"unknown status code");
-        // 39 is unused: the robot-controller API's codes start at 40.
-        let reserved = |a: i32| a == 39;
-        assert_eq!(status_text(39), c"unknown status code");
-        for a in (0..COMANIP_N_STATUS).filter(|&a| !reserved(a)) {
+        for a in 0..COMANIP_N_STATUS {
             assert_ne!(status_text(a), c"unknown status code");
             for b in 0..a {
                 assert_ne!(status_text(a), status_text(b));

@@ -113,7 +113,7 @@ pub(crate) struct RobotSlot<T> {
     meas_t: f64,
     /// Watchdog age, s.
     max_age: f64,
-    ctl: RobotController<T>,
+    ctl: RobotController<T, SHAPES>,
     out: RobotOutput<T>,
 }
 
@@ -160,7 +160,7 @@ pub(crate) fn is_message_status(s: comanip_status) -> bool {
 #[inline(never)]
 fn controller_of<T: Real>(
     s: &comanip_robot_setup<T>,
-) -> Result<RobotController<T>, comanip_status> {
+) -> Result<RobotController<T, SHAPES>, comanip_status> {
     let i = s.robot_index as usize;
     let mut slot = core::mem::MaybeUninit::uninit();
     let cfg = crate::empty_in_place::<T>(&mut slot);
@@ -170,7 +170,7 @@ fn controller_of<T: Real>(
     config::gains_to_core(&s.gains, &mut cfg.gains)?;
     config::control_to_core(&s.control, &mut cfg.control)?;
     config::simulation_to_core(&s.simulation, &mut cfg.simulation)?;
-    RobotController::new(cfg, i).map_err(config_error)
+    RobotController::with_shapes(cfg, i).map_err(config_error)
 }
 
 /// # Safety
@@ -365,7 +365,7 @@ fn measured<T: Real>(
 /// # Safety
 /// `msg` non-NULL and valid for `msg_len` reads.
 unsafe fn offer<T: Real>(
-    ctl: &mut RobotController<T>,
+    ctl: &mut RobotController<T, SHAPES>,
     msg: *const u8,
     msg_len: usize,
 ) -> comanip_status {

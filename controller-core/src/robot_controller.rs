@@ -154,9 +154,12 @@ pub struct RobotMemory<T> {
     pub last_t: Option<T>,
 }
 
-/// The kinematic law of one robot, from formation references.
+/// The kinematic law of one robot, from formation references. `SHAPES` are the robot
+/// shapes it has solves for ([`kinematic::shapes`], DESIGN §4.8; every one by
+/// default): a robot's own MCU names its robot's with
+/// [`RobotController::with_shapes`] and links no other.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RobotController<T> {
+pub struct RobotController<T, const SHAPES: u8 = { kinematic::shapes::ALL }> {
     robot: usize,
     config: RobotConfig<T>,
     gains: Gains<T>,
@@ -172,10 +175,20 @@ pub struct RobotController<T> {
 
 impl<T: Real> RobotController<T> {
     /// The controller of robot `robot` of `fleet` (only that robot's parameters, the
-    /// gains k3, k4, the `[control]` and `[simulation]` sections are used and checked).
+    /// gains k3, k4, the `[control]` and `[simulation]` sections are used and checked),
+    /// with every shape's solve.
     pub fn new(fleet: &FleetConfig<T>, robot: usize) -> Result<Self, ConfigError> {
+        Self::with_shapes(fleet, robot)
+    }
+}
+
+impl<T: Real, const SHAPES: u8> RobotController<T, SHAPES> {
+    /// As [`RobotController::new`], with the solves of `SHAPES` only: refuses a robot
+    /// of another shape ([`ConfigError::ShapeNotBuilt`]).
+    pub fn with_shapes(fleet: &FleetConfig<T>, robot: usize) -> Result<Self, ConfigError> {
         fleet.validate_robot(robot)?;
         let config = *fleet.robots.get(robot).ok_or(ConfigError::TooManyRobots)?;
+        kinematic::shapes::check_robot(SHAPES, robot, &config)?;
         Ok(RobotController {
             robot,
             config,
@@ -252,10 +265,11 @@ impl<T: Real> RobotController<T> {
     }
 
     /// Takes this robot's parameters, the gains and the `[control]` and
-    /// `[simulation]` sections from `fleet` (checked as in [`RobotController::new`];
-    /// the arm count must stay); unchanged on error. The memory is kept.
+    /// `[simulation]` sections from `fleet` (checked as in
+    /// [`RobotController::with_shapes`]: the robot's shape must be one it has; the arm
+    /// count must stay); unchanged on error. The memory is kept.
     pub fn retune(&mut self, fleet: &FleetConfig<T>) -> Result<(), ConfigError> {
-        let next = RobotController::new(fleet, self.robot)?;
+        let next = Self::with_shapes(fleet, self.robot)?;
         if next.config.n_arms != self.config.n_arms {
             return Err(ConfigError::ArmCount { robot: self.robot });
         }
@@ -353,12 +367,8 @@ impl<T: Real> RobotController<T> {
             dt,
             &self.prepared,
         );
-        out.command = kinematic::robot_command::<T, { kinematic::shapes::ALL }>(
-            &self.control,
-            self.robot,
-            &task,
-            &mut status,
-        )?;
+        out.command =
+            kinematic::robot_command::<T, SHAPES>(&self.control, self.robot, &task, &mut status)?;
         out.status = status;
         Ok(status)
     }

@@ -13,7 +13,7 @@
  * robots and print a summary.
  *
  * MCU build (sketch): cargo build -p comanip-capi --release \
- *     --target thumbv7em-none-eabihf --no-default-features
+ *     --target thumbv7em-none-eabihf --no-default-features --features all-shapes
  *   arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 \
  *     -DCOMANIP_BOARD_EXTERNAL -Ic-api/include firmware_main.c board.c \
  *     target/thumbv7em-none-eabihf/release/libcomanip_capi.a -lm ...

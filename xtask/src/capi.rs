@@ -9,7 +9,7 @@
 //!
 //! `test` fails if either is stale, then: compiles the header alone as C99 and
 //! C++17 (`-Wall -Wextra -Werror -pedantic`); builds the library (release) for the
-//! host and `thumbv7em-none-eabihf` (`--no-default-features`); checks `nm -u` of
+//! host and `thumbv7em-none-eabihf` (`--no-default-features --features all-shapes`); checks `nm -u` of
 //! the .so (only libc/libm/ld/libgcc_s symbols) and `nm -D --defined-only`
 //! (exactly the functions declared in the header); makes the staticlibs that
 //! export only `comanip_*` (`capi_package`) and checks them with `nm`; writes the
@@ -72,6 +72,7 @@ pub fn test(root: &Path) -> Result<(), String> {
     let packages = write_packages(root, &out, &host_a, mcu_a.as_deref())?;
     c_test(root, &out, &include, &libs.release)?;
     crate::capi_robot::c_test(root, &out, &include, &libs.release)?;
+    one_shape_library(root)?;
     header_example(&header_text, &include, &libs.release, &out)?;
     own_libm_host(root, &out, &include, &host_a)?;
     let [host, firmware_main] = build_examples(root, &out, &include, &host_a)?;
@@ -84,6 +85,24 @@ pub fn test(root: &Path) -> Result<(), String> {
     cmake_and_pkg_config(root, &out, &packages, &header_text, &c_csv)?;
     cmake_mcu(root, &out, &packages)?;
     println!("capi: all C API checks passed");
+    Ok(())
+}
+
+/// A library with one robot shape's solve (`c-api/tests/shapes.rs`, which has no test
+/// in the default build): it refuses a fleet or robot of another shape with
+/// `COMANIP_SHAPE_NOT_BUILT` and steps a fleet of its shape as the full controller.
+fn one_shape_library(root: &Path) -> Result<(), String> {
+    run_output(crate::cargo().current_dir(root).args([
+        "test",
+        "-p",
+        "comanip-capi",
+        "--no-default-features",
+        "--features",
+        "std,shape-3x6",
+        "--test",
+        "shapes",
+    ]))?;
+    println!("capi: the one-shape library refuses other shapes and steps its own");
     Ok(())
 }
 

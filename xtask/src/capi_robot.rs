@@ -264,6 +264,8 @@ struct Row {
     worst: f64,
     report: f64,
     lib_flash: u64,
+    /// The robot's shape feature and the comanip code linked with that one only.
+    own_shape: Option<(String, u64)>,
     elf_flash: u64,
     storage: u64,
     stack_init: u64,
@@ -304,15 +306,16 @@ pub(crate) fn qemu_run(
     Ok(kv)
 }
 
-/// Builds `robot_footprint.c` for robot `robot` and runs it under QEMU on its fixture.
+/// Builds `robot_footprint.c` for robot `robot` against `lib` in `out/{name}` and runs
+/// it under QEMU on its fixture.
 fn measure_robot(
     root: &Path,
-    out: &Path,
+    (out, name): (&Path, &str),
     fleet: &comanip_fleet::Fleet,
     robot: usize,
     lib: &Path,
 ) -> Result<Row, String> {
-    let dir = out.join(format!("robot{robot}"));
+    let dir = out.join(name);
     fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     fs::write(dir.join("robot_setup.h"), setup_header(fleet, robot)).map_err(|e| e.to_string())?;
     let fx = fixture::<f32>(&fleet.config, robot, FOOTPRINT_STEPS, 0..0)?;
@@ -348,6 +351,7 @@ fn measure_robot(
         worst: num("ticks_step_max")? as f64 * INSTR_PER_TICK,
         report: per_step(num("ticks_report")?),
         lib_flash: library_flash(&map_text),
+        own_shape: None,
         elf_flash,
         storage: num("storage")?,
         stack_init: num("stack_init")?,
@@ -378,28 +382,55 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let path = comanip_fleet::reference_fleet_path(root, FOOTPRINT_FLEET);
     let fleet = comanip_fleet::load(&path).map_err(|e| e.to_string())?;
     let out = root.join("target/robot-footprint");
-    let rows = (0..fleet.config.n_robots)
-        .map(|i| measure_robot(root, &out, &fleet, i, &lib))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut rows = Vec::new();
+    for (i, r) in fleet.config.robots().iter().enumerate() {
+        let mut row = measure_robot(root, (&out, &format!("robot{i}")), &fleet, i, &lib)?;
+        // The library a robot's own MCU would ship: its shape's solve only; the same
+        // run, so the same commands (the harness compares each with the host's).
+        let feature = shape_feature(r.platform.inputs(), r.n_arms);
+        let own_lib = build_staticlib_with(root, &feature)?;
+        let own = measure_robot(root, (&out, &format!("robot{i}-own")), &fleet, i, &own_lib)?;
+        row.own_shape = Some((feature, own.lib_flash));
+        rows.push(row);
+    }
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
     let t = robot_table(&rows, fleet_figures(&bench, FOOTPRINT_FLEET));
     publish(&bench_path, (BEGIN, END), &t, check, HEADING)
 }
 
+/// The C API's cargo feature of a robot shape (`shape-3x7`): its solve's rows (3 per
+/// arm) × columns (the platform's inputs and 4 joints per arm).
+fn shape_feature(inputs: usize, arms: usize) -> String {
+    format!("shape-{}x{}", 3 * arms, inputs + 4 * arms)
+}
+
 /// The thumbv7em-none-eabihf release staticlib with the firmware's profile
-/// ([`FIRMWARE_PROFILE`]), the one the MCU package ships; returns its path. Built
+/// ([`FIRMWARE_PROFILE`]) and every robot shape, the one the MCU package ships;
+/// returns its path ([`build_staticlib_with`]).
+pub(crate) fn build_staticlib(root: &Path) -> Result<PathBuf, String> {
+    build_staticlib_with(root, "all-shapes")
+}
+
+/// As [`build_staticlib`], with the crate's `features` (its shapes) instead of all
+/// shapes, in a target directory of its own per feature list. Built
 /// with `cargo rustc --crate-type staticlib`: with the manifest's three crate types
 /// (staticlib, cdylib, rlib) cargo leaves out `-C lto`, and without LTO the core's
 /// non-generic routines (the f32 math) are not inlined into the API's code
 /// (docs/BENCHMARKS.md: 20,404 → 18,973 instructions per paper-4 step).
-pub(crate) fn build_staticlib(root: &Path) -> Result<PathBuf, String> {
-    let target = root.join("target/robot-footprint/cargo");
+pub(crate) fn build_staticlib_with(root: &Path, features: &str) -> Result<PathBuf, String> {
+    let target = match features {
+        "all-shapes" => root.join("target/robot-footprint/cargo"),
+        _ => root
+            .join("target/robot-footprint")
+            .join(format!("cargo-{features}")),
+    };
     crate::run_output(
         crate::cargo()
             .current_dir(root)
             .args(["rustc", "-p", "comanip-capi", "--release"])
             .args(["--target", "thumbv7em-none-eabihf", "--no-default-features"])
+            .args(["--features", features])
             .args(["--crate-type", "staticlib"])
             .env("CARGO_TARGET_DIR", &target)
             .envs(FIRMWARE_PROFILE),
@@ -464,17 +495,21 @@ fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
          Rust decentralized run (coordinator at 20 Hz, every robot at 100 Hz, {FOOTPRINT_STEPS} \
          steps), replayed from the host by semihosting; every command and flag equals the host's \
          `RobotController<f32>` bit for bit. A step includes decoding and checking the \
-         reference message when one arrived (every 5th step).\n"
+         reference message when one arrived (every 5th step). The library has every robot \
+         shape (its default features); each robot also runs against a library with its own \
+         shape's solve only (`--no-default-features --features shape-RxC`, DESIGN §11.7), \
+         the one its own MCU would ship, with the same commands.\n"
     );
     let _ = writeln!(
         t,
-        "| robot | platform | instructions / step (mean) | worst step | report message | flash: comanip code linked, B | flash: whole ELF (newlib, harness), B | controller storage, B | stack: init, B | stack: step, B | RAM (storage + worst stack), B |"
+        "| robot | platform | instructions / step (mean) | worst step | report message | flash: comanip code linked, B | the same, its shape only (feature), B | flash: whole ELF (newlib, harness), B | controller storage, B | stack: init, B | stack: step, B | RAM (storage + worst stack), B |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in rows {
+        let (feature, own) = r.own_shape.clone().unwrap_or_default();
         let _ = writeln!(
             t,
-            "| {} | {} | {:.0} | {:.0} | {:.0} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.0} | {:.0} | {:.0} | {} | {own} (`{feature}`) | {} | {} | {} | {} | {} |",
             r.robot,
             r.platform,
             r.instr,

@@ -4,7 +4,9 @@
 //! 6 × 11 (the same with two arms). A [`Controller`](crate::Controller) carries all
 //! four unless its `SHAPES` parameter names fewer: a firmware for a fleet of one-arm
 //! robots then links no two-arm solve. Its construction refuses a fleet with a robot
-//! of a shape it does not carry ([`ConfigError::ShapeNotBuilt`]).
+//! of a shape it does not carry ([`ConfigError::ShapeNotBuilt`]). A
+//! [`RobotController`](crate::RobotController) has the same parameter: a robot's own
+//! MCU needs its robot's shape only.
 //!
 //! ```
 //! use comanip_core::kinematic::shapes;
@@ -27,7 +29,7 @@
 //! # Ok::<(), ConfigError>(())
 //! ```
 
-use crate::config::{ConfigError, FleetConfig};
+use crate::config::{ConfigError, FleetConfig, RobotConfig};
 use crate::kinds::Platform;
 use crate::scalar::Real;
 
@@ -67,14 +69,25 @@ pub fn of_fleet<T: Real>(cfg: &FleetConfig<T>) -> u8 {
 /// Refuses `cfg` unless every robot's shape is in `shapes`: the first robot that
 /// is not gives [`ConfigError::ShapeNotBuilt`].
 pub fn check<T: Real>(shapes: u8, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
-    for (robot, r) in cfg.robots().iter().enumerate() {
-        if of(r.platform, r.n_arms) & shapes == 0 {
-            return Err(ConfigError::ShapeNotBuilt {
-                robot,
-                platform: r.platform,
-                arms: r.n_arms,
-            });
-        }
+    cfg.robots()
+        .iter()
+        .enumerate()
+        .try_for_each(|(i, r)| check_robot(shapes, i, r))
+}
+
+/// Refuses robot `robot` (0-based), configured as `r`, unless its shape is in
+/// `shapes` ([`ConfigError::ShapeNotBuilt`]).
+pub fn check_robot<T: Real>(
+    shapes: u8,
+    robot: usize,
+    r: &RobotConfig<T>,
+) -> Result<(), ConfigError> {
+    if of(r.platform, r.n_arms) & shapes == 0 {
+        return Err(ConfigError::ShapeNotBuilt {
+            robot,
+            platform: r.platform,
+            arms: r.n_arms,
+        });
     }
     Ok(())
 }

@@ -190,3 +190,54 @@ fn reference_errors_have_distinct_messages() {
     assert!(all[0] != all[1] && all[1] != all[2] && all[0] != all[2]);
     assert!(all[1].contains("not newer"));
 }
+
+/// A robot controller with its robot's shape only steps as one with every shape; it
+/// refuses a robot of another shape, at construction and at a retune that would
+/// change the robot's platform to one it has no solve for (unchanged then).
+#[test]
+fn a_robot_controller_with_its_shape_only_is_the_same_controller() {
+    use crate::kinds::Platform;
+    use crate::kinematic::shapes::{TWO_INPUTS_ONE_ARM, TWO_INPUTS_TWO_ARMS};
+    type OneArm = RobotController<f64, TWO_INPUTS_ONE_ARM>;
+    let mut cfg = fleet();
+    cfg.control.mode = ControlMode::Robust;
+    assert_eq!(cfg.robots[1].platform, Platform::CarLike);
+    let st = states(&cfg);
+    let coord = Coordinator::new(cfg).unwrap();
+    let (mut all, mut one) = (
+        RobotController::new(&cfg, 1).unwrap(),
+        OneArm::with_shapes(&cfg, 1).unwrap(),
+    );
+    for (n, t) in [0.0, 0.01, 0.02].into_iter().enumerate() {
+        let mut co = Output::zero();
+        let mut xr = [[0.0; 3]; crate::config::MAX_EE];
+        coord
+            .step(t, &out_ee(&cfg, &st), None, &mut co, &mut xr)
+            .unwrap();
+        let r = coord.reference(1, t, n as u32 + 1, &co, &xr).unwrap();
+        all.accept(&r).unwrap();
+        one.accept(&r).unwrap();
+        let (mut oa, mut oo) = (RobotOutput::zero(), RobotOutput::zero());
+        let sa = all.step(t, &st[1], &mut oa).unwrap();
+        assert_eq!(Ok(sa), one.step(t, &st[1], &mut oo));
+        assert_eq!(oa, oo);
+        assert_ne!(oa.command, RobotCommand::zero());
+    }
+    // robot 0 has two arms on a unicycle
+    let refused = crate::config::ConfigError::ShapeNotBuilt {
+        robot: 0,
+        platform: Platform::Unicycle,
+        arms: 2,
+    };
+    assert_eq!(OneArm::with_shapes(&cfg, 0).unwrap_err(), refused);
+    assert!(RobotController::<f64, TWO_INPUTS_TWO_ARMS>::with_shapes(&cfg, 0).is_ok());
+    let before = one;
+    let mut omni = cfg;
+    omni.robots[1].platform = Platform::Omnidirectional;
+    assert!(matches!(
+        one.retune(&omni),
+        Err(crate::config::ConfigError::ShapeNotBuilt { robot: 1, .. })
+    ));
+    assert_eq!(one, before);
+    assert!(all.retune(&omni).is_ok());
+}
