@@ -3,29 +3,17 @@
 //! `comanip_get_robot_flags` (their union is `comanip_get_flags`), and after
 //! `comanip_rearm` the first command is limited from rest again.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod common;
 use comanip_capi::*;
 use comanip_core::{FleetConfig, Plant, RobotCommand};
-use std::path::Path;
+use common::{config, measurements};
 
 fn limits_fleet() -> FleetConfig<f64> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fleets/limits.toml");
-    ::comanip_fleet::load(&path).unwrap().config
+    config("limits")
 }
 
 fn init(ctl: &mut [u64], f: &comanip_fleet_t) -> comanip_status {
     unsafe { comanip_init(ctl.as_mut_ptr().cast(), size_of_val(ctl), f) }
-}
-
-fn measurements(plant: &Plant<f64>, t: f64) -> Vec<comanip_measurement_t> {
-    plant
-        .states()
-        .iter()
-        .map(|s| comanip_measurement {
-            timestamp: t,
-            pose: s.pose,
-            q: s.q,
-        })
-        .collect()
 }
 
 #[test]

@@ -4,6 +4,7 @@
 //! malformed or refused message gets its own status while the step runs on; the
 //! timeout stops the robot and a fresh reference resumes it; errors latch.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod common;
 use comanip_capi::*;
 use comanip_core::formation::Points;
 use comanip_core::robot::fleet_kinematics;
@@ -11,17 +12,10 @@ use comanip_core::wire::{crc32, decode_report, encode_reference};
 use comanip_core::{
     Controller, Coordinator, FleetConfig, Output, Plant, Real, RobotCommand, RobotReference, MAX_EE,
 };
+use common::config;
 use std::mem::size_of;
-use std::path::Path;
 
 use comanip_status as S;
-
-fn config(name: &str) -> FleetConfig<f64> {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
-    ::comanip_fleet::load(&::comanip_fleet::reference_fleet_path(root, name))
-        .unwrap()
-        .config
-}
 
 /// Storage for either flavour (the larger), 8-byte aligned.
 #[repr(C)]

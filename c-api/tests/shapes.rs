@@ -6,18 +6,14 @@
 //! Built with other features, this file has no test.
 #![cfg(all(feature = "shape-3x6", not(feature = "shape-3x7")))]
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod common;
 use comanip_capi::*;
-use comanip_core::{Controller, FleetConfig, Output, Plant, Platform, RobotCommand};
+use comanip_core::{Controller, Output, Plant, Platform, RobotCommand};
+use common::{config, measurements};
 use std::ffi::CStr;
 use std::mem::MaybeUninit;
-use std::path::Path;
 
 use comanip_status as S;
-
-fn paper_4() -> FleetConfig<f64> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fleets/paper-4.toml");
-    ::comanip_fleet::load(&path).unwrap().config
-}
 
 fn init(ctl: &mut [u64], f: &comanip_fleet_t) -> S {
     unsafe { comanip_init(ctl.as_mut_ptr().cast(), size_of_val(ctl), f) }
@@ -25,7 +21,7 @@ fn init(ctl: &mut [u64], f: &comanip_fleet_t) -> S {
 
 #[test]
 fn a_fleet_with_a_robot_of_another_shape_is_refused() {
-    let cfg = paper_4();
+    let cfg = config("paper-4");
     assert_eq!(cfg.robots[2].platform, Platform::Omnidirectional);
     let mut ctl = vec![0u64; COMANIP_CONTROLLER_WORDS];
     assert_eq!(
@@ -58,7 +54,7 @@ fn a_fleet_with_a_robot_of_another_shape_is_refused() {
 /// commands over a closed loop equal those of `Controller` (every shape), bit for bit.
 #[test]
 fn a_fleet_of_its_shape_steps_as_the_full_controller() {
-    let mut cfg = paper_4();
+    let mut cfg = config("paper-4");
     cfg.robots[2].platform = Platform::Unicycle;
     cfg.robots[3].platform = Platform::CarLike;
     (cfg.robots[3].wheelbase, cfg.robots[3].max_steer) = (0.5, 0.6);
@@ -73,15 +69,7 @@ fn a_fleet_of_its_shape_steps_as_the_full_controller() {
     let dt = cfg.simulation.step;
     for k in 0..300 {
         let t = k as f64 * dt;
-        let m: Vec<comanip_measurement_t> = plant
-            .states()
-            .iter()
-            .map(|s| comanip_measurement {
-                timestamp: t,
-                pose: s.pose,
-                q: s.q,
-            })
-            .collect();
+        let m = measurements(&plant, t);
         let s = unsafe { comanip_step(p, t, m.as_ptr(), n, cmd.as_mut_ptr(), n) };
         assert_eq!(s, S::COMANIP_OK, "step {k}");
         rust.step(t, plant.states(), None, &mut out).unwrap();
