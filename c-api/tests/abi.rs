@@ -4,8 +4,10 @@
 //! the period in `double` before handing them to the core as `T`).
 
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod common;
 use comanip_capi::*;
 use comanip_core::{Controller, FleetConfig, Output, Plant, Real, RobotCommand};
+use common::measurements;
 use std::mem::MaybeUninit;
 use std::path::Path;
 
@@ -101,15 +103,7 @@ fn same_loop<T: Real + std::fmt::Debug>(
             0 => cfg_t.simulation.step,
             _ => T::of(t - (k - 1) as f64 * 0.01),
         };
-        let meas: Vec<comanip_measurement<T>> = plant
-            .states()
-            .iter()
-            .map(|s| comanip_measurement {
-                timestamp: t,
-                pose: s.pose,
-                q: s.q,
-            })
-            .collect();
+        let meas = measurements(&plant, t);
         let mut cmd = vec![comanip_command::from(RobotCommand::zero()); n];
         let s = step(ctl, t, meas.as_ptr(), n, cmd.as_mut_ptr(), n);
         assert_eq!(s, comanip_status::COMANIP_OK, "step {k}");

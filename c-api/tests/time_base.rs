@@ -5,15 +5,10 @@
 //! 100 Hz they agree to float rounding of the period.
 
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+mod common;
 use comanip_capi::*;
 use comanip_core::{FleetConfig, Plant, RobotCommand};
-use std::path::Path;
-
-fn fleet(name: &str) -> FleetConfig<f64> {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../examples/fleets/{name}.toml"));
-    ::comanip_fleet::load(&path).unwrap().config
-}
+use common::{config as fleet, measurements};
 
 /// The float flavour's commands of a `steps`-period closed loop (Euler plant)
 /// started at uptime `t0` with period `h`, the trajectory started at `t0`.
@@ -38,15 +33,7 @@ fn float_loop(cfg: &FleetConfig<f64>, t0: f64, h: f64, steps: usize) -> Vec<Robo
     let mut all = Vec::new();
     for k in 0..steps {
         let t = t0 + k as f64 * h;
-        let meas: Vec<comanip_measurement_f_t> = plant
-            .states()
-            .iter()
-            .map(|s| comanip_measurement {
-                timestamp: t,
-                pose: s.pose,
-                q: s.q,
-            })
-            .collect();
+        let meas = measurements(&plant, t);
         let mut cmd = vec![comanip_command::from(RobotCommand::<f32>::zero()); n];
         // SAFETY (test): as above.
         let s = unsafe { comanip_step_f(ctl, t, meas.as_ptr(), n, cmd.as_mut_ptr(), n) };
@@ -105,17 +92,7 @@ fn the_trajectory_holds_its_start_point_until_its_start_time() {
     let ctl = storage.as_mut_ptr().cast::<comanip_controller_f_t>();
     let plant = Plant::new(cfg_f, 1).unwrap();
     let n = cfg.n_robots;
-    let m = |t: f64| -> Vec<comanip_measurement_f_t> {
-        plant
-            .states()
-            .iter()
-            .map(|s| comanip_measurement {
-                timestamp: t,
-                pose: s.pose,
-                q: s.q,
-            })
-            .collect()
-    };
+    let m = |t: f64| measurements(&plant, t);
     let nz = 3 * cfg.n_ee();
     let zeta_d_at = |t: f64| -> Vec<f32> {
         let mut cmd = vec![comanip_command::from(RobotCommand::<f32>::zero()); n];
