@@ -165,7 +165,7 @@ type FleetController = Controller<f32, { fleet::SHAPES }>;
 type FlashPlant = Plant<f32, &'static FleetConfig<f32>>;
 
 /// The controller and the plant, validated, in static RAM (`.bss`). The controller
-/// is built in place by `new_in` (the configuration copied from flash straight into
+/// is built in place by `with_shapes_in` (the configuration copied from flash into
 /// its slot: no by-value configuration or `Result` on the stack); the plant, without
 /// a configuration of its own, is small enough to be built and then moved there.
 static mut CTL: MaybeUninit<FleetController> = MaybeUninit::uninit();
