@@ -438,6 +438,15 @@ pub fn test(root: &Path) -> Result<(), String> {
         check_no_panics(&elf)?;
         check_no_schema_texts(&elf)?;
         let rep = b.run(root, &elf, tag)?;
+        // the firmware's own decimal printing, read back against what it was built with
+        let (fw_steps, fw_m) = (rep.num("steps")?, rep.num("m")?);
+        if fw_steps != u64::from(steps) || fw_m != fleet.config.n_ee() as u64 {
+            return Err(format!(
+                "{} firmware printed steps {fw_steps}, m {fw_m}; built with {steps}, {}",
+                board.label,
+                fleet.config.n_ee()
+            ));
+        }
         let (hash, ee) = host_f32(&fleet.config, fleet.step(), steps)?;
         let fw_hash = rep.hash()?;
         if fw_hash != hash || rep.ee != ee {

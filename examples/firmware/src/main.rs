@@ -76,22 +76,36 @@ impl Line {
         }
         self
     }
+    /// `v` in decimal. Long division by 10 over four 16-bit limbs in `u32`s: no
+    /// 64-bit division routine is linked (on the M4F it was ≈ 1 KB, and the 20-digit
+    /// loop, unrolled around its calls, ≈ 1.7 KB more).
     #[inline(never)]
-    fn dec(&mut self, mut v: u64) -> &mut Self {
+    fn dec(&mut self, v: u64) -> &mut Self {
+        let mut limbs = [
+            (v >> 48) as u32,
+            (v >> 32) as u32 & 0xffff,
+            (v >> 16) as u32 & 0xffff,
+            v as u32 & 0xffff,
+        ];
         let mut s = [0u8; 20];
         let mut n = 0;
         loop {
-            if let Some(c) = s.get_mut(n) {
-                *c = b'0' + (v % 10) as u8;
+            let mut r = 0u32;
+            for l in limbs.iter_mut() {
+                let x = (r << 16) | *l;
+                *l = x / 10;
+                r = x % 10;
             }
-            n += 1;
-            v /= 10;
-            if v == 0 || n >= s.len() {
+            if let Some(c) = s.get_mut(n) {
+                *c = b'0' + r as u8;
+                n += 1;
+            }
+            if limbs == [0; 4] {
                 break;
             }
         }
-        for i in (0..n).rev() {
-            if let (Some(&b), Some(slot)) = (s.get(i), self.buf.get_mut(self.len)) {
+        for &b in s.iter().take(n).rev() {
+            if let Some(slot) = self.buf.get_mut(self.len) {
                 *slot = b;
                 self.len += 1;
             }
@@ -279,9 +293,9 @@ fn run(ctl: &mut FleetController, plant: &mut FlashPlant) -> bool {
 /// 3×3 Jacobi eigenvalue and 16 `sin_cos` calls, each on the step's inputs.
 #[cfg(feature = "profile")]
 mod profile {
+    use super::FleetController;
     use super::{elapsed, now};
     use comanip_core::robot::fleet_kinematics;
-    use super::FleetController;
     use comanip_core::{Output, RobotState, MAX_EE};
 
     pub fn layers(ctl: &FleetController, t: f32, st: &[RobotState<f32>], acc: &mut [u64; 4]) {
