@@ -60,17 +60,13 @@ impl Line {
         }
         self
     }
+    /// The low `digits` hexadecimal digits of `v`, most significant first.
     #[inline(never)]
     fn hex(&mut self, v: u64, digits: u32) -> &mut Self {
-        let mut s = [0u8; 16];
-        for (i, c) in s.iter_mut().enumerate().take(digits as usize) {
-            let shift = 4 * (digits as usize - 1 - i);
-            let d = ((v >> shift) & 0xf) as u8;
-            *c = if d < 10 { b'0' + d } else { b'a' + d - 10 };
-        }
-        for &b in s.iter().take(digits as usize) {
+        for i in (0..digits.min(16)).rev() {
+            let d = ((v >> (4 * i)) & 0xf) as u8;
             if let Some(slot) = self.buf.get_mut(self.len) {
-                *slot = b;
+                *slot = if d < 10 { b'0' + d } else { b'a' + d - 10 };
                 self.len += 1;
             }
         }
