@@ -18,7 +18,7 @@ choice! {
 impl Platform {
     /// Number of platform velocity inputs the controller solves for:
     /// 2 (`u, ω`) for unicycle and car-like, 3 (`u, u_lat, ω`) for omnidirectional.
-    pub fn inputs(self) -> usize {
+    pub const fn inputs(self) -> usize {
         match self {
             Platform::Omnidirectional => 3,
             Platform::Unicycle | Platform::CarLike => 2,

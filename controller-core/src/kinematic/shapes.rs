@@ -46,15 +46,15 @@ pub const ONE_ARM: u8 = TWO_INPUTS_ONE_ARM | THREE_INPUTS_ONE_ARM;
 /// Every shape: a [`Controller`](crate::Controller)'s default.
 pub const ALL: u8 = ONE_ARM | TWO_INPUTS_TWO_ARMS | THREE_INPUTS_TWO_ARMS;
 
-/// The shape bit of a robot on `platform` with `n_arms` arms; 0 for an arm count
-/// other than 1 or 2 (which validation refuses).
+/// The shape bit of a robot on `platform` (by its input count, as the solve is
+/// chosen) with `n_arms` arms; 0 for an arm count other than 1 or 2 (which
+/// validation refuses).
 pub const fn of(platform: Platform, n_arms: usize) -> u8 {
-    let three = matches!(platform, Platform::Omnidirectional);
-    match (three, n_arms) {
-        (false, 1) => TWO_INPUTS_ONE_ARM,
-        (true, 1) => THREE_INPUTS_ONE_ARM,
-        (false, 2) => TWO_INPUTS_TWO_ARMS,
-        (true, 2) => THREE_INPUTS_TWO_ARMS,
+    match (platform.inputs(), n_arms) {
+        (2, 1) => TWO_INPUTS_ONE_ARM,
+        (3, 1) => THREE_INPUTS_ONE_ARM,
+        (2, 2) => TWO_INPUTS_TWO_ARMS,
+        (3, 2) => THREE_INPUTS_TWO_ARMS,
         _ => 0,
     }
 }
