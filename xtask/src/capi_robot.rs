@@ -264,12 +264,18 @@ struct Row {
     worst: f64,
     report: f64,
     lib_flash: u64,
-    /// The robot's shape feature and the comanip code linked with that one only.
-    own_shape: Option<(String, u64)>,
     elf_flash: u64,
     storage: u64,
     stack_init: u64,
     stack_step: u64,
+}
+
+/// A robot's row, with its shape's feature and the comanip code linked by a library
+/// of that shape only, B.
+struct Measured {
+    row: Row,
+    feature: String,
+    own_flash: u64,
 }
 
 /// Builds `examples/c/mcu/{source}` for the mps2-an386 board against the staticlib
@@ -351,7 +357,6 @@ fn measure_robot(
         worst: num("ticks_step_max")? as f64 * INSTR_PER_TICK,
         report: per_step(num("ticks_report")?),
         lib_flash: library_flash(&map_text),
-        own_shape: None,
         elf_flash,
         storage: num("storage")?,
         stack_init: num("stack_init")?,
@@ -384,14 +389,17 @@ pub fn footprint(root: &Path, check: bool) -> Result<(), String> {
     let out = root.join("target/robot-footprint");
     let mut rows = Vec::new();
     for (i, r) in fleet.config.robots().iter().enumerate() {
-        let mut row = measure_robot(root, (&out, &format!("robot{i}")), &fleet, i, &lib)?;
+        let row = measure_robot(root, (&out, &format!("robot{i}")), &fleet, i, &lib)?;
         // The library a robot's own MCU would ship: its shape's solve only; the same
         // run, so the same commands (the harness compares each with the host's).
         let feature = shape_feature(r.platform.inputs(), r.n_arms);
         let own_lib = build_staticlib_with(root, &feature)?;
         let own = measure_robot(root, (&out, &format!("robot{i}-own")), &fleet, i, &own_lib)?;
-        row.own_shape = Some((feature, own.lib_flash));
-        rows.push(row);
+        rows.push(Measured {
+            row,
+            feature,
+            own_flash: own.lib_flash,
+        });
     }
     let bench_path = root.join("docs/BENCHMARKS.md");
     let bench = fs::read_to_string(&bench_path).map_err(|e| e.to_string())?;
@@ -482,7 +490,7 @@ pub(crate) fn write_after(
     fs::write(path, new).map_err(|e| e.to_string())
 }
 
-fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
+fn robot_table(measured: &[Measured], fleet: Option<(f64, u64, u64)>) -> String {
     use std::fmt::Write as _;
     let mut t = String::new();
     let _ = writeln!(
@@ -505,11 +513,15 @@ fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
         "| robot | platform | instructions / step (mean) | worst step | report message | flash: comanip code linked, B | the same, its shape only (feature), B | flash: whole ELF (newlib, harness), B | controller storage, B | stack: init, B | stack: step, B | RAM (storage + worst stack), B |"
     );
     let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for r in rows {
-        let (feature, own) = r.own_shape.clone().unwrap_or_default();
+    for Measured {
+        row: r,
+        feature,
+        own_flash,
+    } in measured
+    {
         let _ = writeln!(
             t,
-            "| {} | {} | {:.0} | {:.0} | {:.0} | {} | {own} (`{feature}`) | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.0} | {:.0} | {:.0} | {} | {own_flash} (`{feature}`) | {} | {} | {} | {} | {} |",
             r.robot,
             r.platform,
             r.instr,
@@ -523,10 +535,10 @@ fn robot_table(rows: &[Row], fleet: Option<(f64, u64, u64)>) -> String {
             r.storage + r.stack_init.max(r.stack_step)
         );
     }
-    if let (Some((fi, ff, fr)), Some(worst)) = (
-        fleet,
-        rows.iter().max_by(|a, b| a.instr.total_cmp(&b.instr)),
-    ) {
+    let rows = measured.iter().map(|m| &m.row);
+    if let (Some((fi, ff, fr)), Some(worst)) =
+        (fleet, rows.max_by(|a, b| a.instr.total_cmp(&b.instr)))
+    {
         let ram = worst.storage + worst.stack_init.max(worst.stack_step);
         let _ = writeln!(
             t,
