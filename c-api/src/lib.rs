@@ -725,9 +725,14 @@ pub(crate) unsafe fn init<T: Flavour>(
             if let Err(s) = config::to_core_in(f, cfg) {
                 return s;
             }
-            // The controller is built in its field (`with_shapes_in`, which validates
-            // the configuration and its shapes): no `Result<Controller>` on the stack;
-            // on error the field is left as it was (and `magic` is 0).
+            // `with_shapes_in` validates too; this first call is kept for the stack: without
+            // it `comanip_init` measured 16,332 B of stack instead of 16,212 (bound 16,384;
+            // docs/BENCHMARKS.md, the fleet C API on the M4F).
+            if let Err(e) = cfg.validate() {
+                return config_error(e);
+            }
+            // The controller is built in its field (`with_shapes_in`): no `Result<Controller>`
+            // on the stack; on error the field is left as it was (and `magic` is 0).
             // SAFETY: the storage is large and aligned enough (checked above against
             // the storage type, which holds `State<T>`: compile-time asserts); a
             // `MaybeUninit<Controller<T, _>>` has the layout of `Controller<T, _>`.
