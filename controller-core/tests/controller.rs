@@ -542,8 +542,9 @@ fn same_closed_loop<const SHAPES: u8>(cfg: FleetConfig<f64>, steps: usize) {
 }
 
 /// A controller built with a fleet's shapes only steps as one with every shape, in
-/// both modes; one without a robot's shape refuses the fleet, naming the robot, and
-/// its in-place form leaves the slot as it was.
+/// both modes, and so does one with the three-input solves only, which serve the
+/// two-input robots as well; one with no solve for a robot refuses the fleet, naming
+/// the robot, and its in-place form leaves the slot as it was.
 #[test]
 fn a_controller_with_the_fleets_shapes_only_is_the_same_controller() {
     use comanip_core::kinematic::shapes;
@@ -574,6 +575,9 @@ fn a_controller_with_the_fleets_shapes_only_is_the_same_controller() {
         same_closed_loop::<{ shapes::TWO_INPUTS_TWO_ARMS | shapes::THREE_INPUTS_TWO_ARMS }>(
             dual, 300,
         );
+        // the three-input solves serve the two-input robots too (a zero last column)
+        same_closed_loop::<{ shapes::THREE_INPUTS_ONE_ARM }>(one_arm, 300);
+        same_closed_loop::<{ shapes::THREE_INPUTS_TWO_ARMS }>(dual, 300);
     }
 
     let err = Controller::<f64, { shapes::ONE_ARM }>::with_shapes(dual).unwrap_err();
@@ -587,13 +591,14 @@ fn a_controller_with_the_fleets_shapes_only_is_the_same_controller() {
         err.to_string(),
         "robot[1]: the controller was built without the solve for its shape (car-like, 2 arms)"
     );
-    // the first robot whose shape is missing
-    let omni_only = Controller::<f64, { shapes::THREE_INPUTS_ONE_ARM }>::with_shapes(one_arm);
+    // the first robot no carried solve serves: a two-input solve has no column for
+    // an omnidirectional platform's third input
+    let two_inputs = Controller::<f64, { shapes::TWO_INPUTS_ONE_ARM }>::with_shapes(one_arm);
     assert_eq!(
-        omni_only.unwrap_err(),
+        two_inputs.unwrap_err(),
         ConfigError::ShapeNotBuilt {
-            robot: 0,
-            platform: Platform::Unicycle,
+            robot: 1,
+            platform: Platform::Omnidirectional,
             arms: 1
         }
     );

@@ -6,6 +6,7 @@
 //! - `COMANIP_FW_FLEET`: fleet file, default `../fleets/paper-4.toml`;
 //! - `COMANIP_FW_STEPS`: closed-loop steps after the initial one, default 6000 (60 s at 10 ms).
 
+use comanip_core::kinematic::shapes;
 use std::env;
 use std::fmt::Write as _;
 use std::fs;
@@ -65,8 +66,8 @@ fn main() {
     writeln!(src, "pub static FLEET: FleetConfig<f32> = {lit};").unwrap();
     writeln!(
         src,
-        "/// The robot shapes of the fleet: the only solves the controller links.\npub const SHAPES: u8 = {:#06b};",
-        comanip_core::kinematic::shapes::of_fleet(&fleet.config)
+        "/// The fewest solves that serve the fleet's robots: the only ones the controller links.\npub const SHAPES: u8 = {:#06b};",
+        shapes::fewest(shapes::of_fleet(&fleet.config))
     )
     .unwrap();
     writeln!(

@@ -128,8 +128,8 @@ pub fn task_velocity<T: Real>(
 /// Eq. 8 for robot `i`: its velocity command (every field finite), flags set in
 /// `status`. Errors with [`Error::Singular`] when the paper-mode (undamped) system is
 /// singular or the command is not finite. `SHAPES` ([`shapes`]) are the solves
-/// compiled in: a robot of another shape, which a controller's construction refuses
-/// ([`shapes::check`]), gets the error too. Not inlined: one copy serves every robot
+/// compiled in: a robot none of them serves ([`shapes::solve_for`]), which a
+/// controller's construction refuses ([`shapes::check`]), gets the error too. Not inlined: one copy serves every robot
 /// of the step's loop (inlined, it costs instructions as well as flash).
 #[inline(never)]
 pub fn robot_command<T: Real, const SHAPES: u8>(
@@ -139,18 +139,22 @@ pub fn robot_command<T: Real, const SHAPES: u8>(
     status: &mut Status,
 ) -> Result<RobotCommand<T>, Error> {
     let rc = task.config;
-    // A constant `SHAPES` makes the arms it lacks dead code. (Matched on the inputs
-    // and arms, not the shape bit: each solve's copy then knows the platform kind.)
+    // A constant `SHAPES` makes the arms it lacks dead code. The arms are the rule of
+    // `shapes::solve_for` (a two-input robot takes the three-input solve when its own
+    // is not carried; the controller tests step every platform through narrower
+    // sets), matched on the inputs and arms, not on its result: each solve's copy
+    // then knows the arm count, and the platform's inputs where only one count
+    // reaches it.
     let has = |shape: u8| SHAPES & shape != 0;
     let v = match (rc.platform.inputs(), rc.n_arms) {
         (2, 1) if has(shapes::TWO_INPUTS_ONE_ARM) => solve_robot::<T, 3, 6>(control, task, status),
-        (3, 1) if has(shapes::THREE_INPUTS_ONE_ARM) => {
+        (2 | 3, 1) if has(shapes::THREE_INPUTS_ONE_ARM) => {
             solve_robot::<T, 3, 7>(control, task, status)
         }
         (2, 2) if has(shapes::TWO_INPUTS_TWO_ARMS) => {
             solve_robot::<T, 6, 10>(control, task, status)
         }
-        (3, 2) if has(shapes::THREE_INPUTS_TWO_ARMS) => {
+        (2 | 3, 2) if has(shapes::THREE_INPUTS_TWO_ARMS) => {
             solve_robot::<T, 6, 11>(control, task, status)
         }
         _ => None,
@@ -232,10 +236,11 @@ fn task_jacobian<T: Real, const R: usize, const C: usize>(
     if R != 3 {
         return SMatrix::zeros();
     }
-    let column = |c| match (task.kins.first(), rc.arms().first()) {
-        (Some(Some(k)), Some(arm)) => Input::of(rc.platform, 0, c).map(|i| k.column(arm, i)),
-        _ => None,
+    let (Some(Some(k)), Some(arm)) = (task.kins.first(), rc.arms().first()) else {
+        return SMatrix::zeros();
     };
+    let platform = rc.platform;
+    let column = |c| Input::of(platform, 0, c).map(|i| k.column(arm, i));
     let mut last: Option<(usize, [T; 3])> = None;
     SMatrix::from_fn(|r, c| {
         let col = match last {

@@ -3,10 +3,14 @@
 //! car-like platform with one arm), 3 × 7 (an omnidirectional one), 6 × 10 and
 //! 6 × 11 (the same with two arms). A [`Controller`](crate::Controller) carries all
 //! four unless its `SHAPES` parameter names fewer: a firmware for a fleet of one-arm
-//! robots then links no two-arm solve. Its construction refuses a fleet with a robot
-//! of a shape it does not carry ([`ConfigError::ShapeNotBuilt`]). A
-//! [`RobotController`](crate::RobotController) has the same parameter: a robot's own
-//! MCU needs its robot's shape only.
+//! robots then links no two-arm solve. A three-input solve also serves a two-input
+//! robot of its arm count that has no solve of its own ([`solve_for`]): the robot's
+//! inputs are its first columns and the last is zero, which adds exact zeros to every
+//! sum, so the commands are the same bit for bit; [`fewest`] names the smallest set
+//! for a fleet (one solve less, a few more operations per such robot). Construction
+//! refuses a fleet with a robot no carried solve serves
+//! ([`ConfigError::ShapeNotBuilt`]). A [`RobotController`](crate::RobotController) has
+//! the same parameter: a robot's own MCU needs its robot's shape only.
 //!
 //! ```
 //! use comanip_core::kinematic::shapes;
@@ -22,7 +26,11 @@
 //! // A controller with the one-arm solves only: enough for this fleet…
 //! type OneArm = Controller<f32, { shapes::ONE_ARM }>;
 //! assert!(OneArm::with_shapes(cfg).is_ok());
-//! // …but not for one with an omnidirectional robot when it has the 3 × 6 solve only.
+//! // …and so is the 3 × 7 solve alone, which serves the unicycle too…
+//! assert_eq!(shapes::fewest(shapes::of_fleet(&cfg)), shapes::THREE_INPUTS_ONE_ARM);
+//! assert!(Controller::<f32, { shapes::THREE_INPUTS_ONE_ARM }>::with_shapes(cfg).is_ok());
+//! // …but not the 3 × 6 solve alone, which has no column for an omnidirectional
+//! // platform's third input.
 //! let err = Controller::<f32, { shapes::TWO_INPUTS_ONE_ARM }>::with_shapes(cfg).unwrap_err();
 //! assert_eq!(err.to_string(), "robot[2]: the controller was built without the solve \
 //!     for its shape (omnidirectional, 1 arm)");
@@ -59,6 +67,37 @@ pub const fn of(platform: Platform, n_arms: usize) -> u8 {
     }
 }
 
+/// The solve that serves a robot on `platform` with `n_arms` arms in a controller
+/// carrying the solves `shapes`: its own shape's when carried, else, for a two-input
+/// platform, the three-input solve of its arm count, in which the robot's inputs
+/// are the first ones and the last column is zero (DESIGN §4.8); 0 when none does.
+pub const fn solve_for(shapes: u8, platform: Platform, n_arms: usize) -> u8 {
+    let own = of(platform, n_arms);
+    let wider = match own {
+        TWO_INPUTS_ONE_ARM => THREE_INPUTS_ONE_ARM,
+        TWO_INPUTS_TWO_ARMS => THREE_INPUTS_TWO_ARMS,
+        _ => 0,
+    };
+    if own & shapes != 0 {
+        own
+    } else {
+        wider & shapes
+    }
+}
+
+/// The fewest solves that serve every shape in `shapes`: a two-input shape is left
+/// out where the three-input one of its arm count is there ([`solve_for`]).
+pub const fn fewest(shapes: u8) -> u8 {
+    let mut s = shapes;
+    if s & THREE_INPUTS_ONE_ARM != 0 {
+        s &= !TWO_INPUTS_ONE_ARM;
+    }
+    if s & THREE_INPUTS_TWO_ARMS != 0 {
+        s &= !TWO_INPUTS_TWO_ARMS;
+    }
+    s
+}
+
 /// The shapes of `cfg`'s robots: the least `SHAPES` a controller for it needs.
 pub fn of_fleet<T: Real>(cfg: &FleetConfig<T>) -> u8 {
     cfg.robots()
@@ -66,8 +105,8 @@ pub fn of_fleet<T: Real>(cfg: &FleetConfig<T>) -> u8 {
         .fold(0, |s, r| s | of(r.platform, r.n_arms))
 }
 
-/// Refuses `cfg` unless every robot's shape is in `shapes`: the first robot that
-/// is not gives [`ConfigError::ShapeNotBuilt`].
+/// Refuses `cfg` unless a solve of `shapes` serves every robot ([`solve_for`]): the
+/// first robot none serves gives [`ConfigError::ShapeNotBuilt`].
 pub fn check<T: Real>(shapes: u8, cfg: &FleetConfig<T>) -> Result<(), ConfigError> {
     cfg.robots()
         .iter()
@@ -75,14 +114,14 @@ pub fn check<T: Real>(shapes: u8, cfg: &FleetConfig<T>) -> Result<(), ConfigErro
         .try_for_each(|(i, r)| check_robot(shapes, i, r))
 }
 
-/// Refuses robot `robot` (0-based), configured as `r`, unless its shape is in
-/// `shapes` ([`ConfigError::ShapeNotBuilt`]).
+/// Refuses robot `robot` (0-based), configured as `r`, unless a solve of `shapes`
+/// serves it ([`solve_for`], else [`ConfigError::ShapeNotBuilt`]).
 pub fn check_robot<T: Real>(
     shapes: u8,
     robot: usize,
     r: &RobotConfig<T>,
 ) -> Result<(), ConfigError> {
-    if of(r.platform, r.n_arms) & shapes == 0 {
+    if solve_for(shapes, r.platform, r.n_arms) == 0 {
         return Err(ConfigError::ShapeNotBuilt {
             robot,
             platform: r.platform,
@@ -118,5 +157,38 @@ mod tests {
             assert_eq!(of(p, 3), 0);
         }
         assert_eq!(seen, ALL);
+    }
+
+    /// A robot's own solve serves it when carried; else a two-input robot takes the
+    /// three-input solve of its arm count, and nothing else serves anything; `fewest`
+    /// keeps exactly the solves needed for the same robots.
+    #[test]
+    fn a_solve_serves_its_shape_and_the_narrower_platform() {
+        use Platform::{CarLike, Omnidirectional, Unicycle};
+        for set in 0..=ALL {
+            for p in [Unicycle, CarLike, Omnidirectional] {
+                for arms in 1..=2 {
+                    let own = of(p, arms);
+                    let wider = of(Omnidirectional, arms);
+                    let want = if set & own != 0 {
+                        own
+                    } else if p.inputs() == 2 {
+                        set & wider
+                    } else {
+                        0
+                    };
+                    assert_eq!(solve_for(set, p, arms), want, "{set:#06b} {p:?} {arms}");
+                    let served = |s: u8| solve_for(s, p, arms) != 0;
+                    assert_eq!(served(fewest(set)), served(set), "{set:#06b} {p:?} {arms}");
+                }
+                assert_eq!(solve_for(set, p, 3), 0);
+            }
+        }
+        assert_eq!(fewest(ALL), THREE_INPUTS_ONE_ARM | THREE_INPUTS_TWO_ARMS);
+        assert_eq!(fewest(TWO_INPUTS_ONE_ARM), TWO_INPUTS_ONE_ARM);
+        assert_eq!(
+            fewest(ONE_ARM | TWO_INPUTS_TWO_ARMS),
+            THREE_INPUTS_ONE_ARM | TWO_INPUTS_TWO_ARMS
+        );
     }
 }

@@ -11,13 +11,11 @@ pub fn w_inv<T: Real, const C: usize>(
     platform_inputs: usize,
     control: &ControlConfig<T>,
 ) -> SVector<T, C> {
-    SVector::<T, C>::from_fn(|c, _| {
-        if c < platform_inputs {
-            T::ONE / control.platform_weight
-        } else {
-            T::ONE / control.joint_weight
-        }
-    })
+    let (platform, joint) = (
+        T::ONE / control.platform_weight,
+        T::ONE / control.joint_weight,
+    );
+    SVector::<T, C>::from_fn(|c, _| if c < platform_inputs { platform } else { joint })
 }
 
 #[cfg(test)]

@@ -191,22 +191,25 @@ fn reference_errors_have_distinct_messages() {
     assert!(all[1].contains("not newer"));
 }
 
-/// A robot controller with its robot's shape only steps as one with every shape; it
-/// refuses a robot of another shape, at construction and at a retune that would
+/// A robot controller with its robot's shape only steps as one with every shape, and
+/// so does one with the three-input solve only (for a car-like robot); it refuses a robot of another shape, at construction and at a retune that would
 /// change the robot's platform to one it has no solve for (unchanged then).
 #[test]
 fn a_robot_controller_with_its_shape_only_is_the_same_controller() {
     use crate::kinds::Platform;
-    use crate::kinematic::shapes::{TWO_INPUTS_ONE_ARM, TWO_INPUTS_TWO_ARMS};
+    use crate::kinematic::shapes::{THREE_INPUTS_ONE_ARM, TWO_INPUTS_ONE_ARM, TWO_INPUTS_TWO_ARMS};
     type OneArm = RobotController<f64, TWO_INPUTS_ONE_ARM>;
+    // the three-input solve serves the car-like robot too
+    type Wider = RobotController<f64, THREE_INPUTS_ONE_ARM>;
     let mut cfg = fleet();
     cfg.control.mode = ControlMode::Robust;
     assert_eq!(cfg.robots[1].platform, Platform::CarLike);
     let st = states(&cfg);
     let coord = Coordinator::new(cfg).unwrap();
-    let (mut all, mut one) = (
+    let (mut all, mut one, mut wider) = (
         RobotController::new(&cfg, 1).unwrap(),
         OneArm::with_shapes(&cfg, 1).unwrap(),
+        Wider::with_shapes(&cfg, 1).unwrap(),
     );
     for (n, t) in [0.0, 0.01, 0.02].into_iter().enumerate() {
         let mut co = Output::zero();
@@ -217,10 +220,17 @@ fn a_robot_controller_with_its_shape_only_is_the_same_controller() {
         let r = coord.reference(1, t, n as u32 + 1, &co, &xr).unwrap();
         all.accept(&r).unwrap();
         one.accept(&r).unwrap();
-        let (mut oa, mut oo) = (RobotOutput::zero(), RobotOutput::zero());
+        wider.accept(&r).unwrap();
+        let (mut oa, mut oo, mut ow) = (
+            RobotOutput::zero(),
+            RobotOutput::zero(),
+            RobotOutput::zero(),
+        );
         let sa = all.step(t, &st[1], &mut oa).unwrap();
         assert_eq!(Ok(sa), one.step(t, &st[1], &mut oo));
+        assert_eq!(Ok(sa), wider.step(t, &st[1], &mut ow));
         assert_eq!(oa, oo);
+        assert_eq!(oa, ow);
         assert_ne!(oa.command, RobotCommand::zero());
     }
     // robot 0 has two arms on a unicycle

@@ -166,8 +166,8 @@ fn main() -> ! {
     }
 }
 
-/// The controller, with the solves of the fleet's robot shapes only (no code for
-/// the others is linked).
+/// The controller, with the fewest solves that serve the fleet's robots (no code for
+/// the others is linked; DESIGN §4.8).
 type FleetController = Controller<f32, { fleet::SHAPES }>;
 
 /// The plant of the closed loop: it reads the fleet's configuration where it is, in
