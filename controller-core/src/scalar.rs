@@ -227,6 +227,7 @@ impl Real for f32 {
     fn sin_cos(self) -> (Self, Self) {
         crate::fastmath::sin_cos(self)
     }
+    #[inline(never)]
     fn tan(self) -> Self {
         crate::fastmath::tan(self)
     }
