@@ -448,6 +448,12 @@ pub fn in_diff(root: &Path) -> Result<(), String> {
         return Ok(());
     }
     let out = root.join("target").join("mutants-diff");
+    // An earlier run's outcomes would be read as this one's when this diff has no
+    // mutant (cargo-mutants then writes none).
+    let stale = out.join("mutants.out");
+    if stale.exists() {
+        std::fs::remove_dir_all(&stale).map_err(|e| format!("{}: {e}", stale.display()))?;
+    }
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let diff_file: PathBuf = out.join("latest.diff");
     std::fs::write(&diff_file, &diff.stdout)
