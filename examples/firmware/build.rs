@@ -81,6 +81,7 @@ fn main() {
         "/// Steps after the initial one.\npub const STEPS: u32 = {steps};"
     )
     .unwrap();
+    src.push_str(&time_source(fleet.step(), steps));
     writeln!(
         src,
         "/// Fleet name.\npub const NAME: &str = {:?};",
@@ -103,8 +104,35 @@ fn main() {
         format!("MEMORY\n{{\n  FLASH : ORIGIN = 0x00000000, LENGTH = {flash}\n  RAM : ORIGIN = 0x20000000, LENGTH = {ram}\n}}\n"),
     )
     .expect("write memory.x");
+    // cortex-m-rt's `device` feature includes a device's `device.x` (its interrupt
+    // handlers' names); this firmware names none (src/main.rs, `__INTERRUPTS`).
+    fs::write(out.join("device.x"), "/* no named interrupt handlers */\n").expect("write device.x");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
+}
+
+/// The source of `fn time(k: u32) -> f32`, step `k`'s time, s: the host closed loop's
+/// `(k as f64 * step) as f32` (`comanip_fleet::simulate_config`), which the runs' bit
+/// identity rests on. Where the period is 1/n s for an integer n and `k as f32 / n`
+/// gives those bits for every step of the run (checked here, step by step), it is that
+/// single f32 division: a soft-float MCU build then links no double routine for it
+/// (≈ 1.2 KB on the M4F). Else the f64 formula itself.
+fn time_source(step: f64, steps: u32) -> String {
+    let host = |k: u32| (f64::from(k) * step) as f32;
+    let n = (1.0 / step).round();
+    let per_second = n as f32;
+    let exact = (1.0..16_777_216.0).contains(&n) && 1.0 / n == step;
+    if exact && (0..=steps).all(|k| k as f32 / per_second == host(k)) {
+        format!(
+            "/// Step `k`'s time, s: `k / {n}` in f32, which the build script checked equals \
+             the host's `(k as f64 * STEP) as f32` for every `k` ≤ `STEPS`.\n\
+             #[inline(always)]\npub fn time(k: u32) -> f32 {{\n    k as f32 / {per_second:?}\n}}\n"
+        )
+    } else {
+        "/// Step `k`'s time, s: the host's formula.\n\
+         #[inline(always)]\npub fn time(k: u32) -> f32 {\n    (f64::from(k) * STEP) as f32\n}\n"
+            .to_string()
+    }
 }
 
 /// `text` with every `inf` token (a Debug-printed infinite `f32`) as `f32::INFINITY`.

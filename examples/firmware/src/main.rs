@@ -50,13 +50,19 @@ impl Line {
             len: 0,
         }
     }
+    /// Appends byte `b` (dropped when the line is full). Out of line, it is the one
+    /// call in the loops below, which the compiler then leaves rolled.
+    #[inline(never)]
+    fn push(&mut self, b: u8) {
+        if let Some(slot) = self.buf.get_mut(self.len) {
+            *slot = b;
+            self.len += 1;
+        }
+    }
     #[inline(never)]
     fn str(&mut self, s: &str) -> &mut Self {
         for &b in s.as_bytes() {
-            if let Some(slot) = self.buf.get_mut(self.len) {
-                *slot = b;
-                self.len += 1;
-            }
+            self.push(b);
         }
         self
     }
@@ -65,10 +71,7 @@ impl Line {
     fn hex(&mut self, v: u64, digits: u32) -> &mut Self {
         for i in (0..digits.min(16)).rev() {
             let d = ((v >> (4 * i)) & 0xf) as u8;
-            if let Some(slot) = self.buf.get_mut(self.len) {
-                *slot = if d < 10 { b'0' + d } else { b'a' + d - 10 };
-                self.len += 1;
-            }
+            self.push(if d < 10 { b'0' + d } else { b'a' + d - 10 });
         }
         self
     }
@@ -96,15 +99,12 @@ impl Line {
                 *c = b'0' + r as u8;
                 n += 1;
             }
-            if limbs == [0; 4] {
+            if limbs.iter().fold(0, |a, l| a | l) == 0 {
                 break;
             }
         }
         for &b in s.iter().take(n).rev() {
-            if let Some(slot) = self.buf.get_mut(self.len) {
-                *slot = b;
-                self.len += 1;
-            }
+            self.push(b);
         }
         self
     }
@@ -164,6 +164,19 @@ fn main() -> ! {
     loop {
         cortex_m::asm::wfi();
     }
+}
+
+/// The external interrupt vectors after the 16 of the core: 32, the NVIC's size on both
+/// boards (MPS2-AN386 in QEMU, the micro:bit's nRF51). No device interrupt is enabled,
+/// each goes to cortex-m-rt's default handler. (Without its `device` feature the crate
+/// links 240 on ARMv7-M, 832 B more flash.)
+#[link_section = ".vector_table.interrupts"]
+#[no_mangle]
+static __INTERRUPTS: [unsafe extern "C" fn(); 32] = [DefaultHandler; 32];
+
+extern "C" {
+    /// cortex-m-rt's default exception handler (its linker script provides it).
+    fn DefaultHandler();
 }
 
 /// The controller, with the fewest solves that serve the fleet's robots (no code for
@@ -233,7 +246,7 @@ fn run(ctl: &mut FleetController, plant: &mut FlashPlant) -> bool {
     #[cfg(feature = "profile")]
     let mut prof = [0u64; 4];
     for k in 0..=n {
-        let t = (f64::from(k) * fleet::STEP) as f32;
+        let t = fleet::time(k);
         let a = now();
         let b = now();
         t_base += elapsed(a, b);
