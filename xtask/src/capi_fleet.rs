@@ -416,7 +416,8 @@ fn table(ms: &[Measured], bench: &str) -> String {
             let _ = writeln!(
                 t,
                 "- {}: the C API's closed-loop step {:.0} instructions against the Rust \
-                 firmware's {r:.0} on the same measurements: {:+.1} %.",
+                 firmware's {r:.0} on the same measurements: {:+.1} % (the library carries \
+                 all four solves, the firmware the fewest that serve its fleet).",
                 m.fleet,
                 c.2,
                 100.0 * (c.2 / r - 1.0)
