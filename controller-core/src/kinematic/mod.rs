@@ -129,8 +129,9 @@ pub fn task_velocity<T: Real>(
 /// `status`. Errors with [`Error::Singular`] when the paper-mode (undamped) system is
 /// singular or the command is not finite. `SHAPES` ([`shapes`]) are the solves
 /// compiled in: a robot none of them serves ([`shapes::solve_for`]), which a
-/// controller's construction refuses ([`shapes::check`]), gets the error too. Not inlined: one copy serves every robot
-/// of the step's loop (inlined, it costs instructions as well as flash).
+/// controller's construction refuses ([`shapes::check`]), gets the error too. Not
+/// inlined: one copy serves every robot of the step's loop (inlined, it costs
+/// instructions as well as flash).
 #[inline(never)]
 pub fn robot_command<T: Real, const SHAPES: u8>(
     control: &ControlConfig<T>,

@@ -4,7 +4,8 @@
 //! The fleet's configuration is generated at build time from the fleet file
 //! (`build.rs`): the loader's `FleetConfig<f64>` cast to `f32` by the same
 //! `FleetConfig::cast` the host's `comanip_fleet::simulate_config::<f32>` calls,
-//! so both run the same arithmetic on the same bits.
+//! so both run the same arithmetic on the same bits; step `k`'s time, `fleet::time(k)`,
+//! is generated there too, with the host loop's bits.
 //!
 //! Output (one `key value…` per line, numbers as hexadecimal bit patterns or
 //! decimal integers, no `core::fmt`):
