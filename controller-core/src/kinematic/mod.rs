@@ -140,22 +140,21 @@ pub fn robot_command<T: Real, const SHAPES: u8>(
     status: &mut Status,
 ) -> Result<RobotCommand<T>, Error> {
     let rc = task.config;
-    // A constant `SHAPES` makes the arms it lacks dead code. The arms are the rule of
-    // `shapes::solve_for` (a two-input robot takes the three-input solve when its own
-    // is not carried; the controller tests step every platform through narrower
-    // sets), matched on the inputs and arms, not on its result: each solve's copy
-    // then knows the arm count, and the platform's inputs where only one count
-    // reaches it.
-    let has = |shape: u8| SHAPES & shape != 0;
+    // The solve `shapes::solve_for` names (a constant `SHAPES` makes the others dead
+    // code), matched with the inputs and arms: each solve's copy then knows the arm
+    // count, and the 3 × 6 and 6 × 10 ones the platform's two inputs.
+    let serves = |shape: u8| shapes::solve_for(SHAPES, rc.platform, rc.n_arms) == shape;
     let v = match (rc.platform.inputs(), rc.n_arms) {
-        (2, 1) if has(shapes::TWO_INPUTS_ONE_ARM) => solve_robot::<T, 3, 6>(control, task, status),
-        (2 | 3, 1) if has(shapes::THREE_INPUTS_ONE_ARM) => {
+        (2, 1) if serves(shapes::TWO_INPUTS_ONE_ARM) => {
+            solve_robot::<T, 3, 6>(control, task, status)
+        }
+        (_, 1) if serves(shapes::THREE_INPUTS_ONE_ARM) => {
             solve_robot::<T, 3, 7>(control, task, status)
         }
-        (2, 2) if has(shapes::TWO_INPUTS_TWO_ARMS) => {
+        (2, 2) if serves(shapes::TWO_INPUTS_TWO_ARMS) => {
             solve_robot::<T, 6, 10>(control, task, status)
         }
-        (2 | 3, 2) if has(shapes::THREE_INPUTS_TWO_ARMS) => {
+        (_, 2) if serves(shapes::THREE_INPUTS_TWO_ARMS) => {
             solve_robot::<T, 6, 11>(control, task, status)
         }
         _ => None,

@@ -73,29 +73,30 @@ pub const fn of(platform: Platform, n_arms: usize) -> u8 {
 /// are the first ones and the last column is zero (DESIGN §4.8); 0 when none does.
 pub const fn solve_for(shapes: u8, platform: Platform, n_arms: usize) -> u8 {
     let own = of(platform, n_arms);
-    let wider = match own {
-        TWO_INPUTS_ONE_ARM => THREE_INPUTS_ONE_ARM,
-        TWO_INPUTS_TWO_ARMS => THREE_INPUTS_TWO_ARMS,
-        _ => 0,
-    };
     if own & shapes != 0 {
         own
     } else {
-        wider & shapes
+        wider(own) & shapes
+    }
+}
+
+/// The three-input shape of the same arm count that also serves the two-input shape
+/// `shape` ([`solve_for`]); 0 for any other bit.
+const fn wider(shape: u8) -> u8 {
+    match shape {
+        TWO_INPUTS_ONE_ARM => THREE_INPUTS_ONE_ARM,
+        TWO_INPUTS_TWO_ARMS => THREE_INPUTS_TWO_ARMS,
+        _ => 0,
     }
 }
 
 /// The fewest solves that serve every shape in `shapes`: a two-input shape is left
-/// out where the three-input one of its arm count is there ([`solve_for`]).
-pub const fn fewest(shapes: u8) -> u8 {
-    let mut s = shapes;
-    if s & THREE_INPUTS_ONE_ARM != 0 {
-        s &= !TWO_INPUTS_ONE_ARM;
-    }
-    if s & THREE_INPUTS_TWO_ARMS != 0 {
-        s &= !TWO_INPUTS_TWO_ARMS;
-    }
-    s
+/// out where its [`wider`] one is there ([`solve_for`]).
+pub fn fewest(shapes: u8) -> u8 {
+    [TWO_INPUTS_ONE_ARM, TWO_INPUTS_TWO_ARMS]
+        .into_iter()
+        .filter(|&narrow| shapes & wider(narrow) != 0)
+        .fold(shapes, |s, narrow| s & !narrow)
 }
 
 /// The shapes of `cfg`'s robots: the least `SHAPES` a controller for it needs.

@@ -192,8 +192,9 @@ fn reference_errors_have_distinct_messages() {
 }
 
 /// A robot controller with its robot's shape only steps as one with every shape, and
-/// so does one with the three-input solve only (for a car-like robot); it refuses a robot of another shape, at construction and at a retune that would
-/// change the robot's platform to one it has no solve for (unchanged then).
+/// so does one with the three-input solve only (for a car-like robot); it refuses a
+/// robot no solve of its serves, at construction and at a retune that would change
+/// the robot's platform to one it has no solve for (unchanged then).
 #[test]
 fn a_robot_controller_with_its_shape_only_is_the_same_controller() {
     use crate::kinds::Platform;
