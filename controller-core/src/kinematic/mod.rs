@@ -140,10 +140,14 @@ pub fn robot_command<T: Real, const SHAPES: u8>(
     status: &mut Status,
 ) -> Result<RobotCommand<T>, Error> {
     let rc = task.config;
-    // The solve `shapes::solve_for` names (a constant `SHAPES` makes the others dead
-    // code), matched with the inputs and arms: each solve's copy then knows the arm
-    // count, and the 3 × 6 and 6 × 10 ones the platform's two inputs.
-    let serves = |shape: u8| shapes::solve_for(SHAPES, rc.platform, rc.n_arms) == shape;
+    // The solve `shapes::solve_for` names, matched with the inputs and arms: each
+    // solve's copy then knows the arm count, and the 3 × 6 and 6 × 10 ones the
+    // platform's two inputs. `SHAPES & shape` first: a constant test, which leaves a
+    // solve not carried out of the binary at every opt-level (through `solve_for`
+    // alone, "z" linked all four).
+    let serves = |shape: u8| {
+        SHAPES & shape != 0 && shapes::solve_for(SHAPES, rc.platform, rc.n_arms) == shape
+    };
     let v = match (rc.platform.inputs(), rc.n_arms) {
         (2, 1) if serves(shapes::TWO_INPUTS_ONE_ARM) => {
             solve_robot::<T, 3, 6>(control, task, status)
