@@ -91,7 +91,7 @@ const fn wider(shape: u8) -> u8 {
 }
 
 /// The fewest solves that serve every shape in `shapes`: a two-input shape is left
-/// out where its [`wider`] one is there ([`solve_for`]).
+/// out where the three-input one of its arm count is there ([`solve_for`]).
 pub fn fewest(shapes: u8) -> u8 {
     [TWO_INPUTS_ONE_ARM, TWO_INPUTS_TWO_ARMS]
         .into_iter()
