@@ -83,6 +83,26 @@ pub(crate) fn order_key(x: f64) -> i64 {
 /// timestamp is older.
 pub(crate) const NO_PREVIOUS: i64 = i64::MIN;
 
+/// A step time (s) with its [`order_key`], kept from one successful step for the
+/// next one's check (the key computed once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Stamp {
+    /// The time, s.
+    pub(crate) t: f64,
+    /// `order_key(t)`.
+    pub(crate) key: i64,
+}
+
+impl Stamp {
+    /// The stamp of a non-NaN time `t` (s).
+    pub(crate) fn of(t: f64) -> Self {
+        Stamp {
+            t,
+            key: order_key(t),
+        }
+    }
+}
+
 /// A step time `t` checked against the previous successful step's, with what the
 /// measurements' checks share.
 pub(crate) struct StepClock {
@@ -100,10 +120,11 @@ pub(crate) struct StepClock {
 
 impl StepClock {
     /// Checks `t` (s): `COMANIP_NON_FINITE`, or `COMANIP_TIME_BACKWARDS` when it is
-    /// earlier than `last_t`, the previous successful step's time (`None` after init
-    /// or rearm). `max_age` (s, > 0, may be infinite) is the watchdog's age.
+    /// earlier than `last`, the previous successful step's time ([`StepClock::stamp`];
+    /// `None` after init or rearm). `max_age` (s, > 0, may be infinite) is the
+    /// watchdog's age.
     #[inline(always)]
-    pub(crate) fn new(t: f64, last_t: Option<f64>, max_age: f64) -> Result<Self, comanip_status> {
+    pub(crate) fn new(t: f64, last: Option<Stamp>, max_age: f64) -> Result<Self, comanip_status> {
         if !finite(t) {
             return Err(S::COMANIP_NON_FINITE);
         }
@@ -115,8 +136,11 @@ impl StepClock {
             fresh_from: i64::MAX,
             since_last: None,
         };
-        if let Some(last_t) = last_t {
-            let last_key = order_key(last_t);
+        if let Some(Stamp {
+            t: last_t,
+            key: last_key,
+        }) = last
+        {
             if key < last_key {
                 return Err(S::COMANIP_TIME_BACKWARDS);
             }
@@ -131,6 +155,14 @@ impl StepClock {
             }
         }
         Ok(clock)
+    }
+
+    /// The step time with its key: the next step's `last` once this one succeeds.
+    pub(crate) fn stamp(&self) -> Stamp {
+        Stamp {
+            t: self.t,
+            key: self.key,
+        }
     }
 
     /// The time since the previous step (s, exact to double rounding), if `t` is
@@ -311,7 +343,8 @@ mod tests {
 
     fn clock(t: f64, last: Option<f64>, ts: f64, prev: Option<f64>, age: f64) -> comanip_status {
         let prev = prev.map_or(NO_PREVIOUS, order_key);
-        match StepClock::new(t, last, age).and_then(|c| c.check(ts, prev, &mut None)) {
+        match StepClock::new(t, last.map(Stamp::of), age).and_then(|c| c.check(ts, prev, &mut None))
+        {
             Ok(key) => {
                 assert_eq!(key, order_key(ts));
                 S::COMANIP_OK
@@ -382,9 +415,9 @@ mod tests {
 
     #[test]
     fn the_period_is_the_double_difference() {
-        let c = StepClock::new(1e7 + 0.01, Some(1e7), 0.1).unwrap();
+        let c = StepClock::new(1e7 + 0.01, Some(Stamp::of(1e7)), 0.1).unwrap();
         assert_eq!(c.since_last(), Some((1e7 + 0.01) - 1e7));
-        let c = StepClock::new(3.0, Some(3.0), 0.1).unwrap();
+        let c = StepClock::new(3.0, Some(Stamp::of(3.0)), 0.1).unwrap();
         assert_eq!(c.since_last(), None);
         assert!(StepClock::new(3.0, None, 0.1)
             .unwrap()

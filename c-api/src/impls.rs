@@ -116,7 +116,7 @@ pub unsafe extern "C" fn comanip_step_external(
             t,
             meas,
             n_meas,
-            Some(r),
+            Some(&r),
             cmd,
             n_cmd,
         )
@@ -387,7 +387,7 @@ pub unsafe extern "C" fn comanip_step_external_f(
             t,
             meas,
             n_meas,
-            Some(r),
+            Some(&r),
             cmd,
             n_cmd,
         )

@@ -438,8 +438,8 @@ pub(crate) struct State<T> {
     have_output: bool,
     /// A step time has been accepted since init / rearm.
     have_t: bool,
-    /// Time of the last successful step, s.
-    last_t: f64,
+    /// Time of the last successful step (s), with its order key.
+    last: clock::Stamp,
     /// Watchdog age, s.
     max_age: f64,
     /// Trajectory start time, s: the core sees `t - t_start` (clamped at 0).
@@ -505,6 +505,8 @@ fn config_error(e: ConfigError) -> comanip_status {
     }
 }
 
+/// The status of a core step's error. Cold: a step's success path then tests the
+/// result once instead of dispatching on it with the errors.
 fn step_error(e: Error) -> comanip_status {
     match e {
         Error::NonFinite => S::COMANIP_NON_FINITE,
@@ -514,6 +516,16 @@ fn step_error(e: Error) -> comanip_status {
         Error::StepSize => S::COMANIP_BAD_SIMULATION,
         Error::Count { .. } | Error::NoSuchRobot { .. } => S::COMANIP_BAD_LENGTH,
     }
+}
+
+/// [`step_error`] for the fleet's step, out of line and cold: the step's success path
+/// then tests the result once instead of dispatching on it with the errors. (The
+/// robot step keeps `step_error` inlined: out of line there, its library grew by
+/// ≈ 830 B.)
+#[cold]
+#[inline(never)]
+fn step_failed(e: Error) -> comanip_status {
+    step_error(e)
 }
 
 /// The core's configuration from the C description, checked by the schema
@@ -749,7 +761,7 @@ pub(crate) unsafe fn init<T: Flavour>(
                 ptr::addr_of_mut!((*ctl).halt).write(S::COMANIP_OK);
                 ptr::addr_of_mut!((*ctl).have_output).write(false);
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
-                ptr::addr_of_mut!((*ctl).last_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).last).write(clock::Stamp::of(0.0));
                 ptr::addr_of_mut!((*ctl).max_age).write(f.control.max_measurement_age.to_f64());
                 ptr::addr_of_mut!((*ctl).t_start).write(0.0);
                 ptr::addr_of_mut!((*ctl).last_ts_key)
@@ -774,14 +786,19 @@ pub(crate) struct RefArgs<T> {
     pub n_zeta: usize,
 }
 
+/// One fleet step with its checks and safe stop, for every `comanip_step*` entry
+/// point. Out of line, its arguments in registers (the reference by reference), so
+/// that an entry point is a jump to it.
+///
 /// # Safety
 /// Pointers NULL or valid for the lengths given with them.
+#[inline(never)]
 pub(crate) unsafe fn step<T: Flavour>(
     ctl: *mut State<T>,
     t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
-    reference: Option<RefArgs<T>>,
+    reference: Option<&RefArgs<T>>,
     cmd: *mut comanip_command<T>,
     n_cmd: usize,
 ) -> comanip_status {
@@ -827,7 +844,7 @@ unsafe fn step_checked<T: Flavour>(
     t: f64,
     meas: *const comanip_measurement<T>,
     n_meas: usize,
-    reference: Option<RefArgs<T>>,
+    reference: Option<&RefArgs<T>>,
     cmd: *mut comanip_command<T>,
     n_cmd: usize,
 ) -> comanip_status {
@@ -841,8 +858,7 @@ unsafe fn step_checked<T: Flavour>(
     if n_meas != n || n_cmd < n {
         return S::COMANIP_BAD_LENGTH;
     }
-    let last_t = st.have_t.then_some(st.last_t);
-    let clock = match StepClock::new(t, last_t, st.max_age) {
+    let clock = match StepClock::new(t, st.have_t.then_some(st.last), st.max_age) {
         Ok(c) => c,
         Err(e) => return e,
     };
@@ -884,7 +900,7 @@ unsafe fn step_checked<T: Flavour>(
         .ctl
         .step_with_period_into(tau, dt, meas, rf, &mut st.out, slots)
     {
-        return step_error(e);
+        return step_failed(e);
     }
     if st.jump_check {
         for (s, m) in st.meas.iter_mut().zip(meas) {
@@ -894,7 +910,7 @@ unsafe fn step_checked<T: Flavour>(
     st.have_meas = st.jump_check;
     st.have_output = true;
     st.have_t = true;
-    st.last_t = t;
+    st.last = clock.stamp();
     S::COMANIP_OK
 }
 
@@ -938,7 +954,7 @@ fn check_measurements<T: Flavour>(
 /// The reference's pointers NULL or valid for `n_zeta` reads.
 unsafe fn external_reference<T: Real>(
     cfg: &FleetConfig<T>,
-    reference: Option<RefArgs<T>>,
+    reference: Option<&RefArgs<T>>,
 ) -> Result<Option<Reference<T>>, comanip_status> {
     let external = cfg.trajectory.kind == TrajectoryKind::External;
     let r = match (external, reference) {

@@ -107,8 +107,9 @@ pub(crate) struct RobotSlot<T> {
     report_seq: u32,
     /// 0-based robot index (of the messages).
     robot: u32,
-    /// Time of the last successful step, s (double in both flavours, as the fleet API).
-    last_t: f64,
+    /// Time of the last successful step (s, double in both flavours, as the fleet
+    /// API), with its order key.
+    last: clock::Stamp,
     /// Timestamp of the last successful step's measurement, s.
     meas_t: f64,
     /// Watchdog age, s.
@@ -258,7 +259,7 @@ pub(crate) unsafe fn robot_init<T: RobotFlavour>(
                 ptr::addr_of_mut!((*ctl).have_t).write(false);
                 ptr::addr_of_mut!((*ctl).report_seq).write(0);
                 ptr::addr_of_mut!((*ctl).robot).write(s.robot_index);
-                ptr::addr_of_mut!((*ctl).last_t).write(0.0);
+                ptr::addr_of_mut!((*ctl).last).write(clock::Stamp::of(0.0));
                 ptr::addr_of_mut!((*ctl).meas_t).write(0.0);
                 ptr::addr_of_mut!((*ctl).max_age).write(s.control.max_measurement_age.to_f64());
                 ptr::addr_of_mut!((*ctl).ctl).write(controller);
@@ -404,7 +405,7 @@ unsafe fn step_checked<T: RobotFlavour>(
     if cmd.is_null() || meas.is_null() || (msg.is_null() && msg_len != 0) {
         return S::COMANIP_NULL_POINTER;
     }
-    let clock = match StepClock::new(t, st.have_t.then_some(st.last_t), st.max_age) {
+    let clock = match StepClock::new(t, st.have_t.then_some(st.last), st.max_age) {
         Ok(c) => c,
         Err(e) => return e,
     };
@@ -431,7 +432,7 @@ unsafe fn step_checked<T: RobotFlavour>(
     unsafe { cmd.write(st.out.command.into()) };
     st.have_output = true;
     st.have_t = true;
-    st.last_t = t;
+    st.last = clock.stamp();
     st.meas_t = m.timestamp;
     st.report_seq = st.report_seq.wrapping_add(1);
     message
