@@ -1,7 +1,8 @@
 //! `cargo xtask <command>`: build, package, demo and test orchestration.
 //!
-//! - `cargo xtask test` — every check: fmt, clippy `-D warnings`, the workspace tests
-//!   (release), the embedded build of the core, the C API checks and the fmpy suite.
+//! - `cargo xtask test` — every check: fmt, clippy `-D warnings` (the workspace, the
+//!   firmware and fuzz crates), the workspace tests (release), the embedded build of the
+//!   core, the C API checks and the fmpy suite.
 //! - `cargo xtask demo [--duration S] [FLEET…]` — runs the reference fleets in the fmpy
 //!   closed loop of their FMUs and writes `out/<fleet>/` (CSV, figures, summary; see `demo.rs`).
 //! - `cargo xtask decentralized [--check]` — `docs/DECENTRALIZED.md`: the decentralized
@@ -96,6 +97,35 @@ pub fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
 }
 
+/// `cargo fmt --check` and clippy `-D warnings` on the two crates outside the
+/// workspace: the firmware (clippy for its MCU target with every feature) and the fuzz
+/// targets (on the pinned toolchain, which builds them; `cargo +nightly fuzz` runs
+/// them). Each in a target directory of its own.
+fn lint_standalone(root: &Path) -> Result<(), String> {
+    let clippy = |dir: &str, target_dir: &str, extra: &[&str]| {
+        run(cargo()
+            .current_dir(root.join(dir))
+            .args(["fmt", "--", "--check"]))?;
+        run(cargo()
+            .current_dir(root.join(dir))
+            .env("CARGO_TARGET_DIR", root.join("target").join(target_dir))
+            .args(["clippy", "--locked"])
+            .args(extra)
+            .args(["--", "-D", "warnings"]))
+    };
+    clippy(
+        "examples/firmware",
+        "firmware-clippy",
+        &[
+            "--release",
+            "--target",
+            "thumbv7em-none-eabihf",
+            "--all-features",
+        ],
+    )?;
+    clippy("fuzz", "fuzz-clippy", &["--all-targets"])
+}
+
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.
 const PARTS: [&str; 9] = [
     "lint",
@@ -132,6 +162,7 @@ fn test(only: &[String]) -> Result<(), String> {
             "-D",
             "warnings",
         ]))?;
+        lint_standalone(&root())?;
         // Every doc comment's links resolve (the items' docs are the API reference).
         run(cargo()
             .args(["doc", "--workspace", "--no-deps"])
