@@ -429,37 +429,39 @@ pub fn test(root: &Path) -> Result<(), String> {
         (M4F, TEST_STEPS, "test-paper-4"),
         (M0, M0_TEST_STEPS, "test-paper-4-m0"),
     ] {
-        let b = Build {
-            board,
-            fleet: fleet_path.clone(),
-            steps,
-        };
-        let elf = b.build(root)?;
-        check_no_panics(&elf)?;
-        check_no_schema_texts(&elf)?;
-        let rep = b.run(root, &elf, tag)?;
-        // the firmware's own decimal printing, read back against what it was built with
-        let (fw_steps, fw_m) = (rep.num("steps")?, rep.num("m")?);
-        if fw_steps != u64::from(steps) || fw_m != fleet.config.n_ee() as u64 {
+        let elf = bit_identical(root, board, &fleet_path, steps, tag)?;
+        // the 10 ms period's step time is one f32 division (the build script's check)
+        if links_double_multiply(&elf)? {
             return Err(format!(
-                "{} firmware printed steps {fw_steps}, m {fw_m}; built with {steps}, {}",
-                board.label,
-                fleet.config.n_ee()
+                "{}: the paper-4 firmware links __aeabi_dmul: its step time took the \
+                 host's f64 formula instead of the checked f32 division",
+                board.label
             ));
         }
-        let (hash, ee) = host_f32(&fleet.config, fleet.step(), steps)?;
-        let fw_hash = rep.hash()?;
-        if fw_hash != hash || rep.ee != ee {
-            return Err(format!(
-                "{} firmware and host f32 runs differ: hash {fw_hash:016x} vs {hash:016x}, \
-                 final ee {:x?} vs {ee:x?}",
-                board.label, rep.ee
-            ));
-        }
-        eprintln!(
-            "xtask: {} firmware f32 run bit-identical to the host's ({} steps, hash {hash:016x})",
-            board.label,
-            steps + 1
+    }
+    // A 3 ms period is not 1/n s in f32: the build script keeps the host's f64 formula
+    // for the step time, and the run is the host's bits all the same.
+    let text =
+        fs::read_to_string(&fleet_path).map_err(|e| format!("{}: {e}", fleet_path.display()))?;
+    let text_3ms = text.replacen("\nstep = 0.01\n", "\nstep = 0.003\n", 1);
+    if text_3ms == text {
+        return Err(format!(
+            "{}: no `step = 0.01` line to change",
+            fleet_path.display()
+        ));
+    }
+    let path_3ms = root
+        .join("target")
+        .join("firmware")
+        .join("paper-4-3ms.toml");
+    fs::create_dir_all(root.join("target").join("firmware")).map_err(|e| e.to_string())?;
+    fs::write(&path_3ms, text_3ms).map_err(|e| format!("{}: {e}", path_3ms.display()))?;
+    let elf = bit_identical(root, M4F, &path_3ms, TEST_STEPS, "test-paper-4-3ms")?;
+    if !links_double_multiply(&elf)? {
+        return Err(
+            "the 3 ms paper-4 firmware does not link __aeabi_dmul: its step time \
+                    did not take the host's f64 formula"
+                .into(),
         );
     }
     let worst = f32_vs_f64(&fleet.config, fleet.step(), TEST_STEPS)?;
@@ -470,6 +472,69 @@ pub fn test(root: &Path) -> Result<(), String> {
     }
     eprintln!("xtask: firmware f32 vs host f64 end-effectors: worst {worst:.2e} m (< 1 mm)");
     Ok(())
+}
+
+/// Builds the firmware for `board` with the fleet file `fleet_path` and `steps` steps,
+/// checks that it links no panic machinery and no schema text, runs it under QEMU, and
+/// compares what it printed with the host's f32 closed loop: steps, end-effectors,
+/// the hash of every step and the final end-effectors, bit for bit. Returns the ELF.
+fn bit_identical(
+    root: &Path,
+    board: Board,
+    fleet_path: &Path,
+    steps: u32,
+    tag: &str,
+) -> Result<PathBuf, String> {
+    let fleet = comanip_fleet::load(fleet_path).map_err(|e| e.to_string())?;
+    let b = Build {
+        board,
+        fleet: fleet_path.to_path_buf(),
+        steps,
+    };
+    let elf = b.build(root)?;
+    check_no_panics(&elf)?;
+    check_no_schema_texts(&elf)?;
+    let rep = b.run(root, &elf, tag)?;
+    // the firmware's own decimal printing, read back against what it was built with
+    let (fw_steps, fw_m) = (rep.num("steps")?, rep.num("m")?);
+    if fw_steps != u64::from(steps) || fw_m != fleet.config.n_ee() as u64 {
+        return Err(format!(
+            "{} firmware printed steps {fw_steps}, m {fw_m}; built with {steps}, {}",
+            board.label,
+            fleet.config.n_ee()
+        ));
+    }
+    let (hash, ee) = host_f32(&fleet.config, fleet.step(), steps)?;
+    let fw_hash = rep.hash()?;
+    if fw_hash != hash || rep.ee != ee {
+        return Err(format!(
+            "{} firmware ({tag}) and host f32 runs differ: hash {fw_hash:016x} vs \
+             {hash:016x}, final ee {:x?} vs {ee:x?}",
+            board.label, rep.ee
+        ));
+    }
+    eprintln!(
+        "xtask: {} firmware f32 run ({tag}) bit-identical to the host's ({} steps, hash \
+         {hash:016x})",
+        board.label,
+        steps + 1
+    );
+    Ok(elf)
+}
+
+/// Whether the ELF links the soft-float double multiply (`__aeabi_dmul`).
+fn links_double_multiply(elf: &Path) -> Result<bool, String> {
+    let nm = llvm_tool("llvm-nm")?;
+    let out = Command::new(&nm)
+        .arg(elf)
+        .output()
+        .map_err(|e| format!("{}: {e}", nm.display()))?;
+    if !out.status.success() {
+        return Err(format!("llvm-nm failed on {}", elf.display()));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .any(|l| l.split_whitespace().last() == Some("__aeabi_dmul")))
 }
 
 /// One row of the footprint table.
