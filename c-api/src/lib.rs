@@ -505,8 +505,7 @@ fn config_error(e: ConfigError) -> comanip_status {
     }
 }
 
-/// The status of a core step's error. Cold: a step's success path then tests the
-/// result once instead of dispatching on it with the errors.
+/// The status of a core step's error.
 fn step_error(e: Error) -> comanip_status {
     match e {
         Error::NonFinite => S::COMANIP_NON_FINITE,
@@ -787,8 +786,8 @@ pub(crate) struct RefArgs<T> {
 }
 
 /// One fleet step with its checks and safe stop, for every `comanip_step*` entry
-/// point. Out of line, its arguments in registers (the reference by reference), so
-/// that an entry point is a jump to it.
+/// point. Out of line, with its arguments in registers (the reference behind a
+/// pointer): an entry point calls it and keeps nothing across the call.
 ///
 /// # Safety
 /// Pointers NULL or valid for the lengths given with them.
