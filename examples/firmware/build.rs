@@ -7,6 +7,7 @@
 //! - `COMANIP_FW_STEPS`: closed-loop steps after the initial one, default 6000 (60 s at 10 ms).
 
 use comanip_core::kinematic::shapes;
+use comanip_core::Real as _;
 use std::env;
 use std::fmt::Write as _;
 use std::fs;
@@ -112,13 +113,14 @@ fn main() {
 }
 
 /// The source of `fn time(k: u32) -> f32`, step `k`'s time, s: the host closed loop's
-/// `(k as f64 * step) as f32` (`comanip_fleet::simulate_config`), which the runs' bit
+/// `comanip_fleet::sample_time(k, step)` in f32 (`simulate_config`), which the runs' bit
 /// identity rests on. Where the period is 1/n s for an integer n and `k as f32 / n`
 /// gives those bits for every step of the run (checked here, step by step), it is that
 /// single f32 division: a soft-float MCU build then links no double routine for it
 /// (≈ 1.2 KB on the M4F). Else the f64 formula itself.
 fn time_source(step: f64, steps: u32) -> String {
-    let host = |k: u32| (f64::from(k) * step) as f32;
+    // the host loop's time in f32, by the conversion it uses
+    let host = |k: u32| f32::of(comanip_fleet::sample_time(k as usize, step));
     let n = (1.0 / step).round();
     let per_second = n as f32;
     let exact = (1.0..16_777_216.0).contains(&n) && 1.0 / n == step;

@@ -37,7 +37,7 @@ mod warnings;
 
 pub use csv::{csv_header, csv_row, csv_signals, signal_value, write_csv};
 pub use reference::{reference_fleet_path, REFERENCE_FLEETS};
-pub use sim::{simulate, simulate_config, Sample, SampleOf, SimError};
+pub use sim::{sample_time, simulate, simulate_config, Sample, SampleOf, SimError};
 
 use comanip_core::{FleetConfig, ParamId};
 use std::fmt;

@@ -63,6 +63,13 @@ pub fn simulate(fleet: &Fleet, step: f64, duration: f64) -> Result<Vec<Sample>, 
     })
 }
 
+/// The time of sample `k` of a closed loop with period `step` (s): `k · step` in
+/// double. [`simulate_config`] gives the controller this time in its scalar type
+/// (`T::of`); an embedded run that must reproduce its bits computes the same.
+pub fn sample_time(k: usize, step: f64) -> f64 {
+    k as f64 * step
+}
+
 /// One closed-loop sample in scalar type `T`: time (s), states, the controller's output.
 pub type SampleOf<T> = (f64, Vec<RobotState<T>>, Output<T>);
 
@@ -84,7 +91,7 @@ pub fn simulate_config<T: Real>(
     let mut out = Output::zero();
     let mut samples = Vec::with_capacity(n + 1);
     for k in 0..=n {
-        let tf = k as f64 * step;
+        let tf = sample_time(k, step);
         ctl.step(T::of(tf), plant.states(), None, &mut out)
             .map_err(|e| fail(tf, e))?;
         samples.push((tf, plant.states().to_vec(), out));
