@@ -305,18 +305,23 @@ pub(crate) fn llvm_tool(name: &str) -> Result<PathBuf, String> {
     }
 }
 
-/// Fails if the linked ELF contains any `core::panicking` symbol.
-fn check_no_panics(elf: &Path) -> Result<(), String> {
+/// The symbol list `llvm-nm ARGS ELF` prints (the toolchain's llvm-tools).
+pub(crate) fn nm(elf: &Path, args: &[&str]) -> Result<String, String> {
     let nm = llvm_tool("llvm-nm")?;
     let out = Command::new(&nm)
-        .arg("-C")
+        .args(args)
         .arg(elf)
         .output()
         .map_err(|e| format!("{}: {e}", nm.display()))?;
     if !out.status.success() {
         return Err(format!("llvm-nm failed on {}", elf.display()));
     }
-    let syms = String::from_utf8_lossy(&out.stdout);
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// Fails if the linked ELF contains any `core::panicking` symbol.
+fn check_no_panics(elf: &Path) -> Result<(), String> {
+    let syms = nm(elf, &["-C"])?;
     let bad: Vec<&str> = syms
         .lines()
         .filter(|l| l.contains("core::panicking"))
@@ -524,15 +529,7 @@ fn bit_identical(
 
 /// Whether the ELF links the soft-float double multiply (`__aeabi_dmul`).
 fn links_double_multiply(elf: &Path) -> Result<bool, String> {
-    let nm = llvm_tool("llvm-nm")?;
-    let out = Command::new(&nm)
-        .arg(elf)
-        .output()
-        .map_err(|e| format!("{}: {e}", nm.display()))?;
-    if !out.status.success() {
-        return Err(format!("llvm-nm failed on {}", elf.display()));
-    }
-    Ok(String::from_utf8_lossy(&out.stdout)
+    Ok(nm(elf, &[])?
         .lines()
         .any(|l| l.split_whitespace().last() == Some("__aeabi_dmul")))
 }

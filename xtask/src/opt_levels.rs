@@ -9,10 +9,9 @@
 //! 40 KiB image and 24 KiB of controller code (`--check`: the committed table must
 //! equal a fresh measurement; QEMU's counts are deterministic).
 
-use crate::firmware::{flash_and_static_ram, fleet_file, llvm_tool, Build, M4F};
+use crate::firmware::{flash_and_static_ram, fleet_file, nm, Build, M4F};
 use std::fmt::Write as _;
 use std::path::Path;
-use std::process::Command;
 
 const BEGIN: &str = "<!-- firmware-opt:begin -->";
 const END: &str = "<!-- firmware-opt:end -->";
@@ -40,13 +39,7 @@ struct Row {
 /// Text bytes of the controller's own functions in `elf`: every function symbol whose
 /// demangled name names `comanip_core` or `nalgebra` (what they inline is theirs).
 fn controller_code(elf: &Path) -> Result<u64, String> {
-    let nm = llvm_tool("llvm-nm")?;
-    let out = Command::new(&nm)
-        .args(["--print-size", "--radix=d", "-C", "--defined-only"])
-        .arg(elf)
-        .output()
-        .map_err(|e| format!("{}: {e}", nm.display()))?;
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = nm(elf, &["--print-size", "--radix=d", "-C", "--defined-only"])?;
     Ok(text
         .lines()
         .filter_map(|l| {

@@ -11,12 +11,11 @@
 //! deterministic, so the figures reproduce exactly at the same sources, and
 //! `--check` requires the committed table to equal a fresh trace.
 
-use crate::firmware::{fleet_file, llvm_tool, Board, Build, M0, M4F};
+use crate::firmware::{fleet_file, nm, Board, Build, M0, M4F};
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::Command;
 
 const BEGIN: &str = "<!-- m0-profile:begin -->";
 const END: &str = "<!-- m0-profile:end -->";
@@ -42,19 +41,12 @@ type Counts = BTreeMap<String, (u64, u64)>;
 
 /// `llvm-nm -n` of the ELF's text symbols, sorted by address.
 fn symbols(elf: &Path) -> Result<Vec<Symbol>, String> {
-    let nm = llvm_tool("llvm-nm")?;
     let list = |demangle: bool| -> Result<Vec<(u32, String)>, String> {
-        let mut cmd = Command::new(&nm);
-        cmd.args(["-n", "--defined-only"]);
-        if demangle {
-            cmd.arg("-C");
-        }
-        let out = cmd
-            .arg(elf)
-            .output()
-            .map_err(|e| format!("{}: {e}", nm.display()))?;
-        let text = String::from_utf8_lossy(&out.stdout).into_owned();
-        Ok(text
+        let args: &[&str] = match demangle {
+            true => &["-n", "--defined-only", "-C"],
+            false => &["-n", "--defined-only"],
+        };
+        Ok(nm(elf, args)?
             .lines()
             .filter_map(|l| {
                 let (addr, rest) = l.split_once(' ')?;
