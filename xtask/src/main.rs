@@ -102,7 +102,7 @@ pub fn cargo() -> Command {
 /// targets (on the pinned toolchain, which builds them; `cargo +nightly fuzz` runs
 /// them). Each in a target directory of its own.
 fn lint_standalone(root: &Path) -> Result<(), String> {
-    let clippy = |dir: &str, target_dir: &str, extra: &[&str]| {
+    let lint = |dir: &str, target_dir: &str, clippy_args: &[&str]| {
         run(cargo()
             .current_dir(root.join(dir))
             .args(["fmt", "--", "--check"]))?;
@@ -110,10 +110,10 @@ fn lint_standalone(root: &Path) -> Result<(), String> {
             .current_dir(root.join(dir))
             .env("CARGO_TARGET_DIR", root.join("target").join(target_dir))
             .args(["clippy", "--locked"])
-            .args(extra)
+            .args(clippy_args)
             .args(["--", "-D", "warnings"]))
     };
-    clippy(
+    lint(
         "examples/firmware",
         "firmware-clippy",
         &[
@@ -123,7 +123,7 @@ fn lint_standalone(root: &Path) -> Result<(), String> {
             "--all-features",
         ],
     )?;
-    clippy("fuzz", "fuzz-clippy", &["--all-targets"])
+    lint("fuzz", "fuzz-clippy", &["--all-targets"])
 }
 
 /// The parts of `cargo xtask test`, in order; `cargo xtask test PART…` runs a subset.

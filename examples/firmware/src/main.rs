@@ -103,6 +103,7 @@ impl Line {
                 *c = b'0' + r as u8;
                 n += 1;
             }
+            // the limbs' OR: `limbs == [0; 4]` compiles to a call of memcmp
             if limbs.iter().fold(0, |a, l| a | l) == 0 {
                 break;
             }
